@@ -1,0 +1,180 @@
+//! `vfc bench`: the built-in suite, both backends in one run.
+//!
+//! Every cycle is timed on its own (fill plus solve, `Instant` around both), after
+//! an untimed warm-up pass over all instances. Heap allocations are counted by
+//! [`crate::alloc_counter`] over the timed cycles when the binary installs it.
+
+pub mod rng;
+pub mod scenarios;
+
+use crate::alloc_counter;
+use crate::optimizer::{BackendKind, ControlOptimizer};
+use scenarios::Scenario;
+use serde::Serialize;
+use std::time::Instant;
+
+/// How much to run.
+#[derive(Debug, Clone, Copy)]
+pub struct BenchOptions {
+    /// Instances per scenario (the anchor cycles 1000).
+    pub instances: usize,
+    /// Timed cycles per scenario for the dense backend, at least one pass.
+    pub dense_cycles: usize,
+    /// Timed passes over the instances for clarabel.
+    pub clarabel_passes: usize,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        Self {
+            instances: 1000,
+            dense_cycles: 50_000,
+            clarabel_passes: 1,
+        }
+    }
+}
+
+/// One line of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    /// Scenario name.
+    pub scenario: String,
+    /// Backend name.
+    pub backend: String,
+    /// Median microseconds per cycle (fill + solve).
+    pub median_us: f64,
+    /// 99th percentile microseconds per cycle.
+    pub p99_us: f64,
+    /// Fraction of cycles solved optimal.
+    pub optimal_rate: f64,
+    /// Largest `|f - f_other| / max(||d||^2, |f|, |f_other|)` over the instances.
+    pub max_objective_gap: f64,
+    /// Heap allocations per timed cycle.
+    pub allocs_per_cycle: f64,
+    /// Timed cycles.
+    pub cycles: usize,
+}
+
+struct Measured {
+    times_us: Vec<f64>,
+    /// Objective per instance (NaN when not optimal) and its scale `||d||^2`.
+    objectives: Vec<(f64, f64)>,
+    optimal: usize,
+    allocations: u64,
+}
+
+fn measure(scenario: &Scenario, kind: BackendKind, passes: usize) -> Measured {
+    let mut opt = ControlOptimizer::new(scenario.n, kind);
+    let mut objectives = Vec::with_capacity(scenario.instances.len());
+    for inst in &scenario.instances {
+        inst.fill(&mut opt);
+        let sol = opt.solve();
+        let f = if sol.status.is_optimal() { sol.objective } else { f64::NAN };
+        objectives.push((f, opt.tableau().d.norm_squared()));
+    }
+    let total = passes * scenario.instances.len();
+    let mut times_us = Vec::with_capacity(total);
+    let mut optimal = 0;
+    let before = alloc_counter::allocations();
+    for _ in 0..passes {
+        for inst in &scenario.instances {
+            let start = Instant::now();
+            inst.fill(&mut opt);
+            let ok = opt.solve().status.is_optimal();
+            let elapsed = start.elapsed();
+            times_us.push(elapsed.as_secs_f64() * 1e6);
+            optimal += usize::from(ok);
+        }
+    }
+    let allocations = alloc_counter::allocations() - before;
+    Measured {
+        times_us,
+        objectives,
+        optimal,
+        allocations,
+    }
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    sorted[rank - 1]
+}
+
+fn gap(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(&(fa, scale), &(fb, _))| {
+            if fa.is_nan() || fb.is_nan() {
+                return f64::NAN;
+            }
+            (fa - fb).abs() / scale.max(fa.abs()).max(fb.abs()).max(f64::MIN_POSITIVE)
+        })
+        .fold(0.0, |m: f64, g| if g.is_nan() || m.is_nan() { f64::NAN } else { m.max(g) })
+}
+
+/// Runs one scenario on both backends.
+pub fn run_scenario(scenario: &Scenario, options: BenchOptions) -> Vec<BenchRow> {
+    let count = scenario.instances.len().max(1);
+    let dense_passes = options.dense_cycles.div_ceil(count).max(1);
+    let runs: Vec<(BackendKind, Measured)> = BackendKind::ALL
+        .iter()
+        .map(|&kind| {
+            let passes = match kind {
+                BackendKind::Dense => dense_passes,
+                BackendKind::Clarabel => options.clarabel_passes.max(1),
+            };
+            (kind, measure(scenario, kind, passes))
+        })
+        .collect();
+    runs.iter()
+        .map(|(kind, m)| {
+            let other = runs.iter().find(|(k, _)| k != kind).map(|(_, o)| o);
+            let mut sorted = m.times_us.clone();
+            sorted.sort_by(f64::total_cmp);
+            let cycles = sorted.len();
+            BenchRow {
+                scenario: scenario.name.to_string(),
+                backend: kind.name().to_string(),
+                median_us: percentile(&sorted, 0.5),
+                p99_us: percentile(&sorted, 0.99),
+                optimal_rate: m.optimal as f64 / cycles.max(1) as f64,
+                max_objective_gap: other.map_or(f64::NAN, |o| gap(&m.objectives, &o.objectives)),
+                allocs_per_cycle: m.allocations as f64 / cycles.max(1) as f64,
+                cycles,
+            }
+        })
+        .collect()
+}
+
+/// Runs the whole suite.
+pub fn run(options: BenchOptions) -> Vec<BenchRow> {
+    scenarios::suite(options.instances)
+        .iter()
+        .flat_map(|s| run_scenario(s, options))
+        .collect()
+}
+
+/// The report as a fixed-width table.
+pub fn table(rows: &[BenchRow]) -> String {
+    let mut out = format!(
+        "{:<14} {:<9} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8}\n",
+        "scenario", "backend", "median_us", "p99_us", "optimal", "max_gap", "allocs/cycle", "cycles"
+    );
+    for r in rows {
+        out += &format!(
+            "{:<14} {:<9} {:>10.3} {:>10.3} {:>8.3} {:>10.1e} {:>12.2} {:>8}\n",
+            r.scenario,
+            r.backend,
+            r.median_us,
+            r.p99_us,
+            r.optimal_rate,
+            r.max_objective_gap,
+            r.allocs_per_cycle,
+            r.cycles
+        );
+    }
+    out
+}

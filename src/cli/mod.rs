@@ -1,0 +1,94 @@
+//! The `vfc` command line: argument definitions and one module per command.
+//! `src/bin/vfc.rs` only installs the counting allocator and calls [`main`].
+
+pub mod bench;
+pub mod solve;
+
+use crate::optimizer::BackendKind;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Virtual fixtures for robot control.
+#[derive(Debug, Parser)]
+#[command(name = "vfc", version, about)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Solve one problem given in the JSON tableau form; print the result as JSON.
+    ///
+    /// Exit code 0 when solved (optimal, infeasible, empty), 1 for a malformed
+    /// problem, 2 for a usage or I/O error.
+    Solve {
+        /// The problem file (`-` for standard input).
+        file: PathBuf,
+        /// The solver backend.
+        #[arg(long, default_value = "dense")]
+        backend: BackendKind,
+    },
+    /// Run the built-in benchmark suite on both backends.
+    Bench {
+        /// Print one JSON array instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Instances per scenario.
+        #[arg(long, default_value_t = 1000)]
+        instances: usize,
+        /// Timed cycles per scenario for the dense backend.
+        #[arg(long, default_value_t = 50_000)]
+        cycles: usize,
+        /// Only run scenarios whose name contains this text.
+        #[arg(long)]
+        only: Option<String>,
+    },
+}
+
+/// Parses the arguments and runs the command.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            // clap's own exit code is 2 for usage errors and 0 for --help/--version.
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+    };
+    match cli.command {
+        Command::Solve { file, backend } => solve::run(&file, backend),
+        Command::Bench {
+            json,
+            instances,
+            cycles,
+            only,
+        } => {
+            let options = bench::BenchOptions {
+                instances: instances.max(1),
+                dense_cycles: cycles,
+                clarabel_passes: 1,
+            };
+            let rows: Vec<_> = bench::scenarios::suite(options.instances)
+                .iter()
+                .filter(|s| only.as_deref().is_none_or(|o| s.name.contains(o)))
+                .flat_map(|s| bench::run_scenario(s, options))
+                .collect();
+            if json {
+                match serde_json::to_string_pretty(&rows) {
+                    Ok(text) => println!("{text}"),
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return ExitCode::from(2);
+                    }
+                }
+            } else {
+                print!("{}", bench::table(&rows));
+            }
+            ExitCode::SUCCESS
+        }
+    }
+}

@@ -1,0 +1,76 @@
+//! The solver interface shared by every backend, and the choice between them.
+
+use super::status::Solution;
+use super::tableau::{Dims, Tableau};
+use std::fmt;
+use std::str::FromStr;
+
+/// A solver for the tableau's problem.
+///
+/// [`ControlOptimizer`](super::ControlOptimizer) validates the tableau before calling
+/// [`Backend::solve`], so a backend sees only finite data with consistent slack
+/// limits and at least one variable.
+pub trait Backend: Send {
+    /// The backend's name, as given to `--backend`.
+    fn name(&self) -> &'static str;
+
+    /// Sizes the workspace for a tableau of `dims`; called from `allocate()` when a
+    /// size changed. After it, [`Backend::solve`] on tableaux of these sizes should
+    /// not need to allocate.
+    fn resize(&mut self, dims: Dims);
+
+    /// Solves the problem in `tableau`, writing status, `x`, `s`, iterations,
+    /// multipliers and (when infeasible) the conflicting rows into `out`, which is
+    /// sized for the tableau. On any status but optimal, `x = 0` and `s = 0`.
+    fn solve(&mut self, tableau: &Tableau, out: &mut Solution);
+}
+
+/// The available backends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BackendKind {
+    /// The exact dense dual active-set method (default).
+    #[default]
+    Dense,
+    /// The Clarabel interior-point solver (reference and fallback).
+    Clarabel,
+}
+
+impl BackendKind {
+    /// Both backends, in the order `vfc bench` reports them.
+    pub const ALL: [BackendKind; 2] = [BackendKind::Dense, BackendKind::Clarabel];
+
+    /// A new solver of this kind with default settings.
+    pub fn build(self) -> Box<dyn Backend> {
+        match self {
+            BackendKind::Dense => Box::new(super::dense::DenseSolver::default()),
+            BackendKind::Clarabel => Box::new(super::clarabel::ClarabelSolver::default()),
+        }
+    }
+
+    /// `"dense"` or `"clarabel"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Dense => "dense",
+            BackendKind::Clarabel => "clarabel",
+        }
+    }
+}
+
+impl fmt::Display for BackendKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for BackendKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "dense" => Ok(BackendKind::Dense),
+            "clarabel" => Ok(BackendKind::Clarabel),
+            other => Err(format!(
+                "unknown backend `{other}`; expected `dense` or `clarabel`"
+            )),
+        }
+    }
+}

@@ -1,0 +1,136 @@
+//! The working set of the dual active-set method and its factorisation.
+//!
+//! With `H = L L'` and the active normals `N_A` (columns, in `>=` form), the method
+//! keeps an orthogonally updated `J` (initially `L^{-T}`) and an upper-triangular
+//! `R` such that
+//!
+//! ```text
+//! J' N_A = [R; 0],      J J' = H^{-1}.
+//! ```
+//!
+//! The first `q` columns of `J` span `H^{-1}`-weighted directions of the active
+//! normals, the remaining `N - q` span their null space. Adding or dropping a
+//! constraint is a sequence of Givens rotations on `J`'s columns (`O(N^2)` each),
+//! never a refactorisation.
+
+/// The working set: members, their multipliers and the `J`, `R` factors.
+#[derive(Debug, Clone, Default)]
+pub struct ActiveSet {
+    /// Number of variables `N`.
+    pub dim: usize,
+    /// `J`, column-major `N x N`.
+    pub j: Vec<f64>,
+    /// `R`, column-major `N x N`; its leading `q x q` block is used.
+    pub r: Vec<f64>,
+    /// Constraint index of each member, in factor order.
+    pub members: Vec<usize>,
+    /// Multiplier (`>= 0` for inequalities) of each member.
+    pub u: Vec<f64>,
+    /// Sign applied to each member's normal (`-1` for an equality entered from above).
+    pub sign: Vec<f64>,
+}
+
+impl ActiveSet {
+    /// A working set for `dim` variables, with all storage reserved.
+    pub fn new(dim: usize) -> Self {
+        Self {
+            dim,
+            j: vec![0.0; dim * dim],
+            r: vec![0.0; dim * dim],
+            members: Vec::with_capacity(dim),
+            u: Vec::with_capacity(dim),
+            sign: Vec::with_capacity(dim),
+        }
+    }
+
+    /// Number of members `q`.
+    pub fn len(&self) -> usize {
+        self.members.len()
+    }
+
+    /// Empties the set (the factor `J` is reset by the caller).
+    pub fn clear(&mut self) {
+        self.members.clear();
+        self.u.clear();
+        self.sign.clear();
+    }
+
+    /// Appends constraint `k` whose normal `n` gives `d = J' n`, with multiplier `u`.
+    /// Rotates `d[q..]` onto `d[q]`, applying the same rotations to `J`'s columns,
+    /// and stores `d[..=q]` as `R`'s new column.
+    pub fn add(&mut self, k: usize, sign: f64, u: f64, d: &mut [f64]) {
+        let (n, q) = (self.dim, self.len());
+        for i in (q + 1..n).rev() {
+            let (a, b) = (d[i - 1], d[i]);
+            if b == 0.0 {
+                continue;
+            }
+            let h = (a * a + b * b).sqrt();
+            let (c, s) = (a / h, b / h);
+            d[i - 1] = h;
+            d[i] = 0.0;
+            rotate_columns(&mut self.j, n, i - 1, i, c, s);
+        }
+        self.r[q * n..q * n + q + 1].copy_from_slice(&d[..=q]);
+        self.members.push(k);
+        self.u.push(u);
+        self.sign.push(sign);
+    }
+
+    /// Removes the member at position `pos`, restoring `R` to triangular form by
+    /// rotations on rows of `R` (columns of `J`).
+    pub fn drop_at(&mut self, pos: usize) {
+        let (n, q) = (self.dim, self.len());
+        // Shift R's columns left over the removed one.
+        for c in pos..q - 1 {
+            let (left, right) = self.r.split_at_mut((c + 1) * n);
+            left[c * n..c * n + c + 2].copy_from_slice(&right[..c + 2]);
+        }
+        for c in pos..q - 1 {
+            let (a, b) = (self.r[c * n + c], self.r[c * n + c + 1]);
+            if b == 0.0 {
+                continue;
+            }
+            let h = (a * a + b * b).sqrt();
+            let (cs, sn) = (a / h, b / h);
+            self.r[c * n + c] = h;
+            self.r[c * n + c + 1] = 0.0;
+            for col in c + 1..q - 1 {
+                let x = self.r[col * n + c];
+                let y = self.r[col * n + c + 1];
+                self.r[col * n + c] = cs * x + sn * y;
+                self.r[col * n + c + 1] = -sn * x + cs * y;
+            }
+            rotate_columns(&mut self.j, n, c, c + 1, cs, sn);
+        }
+        self.members.remove(pos);
+        self.u.remove(pos);
+        self.sign.remove(pos);
+    }
+
+    /// `out = R^{-1} d[..q]` by back substitution.
+    pub fn solve_r(&self, d: &[f64], out: &mut [f64]) {
+        let (n, q) = (self.dim, self.len());
+        for i in (0..q).rev() {
+            let mut v = d[i];
+            for c in i + 1..q {
+                v -= self.r[c * n + i] * out[c];
+            }
+            out[i] = v / self.r[i * n + i];
+        }
+    }
+}
+
+/// `J[:, a], J[:, b] <- c J[:, a] + s J[:, b], -s J[:, a] + c J[:, b]`.
+#[inline]
+fn rotate_columns(j: &mut [f64], n: usize, a: usize, b: usize, c: f64, s: f64) {
+    debug_assert!(a < b);
+    let (left, right) = j.split_at_mut(b * n);
+    let ca = &mut left[a * n..(a + 1) * n];
+    let cb = &mut right[..n];
+    for (x, y) in ca.iter_mut().zip(cb.iter_mut()) {
+        let (p, q) = (*x, *y);
+        *x = c * p + s * q;
+        *y = -s * p + c * q;
+    }
+}

@@ -1,0 +1,472 @@
+//! The `dense` backend: an exact dual active-set method (Goldfarb & Idnani, 1983)
+//! on the damped least-squares problem, with all workspace sized once per
+//! structure so that a solve allocates nothing.
+//!
+//! With `z = (x, s)`, `C = diag(Cx, Cs)` and the damping `lambda` of
+//! [`damping`](crate::optimizer::damping), it solves
+//!
+//! ```text
+//! min_z  1/2 z'Hz - (C'd)'z,   H = C'C + lambda I
+//! s.t.   n_k' z >= b_k          (every row in ">=" form, normalised to |n_k| = 1)
+//! ```
+//!
+//! which has the same minimisers as `||C z - d||^2 + lambda ||z||^2` under the
+//! tableau's constraints. The method starts at the unconstrained minimum, which is
+//! dual feasible, and adds violated constraints one at a time, dropping those whose
+//! multiplier would turn negative; every iterate stays dual feasible and the
+//! objective rises monotonically, so it ends in finitely many steps at the optimum
+//! or with a Farkas certificate: a violated row that is a non-negative combination
+//! of active rows, which are then the conflicting rows.
+//!
+//! Equalities enter first and never leave. When the tableau's structure is that of
+//! the previous solve, the previous optimal working set is offered first (warm
+//! start), which usually reproduces it without a wrong add or drop.
+
+mod active_set;
+mod factor;
+
+use super::backend::Backend;
+use super::damping;
+use super::status::{Infeasibility, Row, Solution, Status};
+use super::tableau::{Dims, Tableau};
+use active_set::ActiveSet;
+use factor::{cholesky, dot, gram_into, inverse_transpose};
+
+/// Options of the dense backend.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DenseSettings {
+    /// Cap on working-set changes per solve; `None` picks `3 (rows + N) + 30`.
+    /// Reaching it gives [`Status::IterationLimit`] and the hold-still command.
+    pub max_iterations: Option<usize>,
+    /// Offer the previous cycle's working set first when the structure is unchanged.
+    pub warm_start: bool,
+    /// Feasibility tolerance on normalised rows: a row counts as violated when it
+    /// misses by more than `feasibility * (1 + |b_k|)`.
+    pub feasibility: f64,
+}
+
+impl Default for DenseSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: None,
+            warm_start: true,
+            feasibility: 1e-10,
+        }
+    }
+}
+
+/// A normal counts as dependent on the active ones when its component in their
+/// null space is below this fraction of its norm (in the `H^{-1}` metric).
+const DEPENDENT: f64 = 1e-10;
+
+/// The dense dual active-set backend.
+#[derive(Debug, Clone, Default)]
+pub struct DenseSolver {
+    settings: DenseSettings,
+    dims: Dims,
+    /// `H` then, in place, its Cholesky factor `L`.
+    h: Vec<f64>,
+    /// Normals of the equality and inequality rows, one column each, normalised.
+    normals: Vec<f64>,
+    /// Right-hand side of every constraint in normalised `>=` form.
+    rhs: Vec<f64>,
+    /// Row norm of every constraint; 0 marks a row that can never bind.
+    scale: Vec<f64>,
+    active: ActiveSet,
+    in_set: Vec<bool>,
+    warm: Vec<usize>,
+    warm_generation: Option<u64>,
+    /// The iterate `z`, the step, `J' n`, `R^{-1} J_1' n`.
+    z: Vec<f64>,
+    step: Vec<f64>,
+    d: Vec<f64>,
+    rv: Vec<f64>,
+}
+
+/// How one constraint's entry into the working set ended.
+enum Entry {
+    Added,
+    Redundant,
+    Infeasible,
+    Capped,
+}
+
+impl DenseSolver {
+    /// A dense solver with the given settings (workspace is sized on first use).
+    pub fn new(settings: DenseSettings) -> Self {
+        Self {
+            settings,
+            ..Self::default()
+        }
+    }
+
+    fn me(&self) -> usize {
+        self.dims.rows.equality
+    }
+    fn dense_rows(&self) -> usize {
+        self.dims.rows.equality + self.dims.rows.inequality
+    }
+    fn rows(&self) -> usize {
+        self.dense_rows() + 2 * self.dims.ns()
+    }
+
+    fn row_of(&self, k: usize) -> Row {
+        let (me, md, ns) = (self.me(), self.dense_rows(), self.dims.ns());
+        if k < me {
+            Row::Equality(k)
+        } else if k < md {
+            Row::Inequality(k - me)
+        } else if k < md + ns {
+            Row::SlackLower(k - md)
+        } else {
+            Row::SlackUpper(k - md - ns)
+        }
+    }
+
+    /// `n_k' z` for constraint `k` (before any equality sign flip).
+    fn normal_dot(&self, k: usize, z: &[f64]) -> f64 {
+        let (nv, md, ns, n) = (self.dims.variables(), self.dense_rows(), self.dims.ns(), self.dims.n);
+        if k < md {
+            dot(&self.normals[k * nv..(k + 1) * nv], z)
+        } else if k < md + ns {
+            z[n + k - md]
+        } else {
+            -z[n + k - md - ns]
+        }
+    }
+
+    /// `d = J' (sign n_k)`.
+    fn load_d(&mut self, k: usize, sign: f64) {
+        let (nv, md, ns, n) = (self.dims.variables(), self.dense_rows(), self.dims.ns(), self.dims.n);
+        let j = &self.active.j;
+        if k < md {
+            let nk = &self.normals[k * nv..(k + 1) * nv];
+            for (c, dc) in self.d.iter_mut().enumerate() {
+                *dc = sign * dot(&j[c * nv..(c + 1) * nv], nk);
+            }
+        } else {
+            let (var, s) = if k < md + ns {
+                (n + k - md, sign)
+            } else {
+                (n + k - md - ns, -sign)
+            };
+            for (c, dc) in self.d.iter_mut().enumerate() {
+                *dc = s * j[c * nv + var];
+            }
+        }
+    }
+
+    fn tolerance(&self, k: usize) -> f64 {
+        self.settings.feasibility * (1.0 + self.rhs[k].abs())
+    }
+
+    /// Builds `H`, `J = L^{-T}`, the unconstrained minimum and the normalised rows.
+    /// Returns `false` if the Cholesky factorisation fails.
+    fn load(&mut self, t: &Tableau) -> bool {
+        let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
+        self.h.fill(0.0);
+        gram_into(&mut self.h, nv, 0, t.cx.as_slice(), t.cx.nrows(), n);
+        gram_into(&mut self.h, nv, n, t.cs.as_slice(), t.cs.nrows(), ns);
+        let lambda = damping(t);
+        for i in 0..nv {
+            self.h[i * nv + i] += lambda;
+        }
+        if !cholesky(&mut self.h, nv) {
+            return false;
+        }
+        inverse_transpose(&self.h, &mut self.active.j, nv);
+
+        // z0 = H^{-1} C'd = J (J' C'd); C'd has no slack part.
+        let (cx, d) = (t.cx.as_slice(), t.d.as_slice());
+        let mc = t.cx.nrows();
+        self.step.fill(0.0);
+        for c in 0..n {
+            self.step[c] = dot(&cx[c * mc..(c + 1) * mc], d);
+        }
+        let j = &self.active.j;
+        for c in 0..nv {
+            self.d[c] = dot(&j[c * nv..(c + 1) * nv], &self.step);
+        }
+        self.z.fill(0.0);
+        for c in 0..nv {
+            let dc = self.d[c];
+            for (zr, jr) in self.z.iter_mut().zip(&j[c * nv..(c + 1) * nv]) {
+                *zr += jr * dc;
+            }
+        }
+
+        // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b.
+        let me = self.me();
+        let blocks = [
+            (&t.ex, &t.es, &t.f, 1.0, 0),
+            (&t.ax, &t.as_, &t.b, -1.0, me),
+        ];
+        for (mx, ms, rhs, sign, first) in blocks {
+            let m = mx.nrows();
+            for i in 0..m {
+                let k = first + i;
+                let col = &mut self.normals[k * nv..(k + 1) * nv];
+                for c in 0..n {
+                    col[c] = mx[(i, c)];
+                }
+                for c in 0..ns {
+                    col[n + c] = ms[(i, c)];
+                }
+                let norm = dot(col, col).sqrt();
+                self.scale[k] = norm;
+                if norm > 0.0 {
+                    let inv = sign / norm;
+                    col.iter_mut().for_each(|v| *v *= inv);
+                    self.rhs[k] = rhs[i] * inv;
+                } else {
+                    self.rhs[k] = rhs[i] * sign;
+                }
+            }
+        }
+        let md = self.dense_rows();
+        for j in 0..ns {
+            let (lo, up) = (t.ls[j], t.us[j]);
+            self.rhs[md + j] = lo;
+            self.scale[md + j] = if lo.is_finite() { 1.0 } else { 0.0 };
+            self.rhs[md + ns + j] = -up;
+            self.scale[md + ns + j] = if up.is_finite() { 1.0 } else { 0.0 };
+        }
+        true
+    }
+
+    /// The constraint to add next: a warm-start member if one is violated, else the
+    /// most violated inequality.
+    fn pick(&self, warm: bool) -> Option<usize> {
+        let violated = |k: usize| {
+            if self.in_set[k] || self.scale[k] == 0.0 {
+                return None;
+            }
+            let s = self.normal_dot(k, &self.z) - self.rhs[k];
+            (s < -self.tolerance(k)).then_some(s)
+        };
+        if warm {
+            if let Some(&k) = self.warm.iter().find(|&&k| violated(k).is_some()) {
+                return Some(k);
+            }
+        }
+        let mut best: Option<(usize, f64)> = None;
+        for k in self.me()..self.rows() {
+            if let Some(s) = violated(k) {
+                if best.is_none_or(|(_, b)| s < b) {
+                    best = Some((k, s));
+                }
+            }
+        }
+        best.map(|(k, _)| k)
+    }
+
+    /// Brings constraint `k` into the working set (Goldfarb-Idnani steps 2a-2c).
+    fn enter(&mut self, k: usize, equality: bool, iterations: &mut usize, cap: usize) -> Entry {
+        let nv = self.dims.variables();
+        let mut slack = self.normal_dot(k, &self.z) - self.rhs[k];
+        let sign = if equality && slack > 0.0 { -1.0 } else { 1.0 };
+        slack *= sign;
+        let mut up = 0.0;
+        loop {
+            *iterations += 1;
+            if *iterations > cap {
+                return Entry::Capped;
+            }
+            self.load_d(k, sign);
+            let q = self.active.len();
+            // Primal step direction z = J_2 d_2 and its length along n_k.
+            self.step.fill(0.0);
+            let mut null2 = 0.0;
+            let mut full2 = 0.0;
+            for c in 0..nv {
+                let dc = self.d[c];
+                full2 += dc * dc;
+                if c >= q {
+                    null2 += dc * dc;
+                    let jc = &self.active.j[c * nv..(c + 1) * nv];
+                    for (sr, jr) in self.step.iter_mut().zip(jc) {
+                        *sr += jr * dc;
+                    }
+                }
+            }
+            self.active.solve_r(&self.d, &mut self.rv);
+            // Partial (dual) step: the first inequality member whose multiplier hits 0.
+            let mut t1 = f64::INFINITY;
+            let mut leave = None;
+            for pos in 0..q {
+                let member = self.active.members[pos];
+                if member >= self.me() && self.rv[pos] > 0.0 {
+                    let ratio = self.active.u[pos] / self.rv[pos];
+                    if ratio < t1 {
+                        t1 = ratio;
+                        leave = Some(pos);
+                    }
+                }
+            }
+            let dependent = null2 <= DEPENDENT * DEPENDENT * full2;
+            let t2 = if dependent { f64::INFINITY } else { -slack / null2 };
+            let t = t1.min(t2);
+            if t == f64::INFINITY {
+                if equality && slack.abs() <= self.tolerance(k) {
+                    return Entry::Redundant;
+                }
+                return Entry::Infeasible;
+            }
+            for pos in 0..q {
+                self.active.u[pos] -= t * self.rv[pos];
+            }
+            up += t;
+            if !dependent {
+                for (zr, sr) in self.z.iter_mut().zip(&self.step) {
+                    *zr += t * sr;
+                }
+                slack += t * null2;
+            }
+            if t2 <= t1 {
+                self.active.add(k, sign, up, &mut self.d);
+                self.in_set[k] = true;
+                return Entry::Added;
+            }
+            let pos = leave.expect("a finite partial step names a member");
+            self.in_set[self.active.members[pos]] = false;
+            self.active.drop_at(pos);
+        }
+    }
+
+    /// Records the conflicting rows: `k` and every member with a non-zero weight in
+    /// the certificate `n_k = N_A r`.
+    fn record_conflict(&self, k: usize, out: &mut Solution) {
+        out.conflict.clear();
+        out.conflict.push(self.row_of(k));
+        let q = self.active.len();
+        let big = self.rv[..q].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for pos in 0..q {
+            if self.rv[pos].abs() > 1e-9 * big.max(1e-300) {
+                out.conflict.push(self.row_of(self.active.members[pos]));
+            }
+        }
+    }
+
+    fn finish_optimal(&mut self, t: &Tableau, iterations: usize, out: &mut Solution) {
+        let n = self.dims.n;
+        let (md, ns, me) = (self.dense_rows(), self.dims.ns(), self.me());
+        out.status = Status::Optimal;
+        out.iterations = iterations;
+        out.x.as_mut_slice().copy_from_slice(&self.z[..n]);
+        out.s.as_mut_slice().copy_from_slice(&self.z[n..]);
+        let m = &mut out.multipliers;
+        m.inequality.fill(0.0);
+        m.equality.fill(0.0);
+        m.slack_lower.fill(0.0);
+        m.slack_upper.fill(0.0);
+        // Convert from the normalised half-objective to the seed's convention.
+        for pos in 0..self.active.len() {
+            let (k, u, sign) = (self.active.members[pos], self.active.u[pos], self.active.sign[pos]);
+            let w = 2.0 * u;
+            if k < me {
+                m.equality[k] = -sign * w / self.scale[k];
+            } else if k < md {
+                m.inequality[k - me] = w / self.scale[k];
+            } else if k < md + ns {
+                m.slack_lower[k - md] = w;
+            } else {
+                m.slack_upper[k - md - ns] = w;
+            }
+        }
+        self.warm.clear();
+        self.warm.extend(self.active.members.iter().copied().filter(|&k| k >= me));
+        self.warm_generation = Some(t.generation());
+    }
+}
+
+impl Backend for DenseSolver {
+    fn name(&self) -> &'static str {
+        "dense"
+    }
+
+    fn resize(&mut self, dims: Dims) {
+        if dims == self.dims && !self.h.is_empty() {
+            return;
+        }
+        self.dims = dims;
+        let nv = dims.variables();
+        let rows = self.rows();
+        self.h = vec![0.0; nv * nv];
+        self.normals = vec![0.0; self.dense_rows() * nv];
+        self.rhs = vec![0.0; rows];
+        self.scale = vec![0.0; rows];
+        self.active = ActiveSet::new(nv);
+        self.in_set = vec![false; rows];
+        self.warm = Vec::with_capacity(nv);
+        self.warm_generation = None;
+        self.z = vec![0.0; nv];
+        self.step = vec![0.0; nv];
+        self.d = vec![0.0; nv];
+        self.rv = vec![0.0; nv];
+    }
+
+    fn solve(&mut self, t: &Tableau, out: &mut Solution) {
+        self.resize(t.dims());
+        out.conflict.clear();
+        if !self.load(t) {
+            out.hold_still(Status::NumericalFailure);
+            return;
+        }
+        self.active.clear();
+        self.in_set.fill(false);
+        let cap = self
+            .settings
+            .max_iterations
+            .unwrap_or(3 * (self.rows() + self.dims.variables()) + 30);
+        let mut iterations = 0;
+
+        // Rows with a zero normal bind nothing, or contradict themselves.
+        for k in 0..self.dense_rows() {
+            if self.scale[k] == 0.0 {
+                let miss = if k < self.me() { self.rhs[k].abs() } else { self.rhs[k] };
+                if miss > self.settings.feasibility {
+                    let row = self.row_of(k);
+                    out.hold_still(Status::Infeasible(Infeasibility::of_rows(&[row])));
+                    out.conflict.push(row);
+                    return;
+                }
+            }
+        }
+
+        for k in 0..self.me() {
+            if self.scale[k] == 0.0 {
+                continue;
+            }
+            match self.enter(k, true, &mut iterations, cap) {
+                Entry::Added | Entry::Redundant => {}
+                Entry::Infeasible => return self.fail_infeasible(k, iterations, out),
+                Entry::Capped => return self.fail_capped(iterations, out),
+            }
+        }
+        let warm = self.settings.warm_start && self.warm_generation == Some(t.generation());
+        while let Some(k) = self.pick(warm) {
+            match self.enter(k, false, &mut iterations, cap) {
+                Entry::Added | Entry::Redundant => {}
+                Entry::Infeasible => return self.fail_infeasible(k, iterations, out),
+                Entry::Capped => return self.fail_capped(iterations, out),
+            }
+        }
+        self.finish_optimal(t, iterations, out);
+    }
+}
+
+impl DenseSolver {
+    fn fail_infeasible(&mut self, k: usize, iterations: usize, out: &mut Solution) {
+        self.record_conflict(k, out);
+        let kind = Infeasibility::of_rows(&out.conflict);
+        out.hold_still(Status::Infeasible(kind));
+        out.iterations = iterations;
+        self.warm_generation = None;
+    }
+
+    fn fail_capped(&mut self, iterations: usize, out: &mut Solution) {
+        out.hold_still(Status::IterationLimit);
+        out.iterations = iterations;
+        self.warm_generation = None;
+    }
+}

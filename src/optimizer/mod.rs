@@ -1,0 +1,208 @@
+//! The control optimizer: the tableau, the seed's index protocol and the solver
+//! backends. A purely numerical object that knows nothing about robots.
+//!
+//! ```text
+//! min_{x,s}  ||Cx x - d||^2 + ||Cs s||^2
+//! s.t.       Ax x + As s <= b
+//!            Ex x + Es s  = f
+//!            Ls <= s <= Us
+//! ```
+//!
+//! # Example
+//! The seed's known-answer problem: the answer is `x = (-1, 2)`, `s = 0.5`.
+//! ```
+//! use vfc::optimizer::{BackendKind, ControlOptimizer, Reservation};
+//!
+//! let mut opt = ControlOptimizer::new(2, BackendKind::Dense);
+//! let size = Reservation::new(2, 2, 1, 1);
+//! opt.reset_indices();
+//! opt.reserve(size);
+//! opt.allocate();
+//! opt.reset_indices();
+//! let mut p = opt.piece(size).unwrap();
+//! p.cx[(0, 0)] = 1.0; p.cx[(1, 1)] = 1.0; p.d[0] = 1.0; p.d[1] = 2.0;
+//! p.cs[(0, 0)] = 2.0;
+//! p.ax[(0, 0)] = 1.0; p.ax[(0, 1)] = 1.0; p.as_[(0, 0)] = -1.0; p.b[0] = 0.5;
+//! p.ax[(1, 1)] = -1.0;
+//! p.ex[(0, 1)] = 1.0; p.f[0] = 2.0;
+//! p.us[0] = 1.0;
+//! let sol = opt.solve();
+//! assert!(sol.status.is_optimal());
+//! assert!((sol.x[0] + 1.0).abs() < 1e-9 && (sol.x[1] - 2.0).abs() < 1e-9);
+//! assert!((sol.s[0] - 0.5).abs() < 1e-9 && (sol.objective - 5.0).abs() < 1e-9);
+//! ```
+
+pub mod backend;
+pub mod clarabel;
+pub mod dense;
+pub mod problem;
+pub mod status;
+pub mod tableau;
+pub mod validate;
+
+pub use backend::{Backend, BackendKind};
+pub use status::{Block, Defect, Infeasibility, Malformed, Multipliers, Row, Solution, Status};
+pub use tableau::{Dims, Piece, PieceError, PieceOffsets, Reservation, Tableau};
+
+/// Relative Tikhonov damping shared by every backend.
+pub const DAMPING: f64 = 1e-9;
+
+/// The damping `lambda` both backends add to the objective as `lambda ||(x, s)||^2`:
+///
+/// ```text
+/// lambda = DAMPING * trace(C'C) / (n + ns),   C = diag(Cx, Cs)   (1 when C = 0)
+/// ```
+///
+/// A rank-deficient objective (6 task rows, 7 joints) has a whole affine set of
+/// minimisers; the damping makes the problem strictly convex and picks, to within
+/// `DAMPING` of the objective's own scale, the minimum-norm one among them. It
+/// changes the objective by `lambda ||z||^2`, about `1e-9` of the mean squared
+/// column norm of `C` times `||z||^2`, and it is invariant to scaling `C`.
+pub fn damping(t: &Tableau) -> f64 {
+    let nv = t.dims().variables().max(1);
+    let trace = t.cx.norm_squared() + t.cs.norm_squared();
+    if trace > 0.0 {
+        DAMPING * trace / nv as f64
+    } else {
+        1.0
+    }
+}
+
+/// The tableau, a backend and the reusable solution: everything one control
+/// cycle needs to go from fixtures to `dq` (the seed's `nmrControlOptimizer`).
+pub struct ControlOptimizer {
+    tableau: Tableau,
+    backend: Box<dyn Backend>,
+    solution: Solution,
+}
+
+impl std::fmt::Debug for ControlOptimizer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ControlOptimizer")
+            .field("backend", &self.backend.name())
+            .field("dims", &self.tableau.dims())
+            .finish()
+    }
+}
+
+impl ControlOptimizer {
+    /// An optimizer over `n` joint variables with a backend of `kind`.
+    pub fn new(n: usize, kind: BackendKind) -> Self {
+        Self::with_backend(n, kind.build())
+    }
+
+    /// An optimizer over `n` joint variables with the given backend.
+    pub fn with_backend(n: usize, backend: Box<dyn Backend>) -> Self {
+        Self {
+            tableau: Tableau::new(n),
+            backend,
+            solution: Solution::new(n, 0, 0, 0),
+        }
+    }
+
+    /// The backend's name.
+    pub fn backend_name(&self) -> &'static str {
+        self.backend.name()
+    }
+
+    /// Sets every index back to zero.
+    pub fn reset_indices(&mut self) {
+        self.tableau.reset_indices();
+    }
+
+    /// Advances the indices by one fixture's needs.
+    pub fn reserve(&mut self, size: Reservation) {
+        self.tableau.reserve(size);
+    }
+
+    /// Resizes the tableau, the backend's workspace and the solution when the
+    /// reserved sizes changed; otherwise does nothing. Returns whether they changed.
+    pub fn allocate(&mut self) -> bool {
+        if !self.tableau.allocate() {
+            return false;
+        }
+        let dims = self.tableau.dims();
+        self.backend.resize(dims);
+        let r = dims.rows;
+        self.solution.resize(dims.n, r.slacks, r.inequality, r.equality);
+        true
+    }
+
+    /// Hands out the next fixture's piece, zeroed, and advances the indices.
+    pub fn piece(&mut self, size: Reservation) -> Result<Piece<'_>, PieceError> {
+        self.tableau.piece(size)
+    }
+
+    /// Replaces the tableau's contents with `src` (one piece covering all of it).
+    /// Allocates only if `src` has other sizes than the current tableau.
+    pub fn load(&mut self, src: &Tableau) -> Result<(), PieceError> {
+        if src.n() != self.tableau.n() {
+            return Err(PieceError::Columns {
+                expected: self.tableau.n(),
+                found: src.n(),
+            });
+        }
+        let size = src.dims().rows;
+        self.reset_indices();
+        self.reserve(size);
+        self.allocate();
+        self.reset_indices();
+        self.piece(size)?.copy_rows_from(src);
+        Ok(())
+    }
+
+    /// The tableau as filled so far.
+    pub fn tableau(&self) -> &Tableau {
+        &self.tableau
+    }
+
+    /// The last solution.
+    pub fn solution(&self) -> &Solution {
+        &self.solution
+    }
+
+    /// Checks the tableau and solves it. Malformed data, an empty tableau or a
+    /// tableau whose pieces do not cover what was allocated never reach the
+    /// backend; every status but optimal comes with `x = 0`, `s = 0`.
+    pub fn solve(&mut self) -> &Solution {
+        let t = &self.tableau;
+        let out = &mut self.solution;
+        out.conflict.clear();
+        out.iterations = 0;
+        if let Err(m) = validate::check(t).and_then(|()| filled(t)) {
+            out.hold_still(Status::Malformed(m));
+            return out;
+        }
+        let r = t.dims().rows;
+        let rows = r.objective + r.slack_cost + r.inequality + r.equality;
+        let bounded = t.ls.iter().chain(t.us.iter()).any(|v| v.is_finite());
+        if t.dims().variables() == 0 || (rows == 0 && !bounded) {
+            out.hold_still(Status::Empty);
+        } else {
+            self.backend.solve(t, out);
+        }
+        out.objective = validate::objective(t, &out.x, &out.s);
+        out
+    }
+}
+
+/// A solve after fewer pieces than were allocated would read stale rows.
+fn filled(t: &Tableau) -> Result<(), Malformed> {
+    let (at, want) = (t.reserved(), t.dims().rows);
+    let blocks = [
+        (Block::D, at.objective, want.objective),
+        (Block::B, at.inequality, want.inequality),
+        (Block::F, at.equality, want.equality),
+        (Block::Us, at.slacks, want.slacks),
+        (Block::Cs, at.slack_cost, want.slack_cost),
+    ];
+    match blocks.into_iter().find(|&(_, a, w)| a != w) {
+        None => Ok(()),
+        Some((block, found, expected)) => Err(Malformed {
+            block,
+            row: found,
+            column: None,
+            defect: Defect::Size { expected, found },
+        }),
+    }
+}

@@ -1,0 +1,315 @@
+//! The problem's JSON form, read by `vfc solve` and written by tableau dumps, so
+//! any cycle can be re-solved offline.
+//!
+//! Keys are the seed's symbols; matrices are arrays of rows:
+//!
+//! ```json
+//! {"n": 2, "ns": 1, "Cx": [[1,0],[0,1]], "d": [1,2], "Cs": [[2]],
+//!  "Ax": [[1,1],[0,-1]], "As": [[-1],[0]], "b": [0.5,0],
+//!  "Ex": [[0,1]], "Es": [[0]], "f": [2], "Ls": [null], "Us": [1]}
+//! ```
+//!
+//! `n` and `ns` are required. A missing block is empty: a missing `Cx`/`d`,
+//! `Ax`/`b` or `Ex`/`f` pair means no such rows, a missing `As`, `Es` or `Cs` is
+//! zero, and a missing `Ls`/`Us` means no limit. A `null` slack limit is infinite;
+//! anywhere else every entry must be a finite number. Unknown keys are refused so
+//! that a misspelt block is never silently dropped.
+
+use super::status::Block;
+use super::tableau::{Reservation, Tableau};
+use nalgebra::{DMatrix, DVector};
+use serde_json::{Map, Value, json};
+
+/// Largest `n + ns` accepted from a file: the dense backend needs `(n + ns)^2`
+/// doubles of workspace.
+pub const MAX_VARIABLES: usize = 5000;
+
+/// A problem file that cannot be read as a tableau.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{message}", location(self))]
+pub struct ProblemError {
+    /// The block at fault, if any (`"Cx"`, `"n"`, ...).
+    pub block: Option<String>,
+    /// The row (or vector index) at fault.
+    pub row: Option<usize>,
+    /// What is wrong and how to fix it.
+    pub message: String,
+}
+
+fn location(e: &ProblemError) -> String {
+    match (&e.block, e.row) {
+        (Some(b), Some(r)) => format!("{b} row {r}: "),
+        (Some(b), None) => format!("{b}: "),
+        _ => String::new(),
+    }
+}
+
+fn err(block: &str, row: Option<usize>, message: impl Into<String>) -> ProblemError {
+    ProblemError {
+        block: Some(block.to_string()),
+        row,
+        message: message.into(),
+    }
+}
+
+const KEYS: [&str; 13] = [
+    "n", "ns", "Cx", "d", "Cs", "Ax", "As", "b", "Ex", "Es", "f", "Ls", "Us",
+];
+
+/// Parses a problem's JSON text into a filled tableau.
+pub fn parse(text: &str) -> Result<Tableau, ProblemError> {
+    let value: Value = serde_json::from_str(text).map_err(|e| ProblemError {
+        block: None,
+        row: None,
+        message: format!("invalid JSON at line {}, column {}: {e}", e.line(), e.column()),
+    })?;
+    let Value::Object(obj) = value else {
+        return Err(ProblemError {
+            block: None,
+            row: None,
+            message: "a problem is a JSON object with keys n, ns, Cx, d, ...".into(),
+        });
+    };
+    from_object(&obj)
+}
+
+fn from_object(obj: &Map<String, Value>) -> Result<Tableau, ProblemError> {
+    if let Some(k) = obj.keys().find(|k| !KEYS.contains(&k.as_str())) {
+        return Err(err(
+            k,
+            None,
+            format!("unknown key; expected one of {}", KEYS.join(", ")),
+        ));
+    }
+    let n = size(obj, "n")?;
+    let ns = size(obj, "ns")?;
+    if n + ns > MAX_VARIABLES {
+        return Err(err(
+            "n",
+            None,
+            format!("n + ns = {} exceeds the limit of {MAX_VARIABLES} variables", n + ns),
+        ));
+    }
+    let cx = matrix(obj, Block::Cx, n)?;
+    let cs = matrix(obj, Block::Cs, ns)?;
+    let (cx, d) = paired(obj, cx, None, Block::D, n, 0)?;
+    let (ax, as_) = (matrix(obj, Block::Ax, n)?, matrix(obj, Block::As, ns)?);
+    let (ax, b) = paired(obj, ax, Some((as_.clone(), Block::As)), Block::B, n, ns)?;
+    let (ex, es) = (matrix(obj, Block::Ex, n)?, matrix(obj, Block::Es, ns)?);
+    let (ex, f) = paired(obj, ex, Some((es.clone(), Block::Es)), Block::F, n, ns)?;
+    let ls = limits(obj, Block::Ls, ns, f64::NEG_INFINITY)?;
+    let us = limits(obj, Block::Us, ns, f64::INFINITY)?;
+
+    let mi = b.len();
+    let me = f.len();
+    let size = Reservation {
+        objective: d.len(),
+        inequality: mi,
+        equality: me,
+        slacks: ns,
+        slack_cost: cs.as_ref().map_or(0, |m| m.nrows()),
+    };
+    let mut t = Tableau::new(n);
+    t.reset_indices();
+    t.reserve(size);
+    t.allocate();
+    t.reset_indices();
+    let mut p = t
+        .piece(size)
+        .map_err(|e| err("n", None, format!("internal sizing error: {e}")))?;
+    p.cx.copy_from(&cx);
+    p.d.copy_from(&d);
+    if let Some(cs) = cs {
+        p.cs.copy_from(&cs);
+    }
+    p.ax.copy_from(&ax);
+    p.b.copy_from(&b);
+    if let Some(m) = as_ {
+        p.as_.copy_from(&m);
+    }
+    p.ex.copy_from(&ex);
+    p.f.copy_from(&f);
+    if let Some(m) = es {
+        p.es.copy_from(&m);
+    }
+    p.ls.copy_from(&ls);
+    p.us.copy_from(&us);
+    Ok(t)
+}
+
+fn size(obj: &Map<String, Value>, key: &str) -> Result<usize, ProblemError> {
+    match obj.get(key) {
+        None => Err(err(key, None, "required: the number of joint variables (n) or slacks (ns)")),
+        Some(v) => v
+            .as_u64()
+            .and_then(|v| usize::try_from(v).ok())
+            .ok_or_else(|| err(key, None, format!("expected a non-negative integer, found {v}"))),
+    }
+}
+
+fn number(v: &Value, block: Block, row: usize, col: Option<usize>) -> Result<f64, ProblemError> {
+    let at = col.map(|c| format!("column {c}: ")).unwrap_or_default();
+    match v.as_f64() {
+        Some(x) if x.is_finite() => Ok(x),
+        _ => Err(err(
+            block.symbol(),
+            Some(row),
+            format!("{at}expected a finite number, found {v}"),
+        )),
+    }
+}
+
+/// A present matrix block, checked to have rows of length `width`.
+fn matrix(
+    obj: &Map<String, Value>,
+    block: Block,
+    width: usize,
+) -> Result<Option<DMatrix<f64>>, ProblemError> {
+    let Some(v) = obj.get(block.symbol()) else {
+        return Ok(None);
+    };
+    let rows = v
+        .as_array()
+        .ok_or_else(|| err(block.symbol(), None, "expected an array of rows"))?;
+    let mut m = DMatrix::zeros(rows.len(), width);
+    for (i, row) in rows.iter().enumerate() {
+        let entries = row
+            .as_array()
+            .ok_or_else(|| err(block.symbol(), Some(i), "expected a row (an array of numbers)"))?;
+        if entries.len() != width {
+            let what = if matches!(block, Block::Cs | Block::As | Block::Es) { "ns" } else { "n" };
+            return Err(err(
+                block.symbol(),
+                Some(i),
+                format!("expected {width} entries ({what} = {width}), found {}", entries.len()),
+            ));
+        }
+        for (c, e) in entries.iter().enumerate() {
+            m[(i, c)] = number(e, block, i, Some(c))?;
+        }
+    }
+    Ok(Some(m))
+}
+
+fn vector(obj: &Map<String, Value>, block: Block) -> Result<Option<DVector<f64>>, ProblemError> {
+    let Some(v) = obj.get(block.symbol()) else {
+        return Ok(None);
+    };
+    let items = v
+        .as_array()
+        .ok_or_else(|| err(block.symbol(), None, "expected an array of numbers"))?;
+    let mut out = DVector::zeros(items.len());
+    for (i, e) in items.iter().enumerate() {
+        out[i] = number(e, block, i, None)?;
+    }
+    Ok(Some(out))
+}
+
+/// A joint-side matrix, its right-hand side and optional slack-side partner, with
+/// consistent row counts; absent blocks become zero rows.
+#[allow(clippy::type_complexity)]
+fn paired(
+    obj: &Map<String, Value>,
+    mx: Option<DMatrix<f64>>,
+    partner: Option<(Option<DMatrix<f64>>, Block)>,
+    rhs_block: Block,
+    n: usize,
+    ns: usize,
+) -> Result<(DMatrix<f64>, DVector<f64>), ProblemError> {
+    let rhs = vector(obj, rhs_block)?;
+    let x_block = match rhs_block {
+        Block::D => Block::Cx,
+        Block::B => Block::Ax,
+        _ => Block::Ex,
+    };
+    let rows = mx
+        .as_ref()
+        .map(|m| m.nrows())
+        .or_else(|| partner.as_ref().and_then(|(m, _)| m.as_ref().map(|m| m.nrows())))
+        .or_else(|| rhs.as_ref().map(|v| v.len()))
+        .unwrap_or(0);
+    let rhs = rhs.unwrap_or_else(|| DVector::zeros(0));
+    if rhs.len() != rows {
+        return Err(err(
+            rhs_block.symbol(),
+            None,
+            format!(
+                "expected {rows} entries, one per row of {}, found {}",
+                x_block.symbol(),
+                rhs.len()
+            ),
+        ));
+    }
+    if let Some((Some(m), block)) = &partner {
+        if m.nrows() != rows {
+            return Err(err(
+                block.symbol(),
+                None,
+                format!(
+                    "expected {rows} rows, as {} has, found {}",
+                    x_block.symbol(),
+                    m.nrows()
+                ),
+            ));
+        }
+        debug_assert_eq!(m.ncols(), ns);
+    }
+    let mx = match mx {
+        Some(m) => m,
+        None => DMatrix::zeros(rows, n),
+    };
+    Ok((mx, rhs))
+}
+
+fn limits(
+    obj: &Map<String, Value>,
+    block: Block,
+    ns: usize,
+    none: f64,
+) -> Result<DVector<f64>, ProblemError> {
+    let Some(v) = obj.get(block.symbol()) else {
+        return Ok(DVector::from_element(ns, none));
+    };
+    let items = v
+        .as_array()
+        .ok_or_else(|| err(block.symbol(), None, "expected an array of numbers or null"))?;
+    if items.len() != ns {
+        return Err(err(
+            block.symbol(),
+            None,
+            format!("expected {ns} entries (ns = {ns}), found {}", items.len()),
+        ));
+    }
+    let mut out = DVector::from_element(ns, none);
+    for (j, e) in items.iter().enumerate() {
+        if !e.is_null() {
+            out[j] = number(e, block, j, None)?;
+        }
+    }
+    Ok(out)
+}
+
+/// The tableau in the same JSON form (`null` for an infinite limit or a
+/// non-finite entry), so that `vfc solve` re-solves it.
+pub fn to_json(t: &Tableau) -> Value {
+    fn num(v: f64) -> Value {
+        if v.is_finite() { json!(v) } else { Value::Null }
+    }
+    fn rows(m: &DMatrix<f64>) -> Value {
+        Value::Array(
+            (0..m.nrows())
+                .map(|i| Value::Array(m.row(i).iter().map(|&v| num(v)).collect()))
+                .collect(),
+        )
+    }
+    fn vec(v: &DVector<f64>) -> Value {
+        Value::Array(v.iter().map(|&x| num(x)).collect())
+    }
+    json!({
+        "n": t.n(), "ns": t.dims().ns(),
+        "Cx": rows(&t.cx), "d": vec(&t.d), "Cs": rows(&t.cs),
+        "Ax": rows(&t.ax), "As": rows(&t.as_), "b": vec(&t.b),
+        "Ex": rows(&t.ex), "Es": rows(&t.es), "f": vec(&t.f),
+        "Ls": vec(&t.ls), "Us": vec(&t.us),
+    })
+}

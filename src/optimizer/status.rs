@@ -1,0 +1,294 @@
+//! What a solve returns: the status, the command `(x, s)`, the multipliers and,
+//! when the problem has no solution, the rows that conflict.
+
+use nalgebra::DVector;
+use std::fmt;
+
+/// A block of the tableau, named after the seed's symbols.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Block {
+    /// Objective matrix on the joints.
+    Cx,
+    /// Objective target.
+    D,
+    /// Slack cost matrix.
+    Cs,
+    /// Inequality matrix on the joints.
+    Ax,
+    /// Inequality matrix on the slacks.
+    As,
+    /// Inequality bound.
+    B,
+    /// Equality matrix on the joints.
+    Ex,
+    /// Equality matrix on the slacks.
+    Es,
+    /// Equality right-hand side.
+    F,
+    /// Slack lower limits.
+    Ls,
+    /// Slack upper limits.
+    Us,
+}
+
+impl Block {
+    /// The symbol as written in the problem JSON (`"Cx"`, `"d"`, ...).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Block::Cx => "Cx",
+            Block::D => "d",
+            Block::Cs => "Cs",
+            Block::Ax => "Ax",
+            Block::As => "As",
+            Block::B => "b",
+            Block::Ex => "Ex",
+            Block::Es => "Es",
+            Block::F => "f",
+            Block::Ls => "Ls",
+            Block::Us => "Us",
+        }
+    }
+}
+
+impl fmt::Display for Block {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.symbol())
+    }
+}
+
+/// What is wrong with a malformed entry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Defect {
+    /// A NaN entry.
+    NaN,
+    /// An infinite entry where only finite values are allowed.
+    Infinite,
+    /// A row or vector of the wrong length.
+    Size {
+        /// Length required by `n`, `ns` or the block's row count.
+        expected: usize,
+        /// Length given.
+        found: usize,
+    },
+    /// A slack whose lower limit exceeds its upper limit.
+    BoundsCrossed {
+        /// `Ls` of that slack.
+        lower: f64,
+        /// `Us` of that slack.
+        upper: f64,
+    },
+}
+
+/// A malformed tableau: the block, row and, for matrices, column of the first
+/// bad entry, and why it is bad.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("{block} row {row}{}: {}", column_text(*.column), defect_text(.defect))]
+pub struct Malformed {
+    /// The block holding the entry.
+    pub block: Block,
+    /// Its row (for vectors, its index).
+    pub row: usize,
+    /// Its column, for matrix entries.
+    pub column: Option<usize>,
+    /// What is wrong.
+    pub defect: Defect,
+}
+
+fn column_text(c: Option<usize>) -> String {
+    c.map(|c| format!(" column {c}")).unwrap_or_default()
+}
+
+fn defect_text(d: &Defect) -> String {
+    match d {
+        Defect::NaN => "NaN; every entry must be a finite number".into(),
+        Defect::Infinite => {
+            "infinite; only slack limits Ls/Us may be infinite (use null for no limit)".into()
+        }
+        Defect::Size { expected, found } => {
+            format!("expected {expected} entries, found {found}")
+        }
+        Defect::BoundsCrossed { lower, upper } => {
+            format!("lower limit {lower} exceeds upper limit {upper}")
+        }
+    }
+}
+
+/// Which constraints cannot hold together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Infeasibility {
+    /// The equalities alone contradict each other.
+    Equality,
+    /// Inequalities (with slack limits) contradict each other.
+    Inequality,
+    /// Equalities and inequalities contradict each other.
+    Both,
+    /// The backend could not tell.
+    Unknown,
+}
+
+impl Infeasibility {
+    /// `"equality"`, `"inequality"`, `"both"` or `"unknown"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Infeasibility::Equality => "equality",
+            Infeasibility::Inequality => "inequality",
+            Infeasibility::Both => "both",
+            Infeasibility::Unknown => "unknown",
+        }
+    }
+
+    /// Classifies a conflict from the rows it involves.
+    pub fn of_rows(rows: &[Row]) -> Self {
+        let eq = rows.iter().any(|r| matches!(r, Row::Equality(_)));
+        let ineq = rows.iter().any(|r| !matches!(r, Row::Equality(_)));
+        match (eq, ineq) {
+            (true, false) => Infeasibility::Equality,
+            (false, true) => Infeasibility::Inequality,
+            (true, true) => Infeasibility::Both,
+            (false, false) => Infeasibility::Unknown,
+        }
+    }
+}
+
+/// A constraint row of the tableau.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Row {
+    /// Row `i` of `Ax x + As s <= b`.
+    Inequality(usize),
+    /// Row `i` of `Ex x + Es s = f`.
+    Equality(usize),
+    /// `s_j >= Ls_j`.
+    SlackLower(usize),
+    /// `s_j <= Us_j`.
+    SlackUpper(usize),
+}
+
+impl Row {
+    /// The block that holds this row's bound (`b`, `f`, `Ls` or `Us`) and its index.
+    pub fn block_row(self) -> (Block, usize) {
+        match self {
+            Row::Inequality(i) => (Block::B, i),
+            Row::Equality(i) => (Block::F, i),
+            Row::SlackLower(j) => (Block::Ls, j),
+            Row::SlackUpper(j) => (Block::Us, j),
+        }
+    }
+}
+
+/// The outcome of a solve.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Status {
+    /// Not solved yet.
+    #[default]
+    Unsolved,
+    /// `x`, `s` are an optimum.
+    Optimal,
+    /// No `(x, s)` satisfies the constraints; the command is hold-still.
+    Infeasible(Infeasibility),
+    /// The tableau holds a bad entry; the command is hold-still.
+    Malformed(Malformed),
+    /// The tableau has no variables or no rows; the command is hold-still.
+    Empty,
+    /// The iteration cap was reached; the command is hold-still.
+    IterationLimit,
+    /// The backend failed numerically; the command is hold-still.
+    NumericalFailure,
+}
+
+impl Status {
+    /// `"optimal"`, `"infeasible"`, `"malformed"`, `"empty"`, ...
+    pub fn name(&self) -> &'static str {
+        match self {
+            Status::Unsolved => "unsolved",
+            Status::Optimal => "optimal",
+            Status::Infeasible(_) => "infeasible",
+            Status::Malformed(_) => "malformed",
+            Status::Empty => "empty",
+            Status::IterationLimit => "iteration_limit",
+            Status::NumericalFailure => "numerical_failure",
+        }
+    }
+
+    /// Whether `x`, `s` are an optimum (otherwise they are the hold-still zeros).
+    pub fn is_optimal(&self) -> bool {
+        matches!(self, Status::Optimal)
+    }
+}
+
+/// Lagrange multipliers of the constraints, in the seed's convention: at an optimum
+///
+/// ```text
+/// 2 C'(C z - d) + [Ax As]' mu + [Ex Es]' nu - lo + up = 0,   mu, lo, up >= 0
+/// ```
+///
+/// with `z = (x, s)`, `C = diag(Cx, Cs)`, `lo` on `s >= Ls` and `up` on `s <= Us`.
+#[derive(Debug, Clone, Default)]
+pub struct Multipliers {
+    /// `mu`, one per inequality row.
+    pub inequality: DVector<f64>,
+    /// `nu`, one per equality row (any sign).
+    pub equality: DVector<f64>,
+    /// `lo`, one per slack.
+    pub slack_lower: DVector<f64>,
+    /// `up`, one per slack.
+    pub slack_upper: DVector<f64>,
+}
+
+/// A solve's result, sized once per tableau structure and reused every cycle.
+#[derive(Debug, Clone, Default)]
+pub struct Solution {
+    /// The outcome.
+    pub status: Status,
+    /// Joint increments, `n`; zero unless optimal.
+    pub x: DVector<f64>,
+    /// Slack values, `ns`; zero unless optimal.
+    pub s: DVector<f64>,
+    /// `||Cx x - d||^2 + ||Cs s||^2` at the returned `(x, s)`.
+    pub objective: f64,
+    /// Active-set changes (dense) or interior-point iterations (clarabel).
+    pub iterations: usize,
+    /// Multipliers at the optimum; zero otherwise.
+    pub multipliers: Multipliers,
+    /// When infeasible: rows that cannot hold together, where the backend can tell.
+    pub conflict: Vec<Row>,
+}
+
+impl Solution {
+    /// A solution sized for `n` joints, `ns` slacks, `mi` inequalities and `me` equalities.
+    pub fn new(n: usize, ns: usize, mi: usize, me: usize) -> Self {
+        let mut s = Self::default();
+        s.resize(n, ns, mi, me);
+        s
+    }
+
+    /// Resizes every vector (allocates only when a size changes).
+    pub fn resize(&mut self, n: usize, ns: usize, mi: usize, me: usize) {
+        fn fit(v: &mut DVector<f64>, len: usize) {
+            if v.len() != len {
+                *v = DVector::zeros(len);
+            }
+        }
+        fit(&mut self.x, n);
+        fit(&mut self.s, ns);
+        fit(&mut self.multipliers.inequality, mi);
+        fit(&mut self.multipliers.equality, me);
+        fit(&mut self.multipliers.slack_lower, ns);
+        fit(&mut self.multipliers.slack_upper, ns);
+        let rows = mi + me + 2 * ns;
+        if self.conflict.capacity() < rows {
+            self.conflict = Vec::with_capacity(rows);
+        }
+    }
+
+    /// Sets the hold-still command `x = 0`, `s = 0` with `status`.
+    pub fn hold_still(&mut self, status: Status) {
+        self.status = status;
+        self.x.fill(0.0);
+        self.s.fill(0.0);
+        self.multipliers.inequality.fill(0.0);
+        self.multipliers.equality.fill(0.0);
+        self.multipliers.slack_lower.fill(0.0);
+        self.multipliers.slack_upper.fill(0.0);
+        self.objective = f64::NAN;
+    }
+}

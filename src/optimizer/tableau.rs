@@ -1,0 +1,419 @@
+//! The tableau: every matrix and vector of one cycle's problem, and the seed's
+//! index protocol that lets each fixture reserve and then fill its own rows.
+//!
+//! The problem held here is
+//!
+//! ```text
+//! min_{x,s}  ||Cx x - d||^2 + ||Cs s||^2
+//! s.t.       Ax x + As s <= b
+//!            Ex x + Es s  = f
+//!            Ls <= s <= Us
+//! ```
+//!
+//! with `x` the `n` joint increments and `s` the `ns` slack variables.
+//!
+//! A cycle runs the protocol twice: [`Tableau::reset_indices`], one
+//! [`Tableau::reserve`] per fixture, [`Tableau::allocate`]; then
+//! [`Tableau::reset_indices`] again and one [`Tableau::piece`] per fixture, in the
+//! same order, each handing out that fixture's rows.
+
+use nalgebra::{DMatrix, DMatrixViewMut, DVector, DVectorViewMut};
+use std::ops::Range;
+
+/// The rows and slacks one fixture asks for in a cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Reservation {
+    /// Rows of `Cx` and `d`.
+    pub objective: usize,
+    /// Rows of `Ax`, `As` and `b`.
+    pub inequality: usize,
+    /// Rows of `Ex`, `Es` and `f`.
+    pub equality: usize,
+    /// Slack variables (columns of `As`, `Es`, `Cs`; entries of `Ls`, `Us`).
+    pub slacks: usize,
+    /// Rows of `Cs`. [`Reservation::new`] gives one cost row per slack.
+    pub slack_cost: usize,
+}
+
+impl Reservation {
+    /// A reservation with one slack cost row per slack, as the seed's `ReserveSpace`.
+    pub fn new(objective: usize, inequality: usize, equality: usize, slacks: usize) -> Self {
+        Self {
+            objective,
+            inequality,
+            equality,
+            slacks,
+            slack_cost: slacks,
+        }
+    }
+
+    fn add(&mut self, other: Reservation) {
+        self.objective += other.objective;
+        self.inequality += other.inequality;
+        self.equality += other.equality;
+        self.slacks += other.slacks;
+        self.slack_cost += other.slack_cost;
+    }
+}
+
+/// The sizes of a whole tableau: `n` joint variables plus the summed reservations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Dims {
+    /// Number of joint variables `x`.
+    pub n: usize,
+    /// Total rows and slacks.
+    pub rows: Reservation,
+}
+
+impl Dims {
+    /// Number of slack variables `ns`.
+    pub fn ns(&self) -> usize {
+        self.rows.slacks
+    }
+    /// Number of decision variables `n + ns`.
+    pub fn variables(&self) -> usize {
+        self.n + self.rows.slacks
+    }
+}
+
+/// All blocks of one cycle's problem, sized by [`Tableau::allocate`].
+///
+/// Matrices are column-major (`nalgebra`); every block has exactly the rows the
+/// reservations asked for, and `As`, `Es`, `Cs` have one column per slack.
+#[derive(Debug, Clone)]
+pub struct Tableau {
+    n: usize,
+    allocated: Reservation,
+    cursor: Reservation,
+    generation: u64,
+    /// Objective matrix on the joints, `objective x n`.
+    pub cx: DMatrix<f64>,
+    /// Objective target, `objective`.
+    pub d: DVector<f64>,
+    /// Slack cost matrix, `slack_cost x ns`.
+    pub cs: DMatrix<f64>,
+    /// Inequality matrix on the joints, `inequality x n`.
+    pub ax: DMatrix<f64>,
+    /// Inequality matrix on the slacks, `inequality x ns`.
+    pub as_: DMatrix<f64>,
+    /// Inequality bounds, `inequality`.
+    pub b: DVector<f64>,
+    /// Equality matrix on the joints, `equality x n`.
+    pub ex: DMatrix<f64>,
+    /// Equality matrix on the slacks, `equality x ns`.
+    pub es: DMatrix<f64>,
+    /// Equality right-hand side, `equality`.
+    pub f: DVector<f64>,
+    /// Slack lower limits, `ns`; `-inf` for none.
+    pub ls: DVector<f64>,
+    /// Slack upper limits, `ns`; `+inf` for none.
+    pub us: DVector<f64>,
+}
+
+/// One fixture's piece of the tableau: mutable views of its own rows.
+///
+/// Every view comes zeroed (slack limits come as `-inf .. +inf`), so a fixture
+/// writes only its non-zero entries. `as_`, `es` and `cs` span all slack columns:
+/// a fixture coupling into a shared slack group writes the group's columns, which
+/// it addresses by slack index (see [`Piece::slacks`]).
+#[derive(Debug)]
+pub struct Piece<'a> {
+    /// Rows of `Cx`.
+    pub cx: DMatrixViewMut<'a, f64>,
+    /// Rows of `d`.
+    pub d: DVectorViewMut<'a, f64>,
+    /// Rows of `Cs` (all slack columns).
+    pub cs: DMatrixViewMut<'a, f64>,
+    /// Rows of `Ax`.
+    pub ax: DMatrixViewMut<'a, f64>,
+    /// Rows of `As` (all slack columns).
+    pub as_: DMatrixViewMut<'a, f64>,
+    /// Rows of `b`.
+    pub b: DVectorViewMut<'a, f64>,
+    /// Rows of `Ex`.
+    pub ex: DMatrixViewMut<'a, f64>,
+    /// Rows of `Es` (all slack columns).
+    pub es: DMatrixViewMut<'a, f64>,
+    /// Rows of `f`.
+    pub f: DVectorViewMut<'a, f64>,
+    /// Lower limits of this piece's own slacks.
+    pub ls: DVectorViewMut<'a, f64>,
+    /// Upper limits of this piece's own slacks.
+    pub us: DVectorViewMut<'a, f64>,
+    /// Where this piece sits in the tableau.
+    pub offsets: PieceOffsets,
+}
+
+/// The first row (or slack) of each block a piece covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PieceOffsets {
+    /// Index of the piece's first objective row.
+    pub objective: usize,
+    /// Index of the piece's first inequality row.
+    pub inequality: usize,
+    /// Index of the piece's first equality row.
+    pub equality: usize,
+    /// Index of the piece's first own slack.
+    pub slacks: usize,
+    /// Index of the piece's first slack cost row.
+    pub slack_cost: usize,
+    /// The sizes that were asked for.
+    pub size: Reservation,
+}
+
+impl PieceOffsets {
+    /// Column index (in `As`, `Es`, `Cs`) of the piece's own slack `k`.
+    pub fn slack(&self, k: usize) -> usize {
+        self.slacks + k
+    }
+    /// The range of the piece's own slack columns.
+    pub fn slacks(&self) -> Range<usize> {
+        self.slacks..self.slacks + self.size.slacks
+    }
+}
+
+/// Why the tableau refused a [`Tableau::piece`] call.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum PieceError {
+    /// The pieces handed out would exceed what was reserved before `allocate`.
+    #[error(
+        "piece exceeds the allocated tableau (asked {asked:?} at {at:?}, allocated {allocated:?}); reserve the same sizes before allocate()"
+    )]
+    Overrun {
+        /// The piece asked for.
+        asked: Reservation,
+        /// Where the cursor stood.
+        at: Reservation,
+        /// The allocated totals.
+        allocated: Reservation,
+    },
+    /// A tableau over a different number of joint variables was given.
+    #[error("tableau has {found} joint variables, this one {expected}")]
+    Columns {
+        /// This tableau's `n`.
+        expected: usize,
+        /// The other tableau's `n`.
+        found: usize,
+    },
+}
+
+impl Tableau {
+    /// An empty tableau over `n` joint variables.
+    pub fn new(n: usize) -> Self {
+        let z = |r, c| DMatrix::zeros(r, c);
+        Self {
+            n,
+            allocated: Reservation::default(),
+            cursor: Reservation::default(),
+            generation: 0,
+            cx: z(0, n),
+            d: DVector::zeros(0),
+            cs: z(0, 0),
+            ax: z(0, n),
+            as_: z(0, 0),
+            b: DVector::zeros(0),
+            ex: z(0, n),
+            es: z(0, 0),
+            f: DVector::zeros(0),
+            ls: DVector::zeros(0),
+            us: DVector::zeros(0),
+        }
+    }
+
+    /// Number of joint variables.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The allocated sizes.
+    pub fn dims(&self) -> Dims {
+        Dims {
+            n: self.n,
+            rows: self.allocated,
+        }
+    }
+
+    /// Increases each time [`Tableau::allocate`] actually changes a size; solvers
+    /// compare it to know when to resize their workspace.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// Sets every index back to zero (the seed's `ResetIndices`).
+    pub fn reset_indices(&mut self) {
+        self.cursor = Reservation::default();
+    }
+
+    /// Advances the indices by one fixture's needs (the seed's `ReserveSpace`).
+    pub fn reserve(&mut self, size: Reservation) {
+        self.cursor.add(size);
+    }
+
+    /// The sizes reserved since the last [`Tableau::reset_indices`].
+    pub fn reserved(&self) -> Reservation {
+        self.cursor
+    }
+
+    /// Resizes every block to the reserved indices. Does nothing, and allocates
+    /// nothing, when the sizes are those of the previous call.
+    ///
+    /// Returns `true` when a size changed.
+    pub fn allocate(&mut self) -> bool {
+        if self.cursor == self.allocated {
+            return false;
+        }
+        let (n, r) = (self.n, self.cursor);
+        self.cx = DMatrix::zeros(r.objective, n);
+        self.d = DVector::zeros(r.objective);
+        self.cs = DMatrix::zeros(r.slack_cost, r.slacks);
+        self.ax = DMatrix::zeros(r.inequality, n);
+        self.as_ = DMatrix::zeros(r.inequality, r.slacks);
+        self.b = DVector::zeros(r.inequality);
+        self.ex = DMatrix::zeros(r.equality, n);
+        self.es = DMatrix::zeros(r.equality, r.slacks);
+        self.f = DVector::zeros(r.equality);
+        self.ls = DVector::from_element(r.slacks, f64::NEG_INFINITY);
+        self.us = DVector::from_element(r.slacks, f64::INFINITY);
+        self.allocated = r;
+        self.generation += 1;
+        true
+    }
+
+    /// Hands out the next piece of `size` (the seed's `SetRefs`), zeroed, and
+    /// advances the indices.
+    pub fn piece(&mut self, size: Reservation) -> Result<Piece<'_>, PieceError> {
+        let at = self.cursor;
+        let mut end = at;
+        end.add(size);
+        let a = self.allocated;
+        if end.objective > a.objective
+            || end.inequality > a.inequality
+            || end.equality > a.equality
+            || end.slacks > a.slacks
+            || end.slack_cost > a.slack_cost
+        {
+            return Err(PieceError::Overrun {
+                asked: size,
+                at,
+                allocated: a,
+            });
+        }
+        self.cursor = end;
+        let mut piece = Piece {
+            cx: self.cx.rows_mut(at.objective, size.objective),
+            d: self.d.rows_mut(at.objective, size.objective),
+            cs: self.cs.rows_mut(at.slack_cost, size.slack_cost),
+            ax: self.ax.rows_mut(at.inequality, size.inequality),
+            as_: self.as_.rows_mut(at.inequality, size.inequality),
+            b: self.b.rows_mut(at.inequality, size.inequality),
+            ex: self.ex.rows_mut(at.equality, size.equality),
+            es: self.es.rows_mut(at.equality, size.equality),
+            f: self.f.rows_mut(at.equality, size.equality),
+            ls: self.ls.rows_mut(at.slacks, size.slacks),
+            us: self.us.rows_mut(at.slacks, size.slacks),
+            offsets: PieceOffsets {
+                objective: at.objective,
+                inequality: at.inequality,
+                equality: at.equality,
+                slacks: at.slacks,
+                slack_cost: at.slack_cost,
+                size,
+            },
+        };
+        piece.clear();
+        Ok(piece)
+    }
+}
+
+impl Piece<'_> {
+    /// Copies another tableau's rows `[offsets, offsets + size)` into this piece.
+    pub fn copy_rows_from(&mut self, src: &Tableau) {
+        let o = self.offsets;
+        let r = o.size;
+        self.cx.copy_from(&src.cx.rows(o.objective, r.objective));
+        self.d.copy_from(&src.d.rows(o.objective, r.objective));
+        self.cs.copy_from(&src.cs.rows(o.slack_cost, r.slack_cost));
+        self.ax.copy_from(&src.ax.rows(o.inequality, r.inequality));
+        self.as_.copy_from(&src.as_.rows(o.inequality, r.inequality));
+        self.b.copy_from(&src.b.rows(o.inequality, r.inequality));
+        self.ex.copy_from(&src.ex.rows(o.equality, r.equality));
+        self.es.copy_from(&src.es.rows(o.equality, r.equality));
+        self.f.copy_from(&src.f.rows(o.equality, r.equality));
+        self.ls.copy_from(&src.ls.rows(o.slacks, r.slacks));
+        self.us.copy_from(&src.us.rows(o.slacks, r.slacks));
+    }
+
+    fn clear(&mut self) {
+        self.cx.fill(0.0);
+        self.d.fill(0.0);
+        self.cs.fill(0.0);
+        self.ax.fill(0.0);
+        self.as_.fill(0.0);
+        self.b.fill(0.0);
+        self.ex.fill(0.0);
+        self.es.fill(0.0);
+        self.f.fill(0.0);
+        self.ls.fill(f64::NEG_INFINITY);
+        self.us.fill(f64::INFINITY);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn allocate_only_resizes_when_sizes_change() {
+        let mut t = Tableau::new(3);
+        t.reset_indices();
+        t.reserve(Reservation::new(2, 1, 0, 1));
+        t.reserve(Reservation::new(1, 2, 1, 0));
+        assert!(t.allocate());
+        assert_eq!(t.cx.shape(), (3, 3));
+        assert_eq!(t.as_.shape(), (3, 1));
+        assert_eq!(t.ex.shape(), (1, 3));
+        let g = t.generation();
+        t.reset_indices();
+        t.reserve(Reservation::new(2, 1, 0, 1));
+        t.reserve(Reservation::new(1, 2, 1, 0));
+        assert!(!t.allocate());
+        assert_eq!(t.generation(), g);
+    }
+
+    #[test]
+    fn pieces_cover_consecutive_rows_and_may_couple_foreign_slacks() {
+        let mut t = Tableau::new(2);
+        let a = Reservation::new(1, 1, 0, 1);
+        let b = Reservation::new(0, 2, 0, 0);
+        t.reset_indices();
+        t.reserve(a);
+        t.reserve(b);
+        t.allocate();
+        t.reset_indices();
+        let p = t.piece(a).unwrap();
+        let own = p.offsets.slack(0);
+        drop(p);
+        let mut q = t.piece(b).unwrap();
+        assert_eq!(q.offsets.inequality, 1);
+        q.as_[(1, own)] = -1.0;
+        q.b[1] = 0.5;
+        assert_eq!(t.as_[(2, 0)], -1.0);
+        assert_eq!(t.b[2], 0.5);
+        assert!(t.piece(Reservation::new(0, 1, 0, 0)).is_err());
+    }
+
+    #[test]
+    fn pieces_come_zeroed() {
+        let mut t = Tableau::new(2);
+        let r = Reservation::new(1, 1, 0, 1);
+        t.reset_indices();
+        t.reserve(r);
+        t.allocate();
+        t.reset_indices();
+        t.piece(r).unwrap().ax.fill(7.0);
+        t.reset_indices();
+        let p = t.piece(r).unwrap();
+        assert_eq!(p.ax[(0, 1)], 0.0);
+        assert_eq!(p.ls[0], f64::NEG_INFINITY);
+    }
+}

@@ -1,0 +1,108 @@
+//! Entry checks run before every solve, and the objective evaluation shared by
+//! all backends. Both walk the tableau once and allocate nothing.
+
+use super::status::{Block, Defect, Malformed};
+use super::tableau::Tableau;
+use nalgebra::{DMatrix, DVector};
+
+/// Finds the first NaN or infinite entry (in block order `Cx d Cs Ax As b Ex Es f`),
+/// or a slack whose limits are NaN, cross, or leave no room (`Ls = +inf`, `Us = -inf`).
+pub fn check(t: &Tableau) -> Result<(), Malformed> {
+    matrix(Block::Cx, &t.cx)?;
+    vector(Block::D, &t.d)?;
+    matrix(Block::Cs, &t.cs)?;
+    matrix(Block::Ax, &t.ax)?;
+    matrix(Block::As, &t.as_)?;
+    vector(Block::B, &t.b)?;
+    matrix(Block::Ex, &t.ex)?;
+    matrix(Block::Es, &t.es)?;
+    vector(Block::F, &t.f)?;
+    for (j, (&lo, &up)) in t.ls.iter().zip(t.us.iter()).enumerate() {
+        let bad = |block, defect| Malformed {
+            block,
+            row: j,
+            column: None,
+            defect,
+        };
+        if lo.is_nan() {
+            return Err(bad(Block::Ls, Defect::NaN));
+        }
+        if up.is_nan() {
+            return Err(bad(Block::Us, Defect::NaN));
+        }
+        if lo == f64::INFINITY {
+            return Err(bad(Block::Ls, Defect::Infinite));
+        }
+        if up == f64::NEG_INFINITY {
+            return Err(bad(Block::Us, Defect::Infinite));
+        }
+        if lo > up {
+            return Err(bad(
+                Block::Ls,
+                Defect::BoundsCrossed {
+                    lower: lo,
+                    upper: up,
+                },
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn defect(v: f64) -> Option<Defect> {
+    if v.is_nan() {
+        Some(Defect::NaN)
+    } else if v.is_infinite() {
+        Some(Defect::Infinite)
+    } else {
+        None
+    }
+}
+
+fn matrix(block: Block, m: &DMatrix<f64>) -> Result<(), Malformed> {
+    // A sum is finite exactly when every term is; the slow search runs only on failure.
+    if m.iter().sum::<f64>().is_finite() {
+        return Ok(());
+    }
+    for (c, col) in m.column_iter().enumerate() {
+        for (r, &v) in col.iter().enumerate() {
+            if let Some(defect) = defect(v) {
+                return Err(Malformed {
+                    block,
+                    row: r,
+                    column: Some(c),
+                    defect,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn vector(block: Block, v: &DVector<f64>) -> Result<(), Malformed> {
+    for (r, &x) in v.iter().enumerate() {
+        if let Some(defect) = defect(x) {
+            return Err(Malformed {
+                block,
+                row: r,
+                column: None,
+                defect,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `||Cx x - d||^2 + ||Cs s||^2`.
+pub fn objective(t: &Tableau, x: &DVector<f64>, s: &DVector<f64>) -> f64 {
+    let mut total = 0.0;
+    for i in 0..t.cx.nrows() {
+        let r = t.cx.row(i).iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>() - t.d[i];
+        total += r * r;
+    }
+    for i in 0..t.cs.nrows() {
+        let r: f64 = t.cs.row(i).iter().zip(s.iter()).map(|(a, b)| a * b).sum();
+        total += r * r;
+    }
+    total
+}
