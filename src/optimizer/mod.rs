@@ -74,6 +74,7 @@ pub struct ControlOptimizer {
     tableau: Tableau,
     backend: Box<dyn Backend>,
     solution: Solution,
+    residual: nalgebra::DVector<f64>,
 }
 
 impl std::fmt::Debug for ControlOptimizer {
@@ -97,6 +98,7 @@ impl ControlOptimizer {
             tableau: Tableau::new(n),
             backend,
             solution: Solution::new(n, 0, 0, 0),
+            residual: nalgebra::DVector::zeros(0),
         }
     }
 
@@ -125,6 +127,7 @@ impl ControlOptimizer {
         self.backend.resize(dims);
         let r = dims.rows;
         self.solution.resize(dims.n, r.slacks, r.inequality, r.equality);
+        self.residual = nalgebra::DVector::zeros(r.objective.max(r.slack_cost));
         true
     }
 
@@ -181,7 +184,7 @@ impl ControlOptimizer {
         } else {
             self.backend.solve(t, out);
         }
-        out.objective = validate::objective(t, &out.x, &out.s);
+        out.objective = validate::objective(t, &out.x, &out.s, &mut self.residual);
         out
     }
 }

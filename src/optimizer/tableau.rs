@@ -112,8 +112,9 @@ pub struct Tableau {
 
 /// One fixture's piece of the tableau: mutable views of its own rows.
 ///
-/// Every view comes zeroed (slack limits come as `-inf .. +inf`), so a fixture
-/// writes only its non-zero entries. `as_`, `es` and `cs` span all slack columns:
+/// Every view comes zeroed (slack limits come as `-inf .. +inf`): the first piece
+/// after [`Tableau::reset_indices`] clears the whole tableau, so a fixture writes
+/// only its non-zero entries. `as_`, `es` and `cs` span all slack columns:
 /// a fixture coupling into a shared slack group writes the group's columns, which
 /// it addresses by slack index (see [`Piece::slacks`]).
 #[derive(Debug)]
@@ -298,8 +299,13 @@ impl Tableau {
                 allocated: a,
             });
         }
+        if at == Reservation::default() {
+            // The first piece of a fill pass clears the whole tableau in one
+            // contiguous sweep; later pieces then find their rows zeroed.
+            self.clear();
+        }
         self.cursor = end;
-        let mut piece = Piece {
+        Ok(Piece {
             cx: self.cx.rows_mut(at.objective, size.objective),
             d: self.d.rows_mut(at.objective, size.objective),
             cs: self.cs.rows_mut(at.slack_cost, size.slack_cost),
@@ -319,9 +325,25 @@ impl Tableau {
                 slack_cost: at.slack_cost,
                 size,
             },
-        };
-        piece.clear();
-        Ok(piece)
+        })
+    }
+
+    fn clear(&mut self) {
+        for m in [
+            &mut self.cx,
+            &mut self.cs,
+            &mut self.ax,
+            &mut self.as_,
+            &mut self.ex,
+            &mut self.es,
+        ] {
+            m.as_mut_slice().fill(0.0);
+        }
+        for v in [&mut self.d, &mut self.b, &mut self.f] {
+            v.as_mut_slice().fill(0.0);
+        }
+        self.ls.as_mut_slice().fill(f64::NEG_INFINITY);
+        self.us.as_mut_slice().fill(f64::INFINITY);
     }
 }
 
@@ -341,20 +363,6 @@ impl Piece<'_> {
         self.f.copy_from(&src.f.rows(o.equality, r.equality));
         self.ls.copy_from(&src.ls.rows(o.slacks, r.slacks));
         self.us.copy_from(&src.us.rows(o.slacks, r.slacks));
-    }
-
-    fn clear(&mut self) {
-        self.cx.fill(0.0);
-        self.d.fill(0.0);
-        self.cs.fill(0.0);
-        self.ax.fill(0.0);
-        self.as_.fill(0.0);
-        self.b.fill(0.0);
-        self.ex.fill(0.0);
-        self.es.fill(0.0);
-        self.f.fill(0.0);
-        self.ls.fill(f64::NEG_INFINITY);
-        self.us.fill(f64::INFINITY);
     }
 }
 

@@ -60,8 +60,8 @@ fn defect(v: f64) -> Option<Defect> {
 }
 
 fn matrix(block: Block, m: &DMatrix<f64>) -> Result<(), Malformed> {
-    // A sum is finite exactly when every term is; the slow search runs only on failure.
-    if m.iter().sum::<f64>().is_finite() {
+    // A sum is finite when every term is; the slow search runs only when it is not.
+    if m.as_slice().iter().sum::<f64>().is_finite() {
         return Ok(());
     }
     for (c, col) in m.column_iter().enumerate() {
@@ -93,16 +93,22 @@ fn vector(block: Block, v: &DVector<f64>) -> Result<(), Malformed> {
     Ok(())
 }
 
-/// `||Cx x - d||^2 + ||Cs s||^2`.
-pub fn objective(t: &Tableau, x: &DVector<f64>, s: &DVector<f64>) -> f64 {
-    let mut total = 0.0;
-    for i in 0..t.cx.nrows() {
-        let r = t.cx.row(i).iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>() - t.d[i];
-        total += r * r;
+/// `||Cx x - d||^2 + ||Cs s||^2`, using `residual` (resized if needed) as scratch.
+pub fn objective(
+    t: &Tableau,
+    x: &DVector<f64>,
+    s: &DVector<f64>,
+    residual: &mut DVector<f64>,
+) -> f64 {
+    let rows = t.cx.nrows().max(t.cs.nrows());
+    if residual.len() < rows {
+        *residual = DVector::zeros(rows);
     }
-    for i in 0..t.cs.nrows() {
-        let r: f64 = t.cs.row(i).iter().zip(s.iter()).map(|(a, b)| a * b).sum();
-        total += r * r;
-    }
-    total
+    let mut r = residual.rows_mut(0, t.cx.nrows());
+    r.copy_from(&t.d);
+    r.gemv(1.0, &t.cx, x, -1.0);
+    let task = r.norm_squared();
+    let mut r = residual.rows_mut(0, t.cs.nrows());
+    r.gemv(1.0, &t.cs, s, 0.0);
+    task + r.norm_squared()
 }

@@ -9,9 +9,11 @@
 //! ```
 //!
 //! The first `q` columns of `J` span `H^{-1}`-weighted directions of the active
-//! normals, the remaining `N - q` span their null space. Adding or dropping a
-//! constraint is a sequence of Givens rotations on `J`'s columns (`O(N^2)` each),
-//! never a refactorisation.
+//! normals, the remaining `N - q` span their null space. Adding a constraint is
+//! one Householder reflection of the null-space columns, dropping one a sequence
+//! of Givens rotations; both are `O(N^2)`, never a refactorisation.
+
+use super::factor::axpy;
 
 /// The working set: members, their multipliers and the `J`, `R` factors.
 #[derive(Debug, Clone, Default)]
@@ -56,20 +58,28 @@ impl ActiveSet {
     }
 
     /// Appends constraint `k` whose normal `n` gives `d = J' n`, with multiplier `u`.
-    /// Rotates `d[q..]` onto `d[q]`, applying the same rotations to `J`'s columns,
-    /// and stores `d[..=q]` as `R`'s new column.
-    pub fn add(&mut self, k: usize, sign: f64, u: f64, d: &mut [f64]) {
+    ///
+    /// One Householder reflection `P = I - v v' / beta` on `J`'s null-space columns
+    /// `J_2` maps `d_2 = d[q..]` onto `mu e_1`. Because `J_2 d_2` is the primal step
+    /// already at hand, `J_2 v = step - mu J[:, q]` costs `O(N)` and the update
+    /// `J_2 <- J_2 - (J_2 v) v' / beta` is `N (N - q)` multiply-adds. `d[..=q]` then
+    /// becomes `R`'s new column. `step` is consumed.
+    pub fn add(&mut self, k: usize, sign: f64, u: f64, d: &mut [f64], step: &mut [f64], null2: f64) {
         let (n, q) = (self.dim, self.len());
-        for i in (q + 1..n).rev() {
-            let (a, b) = (d[i - 1], d[i]);
-            if b == 0.0 {
-                continue;
+        if q + 1 < n {
+            let d0 = d[q];
+            let mu = if d0 >= 0.0 { -null2.sqrt() } else { null2.sqrt() };
+            let beta = null2 - mu * d0;
+            if beta > 0.0 {
+                let tail = &mut self.j[q * n..];
+                axpy(-mu, &tail[..n], step);
+                for (c, col) in tail.chunks_exact_mut(n).enumerate() {
+                    let vc = if c == 0 { d0 - mu } else { d[q + c] };
+                    axpy(-vc / beta, step, col);
+                }
+                d[q] = mu;
+                d[q + 1..].fill(0.0);
             }
-            let h = (a * a + b * b).sqrt();
-            let (c, s) = (a / h, b / h);
-            d[i - 1] = h;
-            d[i] = 0.0;
-            rotate_columns(&mut self.j, n, i - 1, i, c, s);
         }
         self.r[q * n..q * n + q + 1].copy_from_slice(&d[..=q]);
         self.members.push(k);
@@ -78,8 +88,9 @@ impl ActiveSet {
     }
 
     /// Removes the member at position `pos`, restoring `R` to triangular form by
-    /// rotations on rows of `R` (columns of `J`).
-    pub fn drop_at(&mut self, pos: usize) {
+    /// rotations on rows of `R` (columns of `J`). The same rotations are applied to
+    /// `d`, so that `d = J' n` stays true for the normal being entered.
+    pub fn drop_at(&mut self, pos: usize, d: &mut [f64]) {
         let (n, q) = (self.dim, self.len());
         // Shift R's columns left over the removed one.
         for c in pos..q - 1 {
@@ -102,21 +113,26 @@ impl ActiveSet {
                 self.r[col * n + c + 1] = -sn * x + cs * y;
             }
             rotate_columns(&mut self.j, n, c, c + 1, cs, sn);
+            let (x, y) = (d[c], d[c + 1]);
+            d[c] = cs * x + sn * y;
+            d[c + 1] = -sn * x + cs * y;
         }
         self.members.remove(pos);
         self.u.remove(pos);
         self.sign.remove(pos);
     }
 
-    /// `out = R^{-1} d[..q]` by back substitution.
+    /// `out = R^{-1} d[..q]` by column-oriented back substitution.
     pub fn solve_r(&self, d: &[f64], out: &mut [f64]) {
         let (n, q) = (self.dim, self.len());
+        out[..q].copy_from_slice(&d[..q]);
         for i in (0..q).rev() {
-            let mut v = d[i];
-            for c in i + 1..q {
-                v -= self.r[c * n + i] * out[c];
+            let col = &self.r[i * n..i * n + i + 1];
+            let v = out[i] / col[i];
+            out[i] = v;
+            for (o, r) in out[..i].iter_mut().zip(&col[..i]) {
+                *o -= v * r;
             }
-            out[i] = v / self.r[i * n + i];
         }
     }
 }

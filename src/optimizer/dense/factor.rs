@@ -1,5 +1,5 @@
 //! Dense kernels on column-major `N x N` slices: the damped normal matrix,
-//! its Cholesky factor and the inverse transpose `J = L^{-T}` that the dual
+//! its Cholesky factor and the inverse `J = R^{-1} = L^{-T}` that the dual
 //! active-set method starts from. None of them allocates.
 
 /// Writes the upper triangle of `H = C'C` for a column-major `m x k` block `c`
@@ -14,69 +14,75 @@ pub fn gram_into(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize, k:
     }
 }
 
-/// In-place Cholesky `H = L L'` of a symmetric positive definite matrix given by its
-/// upper triangle. On success the lower triangle (with the diagonal) holds `L`.
+/// In-place Cholesky `H = R'R` of a symmetric positive definite matrix given by its
+/// upper triangle; on success the upper triangle holds `R` (so `L = R'`).
+/// Column-major storage keeps every inner product on contiguous columns.
 /// Returns `false` when a pivot is not positive.
 pub fn cholesky(h: &mut [f64], n: usize) -> bool {
     for j in 0..n {
-        // Mirror column j of the upper triangle into row j of the lower one.
-        for i in j + 1..n {
-            h[j * n + i] = h[i * n + j];
+        let (done, rest) = h.split_at_mut(j * n);
+        let col_j = &mut rest[..n];
+        for i in 0..j {
+            // R[i][j] = (H[i][j] - sum_{k<i} R[k][i] R[k][j]) / R[i][i]
+            let col_i = &done[i * n..i * n + n];
+            let v = col_j[i] - dot(&col_i[..i], &col_j[..i]);
+            col_j[i] = v / col_i[i];
         }
-    }
-    for j in 0..n {
-        let mut pivot = h[j * n + j];
-        for k in 0..j {
-            let l = h[k * n + j];
-            pivot -= l * l;
-        }
+        let pivot = col_j[j] - dot(&col_j[..j], &col_j[..j]);
         if pivot.is_nan() || pivot <= 0.0 {
             return false;
         }
-        let ljj = pivot.sqrt();
-        h[j * n + j] = ljj;
-        for i in j + 1..n {
-            let mut v = h[j * n + i];
-            for k in 0..j {
-                v -= h[k * n + i] * h[k * n + j];
-            }
-            h[j * n + i] = v / ljj;
-        }
+        col_j[j] = pivot.sqrt();
     }
     true
 }
 
-/// Writes `J = L^{-T}` (upper triangular) for the lower-triangular `L` in `l`.
-pub fn inverse_transpose(l: &[f64], j: &mut [f64], n: usize) {
+/// Writes `J = R^{-1}` (upper triangular; `J = L^{-T}` for `L = R'`) for the
+/// upper-triangular `R` in `r`.
+pub fn inverse_upper(r: &[f64], j: &mut [f64], n: usize) {
     j.fill(0.0);
-    // Column c of L^{-1} solves L y = e_c; it becomes row c of J.
     for c in 0..n {
-        for r in c..n {
-            let mut v = if r == c { 1.0 } else { 0.0 };
-            for k in c..r {
-                v -= l[k * n + r] * j[k * n + c];
+        // Column c of R^{-1} solves R y = e_c; y vanishes below row c.
+        let y = &mut j[c * n..c * n + c + 1];
+        y[c] = 1.0;
+        for k in (0..=c).rev() {
+            let yk = y[k] / r[k * n + k];
+            y[k] = yk;
+            let rk = &r[k * n..k * n + k];
+            for (yi, ri) in y[..k].iter_mut().zip(rk) {
+                *yi -= yk * ri;
             }
-            // j[r * n + c] holds (L^{-1})[r][c] = J[c][r].
-            j[r * n + c] = v / l[r * n + r];
         }
     }
 }
 
-/// Dot product of two equal-length slices.
+/// Dot product of two equal-length slices, in four independent lanes.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0; 4];
-    let chunks = a.len() / 4;
-    for k in 0..chunks {
+    let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ac
+        .remainder()
+        .iter()
+        .zip(bc.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ac.zip(bc) {
         for l in 0..4 {
-            acc[l] += a[4 * k + l] * b[4 * k + l];
+            acc[l] += x[l] * y[l];
         }
     }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for k in 4 * chunks..a.len() {
-        s += a[k] * b[k];
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// `y += alpha x`.
+#[inline]
+pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
     }
-    s
 }
 
 #[cfg(test)]
@@ -84,7 +90,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn inverse_transpose_times_factor_is_identity() {
+    fn inverse_factor_whitens_the_matrix() {
         let n = 4;
         let c: Vec<f64> = (0..5 * n).map(|k| ((k * 37 % 11) as f64) - 5.0).collect();
         let mut h = vec![0.0; n * n];
@@ -100,7 +106,7 @@ mod tests {
             .collect();
         assert!(cholesky(&mut h, n));
         let mut j = vec![0.0; n * n];
-        inverse_transpose(&h, &mut j, n);
+        inverse_upper(&h, &mut j, n);
         // J' H J = I
         for a in 0..n {
             for b in 0..n {

@@ -30,7 +30,7 @@ use super::damping;
 use super::status::{Infeasibility, Row, Solution, Status};
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
-use factor::{cholesky, dot, gram_into, inverse_transpose};
+use factor::{axpy, cholesky, dot, gram_into, inverse_upper};
 
 /// Options of the dense backend.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,6 +59,10 @@ impl Default for DenseSettings {
 /// null space is below this fraction of its norm (in the `H^{-1}` metric).
 const DEPENDENT: f64 = 1e-10;
 
+/// Below this many entries in the dense rows, recomputing every slack with one
+/// vectorised sweep is cheaper than screening rows one by one.
+const SWEEP: usize = 1024;
+
 /// The dense dual active-set backend.
 #[derive(Debug, Clone, Default)]
 pub struct DenseSolver {
@@ -68,6 +72,15 @@ pub struct DenseSolver {
     h: Vec<f64>,
     /// Normals of the equality and inequality rows, one column each, normalised.
     normals: Vec<f64>,
+    /// The same rows as a `rows x N` column-major matrix, for violations `N'z`.
+    rows_t: Vec<f64>,
+    /// Slack `n_k'z - b_k` of every row when last computed, and the path length
+    /// `moved` had then. Since `|n_k| = 1`, a row's slack changes by at most the
+    /// distance `z` travelled, so rows with `slack > moved - moved_at` are skipped
+    /// without a product (safe screening).
+    viol: Vec<f64>,
+    moved_at: Vec<f64>,
+    moved: f64,
     /// Right-hand side of every constraint in normalised `>=` form.
     rhs: Vec<f64>,
     /// Row norm of every constraint; 0 marks a row that can never bind.
@@ -174,7 +187,7 @@ impl DenseSolver {
         if !cholesky(&mut self.h, nv) {
             return false;
         }
-        inverse_transpose(&self.h, &mut self.active.j, nv);
+        inverse_upper(&self.h, &mut self.active.j, nv);
 
         // z0 = H^{-1} C'd = J (J' C'd); C'd has no slack part.
         let (cx, d) = (t.cx.as_slice(), t.d.as_slice());
@@ -189,41 +202,47 @@ impl DenseSolver {
         }
         self.z.fill(0.0);
         for c in 0..nv {
-            let dc = self.d[c];
-            for (zr, jr) in self.z.iter_mut().zip(&j[c * nv..(c + 1) * nv]) {
-                *zr += jr * dc;
-            }
+            axpy(self.d[c], &j[c * nv..(c + 1) * nv], &mut self.z);
         }
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b.
-        let me = self.me();
-        let blocks = [
-            (&t.ex, &t.es, &t.f, 1.0, 0),
-            (&t.ax, &t.as_, &t.b, -1.0, me),
-        ];
-        for (mx, ms, rhs, sign, first) in blocks {
-            let m = mx.nrows();
-            for i in 0..m {
-                let k = first + i;
-                let col = &mut self.normals[k * nv..(k + 1) * nv];
-                for c in 0..n {
-                    col[c] = mx[(i, c)];
-                }
-                for c in 0..ns {
-                    col[n + c] = ms[(i, c)];
-                }
-                let norm = dot(col, col).sqrt();
-                self.scale[k] = norm;
-                if norm > 0.0 {
-                    let inv = sign / norm;
-                    col.iter_mut().for_each(|v| *v *= inv);
-                    self.rhs[k] = rhs[i] * inv;
-                } else {
-                    self.rhs[k] = rhs[i] * sign;
-                }
+        let (me, md) = (self.me(), self.dense_rows());
+        let mi = md - me;
+        for c in 0..nv {
+            let col = &mut self.rows_t[c * md..(c + 1) * md];
+            let (eq, ineq) = col.split_at_mut(me);
+            let (src_e, src_i) = if c < n {
+                (&t.ex.as_slice()[c * me..(c + 1) * me], &t.ax.as_slice()[c * mi..(c + 1) * mi])
+            } else {
+                let c = c - n;
+                (&t.es.as_slice()[c * me..(c + 1) * me], &t.as_.as_slice()[c * mi..(c + 1) * mi])
+            };
+            eq.copy_from_slice(src_e);
+            ineq.iter_mut().zip(src_i).for_each(|(v, s)| *v = -s);
+        }
+        self.viol[..md].fill(0.0);
+        for c in 0..nv {
+            for (acc, v) in self.viol[..md].iter_mut().zip(&self.rows_t[c * md..(c + 1) * md]) {
+                *acc += v * v;
             }
         }
-        let md = self.dense_rows();
+        let rhs_e = t.f.as_slice().iter();
+        let rhs_i = t.b.as_slice().iter().map(|b| -b);
+        for (k, rhs) in rhs_e.copied().chain(rhs_i).enumerate() {
+            let norm = self.viol[k].sqrt();
+            self.scale[k] = norm;
+            // Zero rows keep their raw right-hand side; `solve` decides on them.
+            let inv = if norm > 0.0 { 1.0 / norm } else { 1.0 };
+            self.viol[k] = inv;
+            self.rhs[k] = rhs * inv;
+        }
+        for c in 0..nv {
+            let col = &mut self.rows_t[c * md..(c + 1) * md];
+            col.iter_mut().zip(&self.viol[..md]).for_each(|(v, inv)| *v *= inv);
+            for (k, &v) in col.iter().enumerate() {
+                self.normals[k * nv + c] = v;
+            }
+        }
         for j in 0..ns {
             let (lo, up) = (t.ls[j], t.us[j]);
             self.rhs[md + j] = lo;
@@ -234,24 +253,58 @@ impl DenseSolver {
         true
     }
 
+    /// Slacks `n_k'z - b_k` of every row at the current iterate, in one sweep.
+    fn all_slacks(&mut self) {
+        let (nv, md) = (self.dims.variables(), self.dense_rows());
+        let v = &mut self.viol[..md];
+        v.iter_mut().zip(&self.rhs[..md]).for_each(|(v, b)| *v = -b);
+        for c in 0..nv {
+            axpy(self.z[c], &self.rows_t[c * md..(c + 1) * md], v);
+        }
+        for k in md..self.rows() {
+            self.viol[k] = self.normal_dot(k, &self.z) - self.rhs[k];
+        }
+        self.moved = 0.0;
+        self.moved_at.fill(0.0);
+    }
+
+    /// The slack of row `k` if it may be violated, refreshed; `None` when the
+    /// screening bound or the refreshed value shows it holds.
+    fn violation(&mut self, k: usize) -> Option<f64> {
+        if self.in_set[k] || self.scale[k] == 0.0 {
+            return None;
+        }
+        let tol = self.tolerance(k);
+        let drift = self.moved - self.moved_at[k];
+        if self.viol[k] - drift >= -tol {
+            return None;
+        }
+        if drift == 0.0 {
+            return Some(self.viol[k]);
+        }
+        let s = self.normal_dot(k, &self.z) - self.rhs[k];
+        self.viol[k] = s;
+        self.moved_at[k] = self.moved;
+        (s < -tol).then_some(s)
+    }
+
     /// The constraint to add next: a warm-start member if one is violated, else the
     /// most violated inequality.
-    fn pick(&self, warm: bool) -> Option<usize> {
-        let violated = |k: usize| {
-            if self.in_set[k] || self.scale[k] == 0.0 {
-                return None;
-            }
-            let s = self.normal_dot(k, &self.z) - self.rhs[k];
-            (s < -self.tolerance(k)).then_some(s)
-        };
+    fn pick(&mut self, warm: bool) -> Option<usize> {
+        if self.dense_rows() * self.dims.variables() <= SWEEP {
+            self.all_slacks();
+        }
         if warm {
-            if let Some(&k) = self.warm.iter().find(|&&k| violated(k).is_some()) {
-                return Some(k);
+            for i in 0..self.warm.len() {
+                let k = self.warm[i];
+                if self.violation(k).is_some() {
+                    return Some(k);
+                }
             }
         }
         let mut best: Option<(usize, f64)> = None;
         for k in self.me()..self.rows() {
-            if let Some(s) = violated(k) {
+            if let Some(s) = self.violation(k) {
                 if best.is_none_or(|(_, b)| s < b) {
                     best = Some((k, s));
                 }
@@ -267,27 +320,26 @@ impl DenseSolver {
         let sign = if equality && slack > 0.0 { -1.0 } else { 1.0 };
         slack *= sign;
         let mut up = 0.0;
+        // After a drop, `d` and the step are updated by the drop's rotations
+        // (O(N)) instead of being recomputed (O(N^2)).
+        let mut fresh = true;
+        let (mut null2, mut full2) = (0.0, 0.0);
         loop {
             *iterations += 1;
             if *iterations > cap {
                 return Entry::Capped;
             }
-            self.load_d(k, sign);
             let q = self.active.len();
-            // Primal step direction z = J_2 d_2 and its length along n_k.
-            self.step.fill(0.0);
-            let mut null2 = 0.0;
-            let mut full2 = 0.0;
-            for c in 0..nv {
-                let dc = self.d[c];
-                full2 += dc * dc;
-                if c >= q {
-                    null2 += dc * dc;
-                    let jc = &self.active.j[c * nv..(c + 1) * nv];
-                    for (sr, jr) in self.step.iter_mut().zip(jc) {
-                        *sr += jr * dc;
-                    }
+            if fresh {
+                self.load_d(k, sign);
+                // Primal step direction z = J_2 d_2 and its length along n_k.
+                self.step.fill(0.0);
+                full2 = dot(&self.d, &self.d);
+                null2 = dot(&self.d[q..], &self.d[q..]);
+                for c in q..nv {
+                    axpy(self.d[c], &self.active.j[c * nv..(c + 1) * nv], &mut self.step);
                 }
+                fresh = false;
             }
             self.active.solve_r(&self.d, &mut self.rv);
             // Partial (dual) step: the first inequality member whose multiplier hits 0.
@@ -317,19 +369,25 @@ impl DenseSolver {
             }
             up += t;
             if !dependent {
-                for (zr, sr) in self.z.iter_mut().zip(&self.step) {
-                    *zr += t * sr;
-                }
+                axpy(t, &self.step, &mut self.z);
+                self.moved += t * dot(&self.step, &self.step).sqrt();
                 slack += t * null2;
             }
             if t2 <= t1 {
-                self.active.add(k, sign, up, &mut self.d);
+                self.active.add(k, sign, up, &mut self.d, &mut self.step, null2);
                 self.in_set[k] = true;
                 return Entry::Added;
             }
-            let pos = leave.expect("a finite partial step names a member");
+            let Some(pos) = leave else {
+                return Entry::Infeasible;
+            };
             self.in_set[self.active.members[pos]] = false;
-            self.active.drop_at(pos);
+            self.active.drop_at(pos, &mut self.d);
+            // Column q - 1 of J joins the null space.
+            let c = q - 1;
+            let dc = self.d[c];
+            null2 += dc * dc;
+            axpy(dc, &self.active.j[c * nv..(c + 1) * nv], &mut self.step);
         }
     }
 
@@ -393,6 +451,9 @@ impl Backend for DenseSolver {
         let rows = self.rows();
         self.h = vec![0.0; nv * nv];
         self.normals = vec![0.0; self.dense_rows() * nv];
+        self.rows_t = vec![0.0; self.dense_rows() * nv];
+        self.viol = vec![0.0; rows];
+        self.moved_at = vec![0.0; rows];
         self.rhs = vec![0.0; rows];
         self.scale = vec![0.0; rows];
         self.active = ActiveSet::new(nv);
@@ -444,6 +505,7 @@ impl Backend for DenseSolver {
             }
         }
         let warm = self.settings.warm_start && self.warm_generation == Some(t.generation());
+        self.all_slacks();
         while let Some(k) = self.pick(warm) {
             match self.enter(k, false, &mut iterations, cap) {
                 Entry::Added | Entry::Redundant => {}
