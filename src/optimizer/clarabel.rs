@@ -31,6 +31,8 @@ pub struct ClarabelSolver {
     /// Finite-ness of `Ls` then `Us` the solver was built for.
     bounds: Vec<bool>,
     solver: Option<DefaultSolver<f64>>,
+    /// The solver holds the relaxed retry; the next solve builds a tight one.
+    relaxed: bool,
     p_pattern: Option<CscMatrix<f64>>,
     a_pattern: Option<CscMatrix<f64>>,
     /// Value buffers in the patterns' order, reused every solve.
@@ -51,15 +53,31 @@ impl std::fmt::Debug for ClarabelSolver {
     }
 }
 
-fn settings() -> DefaultSettings<f64> {
+/// Tight tolerances for the reference answer; `relaxed` gives Clarabel's defaults,
+/// used for one retry when the tight solve does not converge.
+fn settings(relaxed: bool) -> DefaultSettings<f64> {
+    if relaxed {
+        return DefaultSettings {
+            verbose: false,
+            presolve_enable: false,
+            input_sparse_dropzeros: false,
+            ..DefaultSettings::default()
+        };
+    }
     DefaultSettings {
-        verbose: false,
+        verbose: std::env::var_os("VFC_CLARABEL_VERBOSE").is_some(),
         presolve_enable: false,
         input_sparse_dropzeros: false,
-        tol_gap_abs: 1e-10,
+        // Objectives of 1e-4 are common (a few mm squared), so the absolute gap
+        // must be far below Clarabel's default of 1e-8.
+        tol_gap_abs: 1e-12,
         tol_gap_rel: 1e-10,
         tol_feas: 1e-10,
-        tol_ktratio: 1e-8,
+        max_iter: 500,
+        // Equilibration computed for one cycle is reused for every update, and on
+        // some rank-deficient problems it stalled the method; the rows are already
+        // well scaled by the fixtures.
+        equilibrate_enable: false,
         ..DefaultSettings::default()
     }
 }
@@ -67,6 +85,7 @@ fn settings() -> DefaultSettings<f64> {
 impl ClarabelSolver {
     fn same_structure(&self, t: &Tableau) -> bool {
         self.solver.is_some()
+            && !self.relaxed
             && self.dims == t.dims()
             && t.ls
                 .iter()
@@ -81,6 +100,7 @@ impl ClarabelSolver {
         let (n, ns, nv) = (dims.n, dims.ns(), dims.variables());
         let md = dims.rows.equality + dims.rows.inequality;
         self.dims = dims;
+        self.relaxed = false;
         self.bounds = t.ls.iter().chain(t.us.iter()).map(|v| v.is_finite()).collect();
         self.bound_rows.clear();
         for j in 0..ns {
@@ -171,7 +191,7 @@ impl ClarabelSolver {
     }
 
     /// Creates a fresh solver for the current values.
-    fn rebuild(&mut self) -> bool {
+    fn rebuild(&mut self, relaxed: bool) -> bool {
         let (Some(p), Some(a)) = (self.p_pattern.as_mut(), self.a_pattern.as_mut()) else {
             return false;
         };
@@ -185,7 +205,7 @@ impl ClarabelSolver {
         if self.b.len() > me {
             cones.push(NonnegativeConeT(self.b.len() - me));
         }
-        self.solver = DefaultSolver::new(p, &self.q, a, &self.b, &cones, settings()).ok();
+        self.solver = DefaultSolver::new(p, &self.q, a, &self.b, &cones, settings(relaxed)).ok();
         self.solver.is_some()
     }
 
@@ -232,7 +252,7 @@ impl Backend for ClarabelSolver {
         if !updated {
             self.build_patterns(t);
             self.fill_values(t);
-            if !self.rebuild() {
+            if !self.rebuild(false) {
                 out.hold_still(Status::NumericalFailure);
                 return;
             }
@@ -242,7 +262,25 @@ impl Backend for ClarabelSolver {
             return;
         };
         solver.solve();
+        let settled = matches!(
+            solver.solution.status,
+            SolverStatus::Solved
+                | SolverStatus::AlmostSolved
+                | SolverStatus::PrimalInfeasible
+                | SolverStatus::AlmostPrimalInfeasible
+        );
+        if !settled {
+            // One retry with Clarabel's default tolerances and equilibration; the
+            // next cycle builds a tight solver again.
+            if self.rebuild(true) {
+                if let Some(s) = self.solver.as_mut() {
+                    s.solve();
+                }
+            }
+            self.relaxed = true;
+        }
         let Some(solver) = self.solver.as_ref() else {
+            out.hold_still(Status::NumericalFailure);
             return;
         };
         let sol = &solver.solution;

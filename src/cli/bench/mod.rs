@@ -47,7 +47,7 @@ pub struct BenchRow {
     pub p99_us: f64,
     /// Fraction of cycles solved optimal.
     pub optimal_rate: f64,
-    /// Largest `|f - f_other| / max(||d||^2, |f|, |f_other|)` over the instances.
+    /// Largest `|f - f_other| / max(||d||^2, |f|, |f_other|, 1e-6)` over the instances.
     pub max_objective_gap: f64,
     /// Heap allocations per timed cycle.
     pub allocs_per_cycle: f64,
@@ -103,6 +103,9 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[rank - 1]
 }
 
+/// Objectives below this (a residual under 1 mm, squared) are compared absolutely.
+const GAP_FLOOR: f64 = 1e-6;
+
 fn gap(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
     a.iter()
         .zip(b)
@@ -110,7 +113,7 @@ fn gap(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
             if fa.is_nan() || fb.is_nan() {
                 return f64::NAN;
             }
-            (fa - fb).abs() / scale.max(fa.abs()).max(fb.abs()).max(f64::MIN_POSITIVE)
+            (fa - fb).abs() / scale.max(fa.abs()).max(fb.abs()).max(GAP_FLOOR)
         })
         .fold(0.0, |m: f64, g| if g.is_nan() || m.is_nan() { f64::NAN } else { m.max(g) })
 }

@@ -59,6 +59,10 @@ impl Default for DenseSettings {
 /// null space is below this fraction of its norm (in the `H^{-1}` metric).
 const DEPENDENT: f64 = 1e-10;
 
+/// Relative size of a miss that counts as rounding when a row depends on the
+/// active ones (see `enter`).
+const DEGENERATE: f64 = 1e-9;
+
 /// Below this many entries in the dense rows, recomputing every slack with one
 /// vectorised sweep is cheaper than screening rows one by one.
 const SWEEP: usize = 1024;
@@ -87,6 +91,8 @@ pub struct DenseSolver {
     scale: Vec<f64>,
     active: ActiveSet,
     in_set: Vec<bool>,
+    /// Rows met to rounding at a degenerate vertex, skipped until the next drop.
+    deferred: Vec<bool>,
     warm: Vec<usize>,
     warm_generation: Option<u64>,
     /// The iterate `z`, the step, `J' n`, `R^{-1} J_1' n`.
@@ -271,7 +277,7 @@ impl DenseSolver {
     /// The slack of row `k` if it may be violated, refreshed; `None` when the
     /// screening bound or the refreshed value shows it holds.
     fn violation(&mut self, k: usize) -> Option<f64> {
-        if self.in_set[k] || self.scale[k] == 0.0 {
+        if self.in_set[k] || self.deferred[k] || self.scale[k] == 0.0 {
             return None;
         }
         let tol = self.tolerance(k);
@@ -359,7 +365,15 @@ impl DenseSolver {
             let t2 = if dependent { f64::INFINITY } else { -slack / null2 };
             let t = t1.min(t2);
             if t == f64::INFINITY {
-                if equality && slack.abs() <= self.tolerance(k) {
+                // n_k = N_A r, so the miss equals the certificate's b_k - r'b_A; one of
+                // the size of the rounding in that combination is a degenerate vertex
+                // (more rows meet than there are variables), not a contradiction.
+                let terms: f64 = (0..q)
+                    .map(|pos| (self.rv[pos] * self.rhs[self.active.members[pos]]).abs())
+                    .sum::<f64>()
+                    + self.rhs[k].abs();
+                if slack.abs() <= self.tolerance(k).max(DEGENERATE * (1.0 + terms)) {
+                    self.deferred[k] = true;
                     return Entry::Redundant;
                 }
                 return Entry::Infeasible;
@@ -383,6 +397,8 @@ impl DenseSolver {
             };
             self.in_set[self.active.members[pos]] = false;
             self.active.drop_at(pos, &mut self.d);
+            // With fewer members the iterate may move; deferred rows count again.
+            self.deferred.fill(false);
             // Column q - 1 of J joins the null space.
             let c = q - 1;
             let dc = self.d[c];
@@ -458,6 +474,7 @@ impl Backend for DenseSolver {
         self.scale = vec![0.0; rows];
         self.active = ActiveSet::new(nv);
         self.in_set = vec![false; rows];
+        self.deferred = vec![false; rows];
         self.warm = Vec::with_capacity(nv);
         self.warm_generation = None;
         self.z = vec![0.0; nv];
@@ -475,6 +492,7 @@ impl Backend for DenseSolver {
         }
         self.active.clear();
         self.in_set.fill(false);
+        self.deferred.fill(false);
         let cap = self
             .settings
             .max_iterations
