@@ -53,7 +53,8 @@ impl std::fmt::Debug for ClarabelSolver {
     }
 }
 
-/// Tight tolerances for the reference answer; `relaxed` gives Clarabel's defaults,
+/// Tight tolerances for the reference answer; `relaxed` gives Clarabel's default
+/// tolerances,
 /// used for one retry when the tight solve does not converge.
 fn settings(relaxed: bool) -> DefaultSettings<f64> {
     if relaxed {
