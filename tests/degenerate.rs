@@ -30,8 +30,16 @@ fn base(ax: &[&[f64]], b: &[f64]) -> vfc::optimizer::Tableau {
 }
 
 fn assert_half(sol: &vfc::optimizer::Solution) {
-    assert!((sol.x[0] - 0.5).abs() < 1e-7 && (sol.x[1] - 0.5).abs() < 1e-7, "x = {}", sol.x);
-    assert!((sol.objective - 4.5).abs() < 1e-6, "objective {}", sol.objective);
+    assert!(
+        (sol.x[0] - 0.5).abs() < 1e-7 && (sol.x[1] - 0.5).abs() < 1e-7,
+        "x = {}",
+        sol.x
+    );
+    assert!(
+        (sol.objective - 4.5).abs() < 1e-6,
+        "objective {}",
+        sol.objective
+    );
 }
 
 #[test]
@@ -67,9 +75,17 @@ fn zero_row_with_negative_bound_is_infeasible() {
     let t = base(&[&[1.0, 1.0], &[0.0, 0.0]], &[1.0, -0.5]);
     for kind in BackendKind::ALL {
         let sol = solve(&t, kind);
-        assert_eq!(sol.status, Status::Infeasible(Infeasibility::Inequality), "{kind}");
+        assert_eq!(
+            sol.status,
+            Status::Infeasible(Infeasibility::Inequality),
+            "{kind}"
+        );
         assert!(sol.x.iter().all(|v| *v == 0.0), "{kind}: hold still");
-        assert!(sol.conflict.contains(&Row::Inequality(1)), "{kind}: {:?}", sol.conflict);
+        assert!(
+            sol.conflict.contains(&Row::Inequality(1)),
+            "{kind}: {:?}",
+            sol.conflict
+        );
     }
 }
 
@@ -90,8 +106,16 @@ fn rows_scaled_by_1e4_and_1e_minus_4() {
         // Clarabel's tolerances are partly absolute, so an objective of 1e-8 is
         // solved less precisely by it; the dense method is scale invariant.
         let [dense, clarabel] = both_optimal(&t);
-        assert!((dense.x[0] - 0.5).abs() < 1e-7, "scale {scale}: x = {}", dense.x);
-        assert!((clarabel.x[0] - 0.5).abs() < 1e-4, "scale {scale}: x = {}", clarabel.x);
+        assert!(
+            (dense.x[0] - 0.5).abs() < 1e-7,
+            "scale {scale}: x = {}",
+            dense.x
+        );
+        assert!(
+            (clarabel.x[0] - 0.5).abs() < 1e-4,
+            "scale {scale}: x = {}",
+            clarabel.x
+        );
     }
 }
 
@@ -104,7 +128,10 @@ fn objective_only() {
         ..Blocks::default()
     });
     for sol in both_optimal(&t) {
-        assert!(sol.objective < 1e-12, "rank-deficient target is reachable exactly");
+        assert!(
+            sol.objective < 1e-12,
+            "rank-deficient target is reachable exactly"
+        );
         // Minimum norm among the minimisers: x is orthogonal to the null space (2, -1, 1).
         let along = 2.0 * sol.x[0] - sol.x[1] + sol.x[2];
         assert!(along.abs() < 1e-6, "x = {}", sol.x);
@@ -121,7 +148,11 @@ fn equalities_only_and_no_objective_rows() {
     });
     for sol in both_optimal(&t) {
         // The damping alone picks the minimum-norm point of the line.
-        assert!((sol.x[0] - 1.0).abs() < 1e-7 && (sol.x[1] - 1.0).abs() < 1e-7, "x = {}", sol.x);
+        assert!(
+            (sol.x[0] - 1.0).abs() < 1e-7 && (sol.x[1] - 1.0).abs() < 1e-7,
+            "x = {}",
+            sol.x
+        );
     }
     let t = tableau(Blocks {
         n: 2,
@@ -130,13 +161,20 @@ fn equalities_only_and_no_objective_rows() {
         ..Blocks::default()
     });
     for sol in both_optimal(&t) {
-        assert!((sol.x[0] - 3.0).abs() < 1e-7 && sol.x[1].abs() < 1e-7, "x = {}", sol.x);
+        assert!(
+            (sol.x[0] - 3.0).abs() < 1e-7 && sol.x[1].abs() < 1e-7,
+            "x = {}",
+            sol.x
+        );
     }
 }
 
 #[test]
 fn empty_tableau_holds_still() {
-    let t = tableau(Blocks { n: 3, ..Blocks::default() });
+    let t = tableau(Blocks {
+        n: 3,
+        ..Blocks::default()
+    });
     for kind in BackendKind::ALL {
         let sol = solve(&t, kind);
         assert_eq!(sol.status, Status::Empty);

@@ -9,10 +9,22 @@ use vfc::optimizer::{BackendKind, Infeasibility, Row, Status};
 fn check(t: &vfc::optimizer::Tableau, kind_expected: Infeasibility, rows: &[Row]) {
     for kind in BackendKind::ALL {
         let sol = solve(t, kind);
-        assert_eq!(sol.status, Status::Infeasible(kind_expected), "{kind}: {:?}", sol.conflict);
-        assert!(sol.x.iter().chain(sol.s.iter()).all(|v| *v == 0.0), "{kind}: hold still");
+        assert_eq!(
+            sol.status,
+            Status::Infeasible(kind_expected),
+            "{kind}: {:?}",
+            sol.conflict
+        );
+        assert!(
+            sol.x.iter().chain(sol.s.iter()).all(|v| *v == 0.0),
+            "{kind}: hold still"
+        );
         for r in rows {
-            assert!(sol.conflict.contains(r), "{kind}: {r:?} missing from {:?}", sol.conflict);
+            assert!(
+                sol.conflict.contains(r),
+                "{kind}: {r:?} missing from {:?}",
+                sol.conflict
+            );
         }
     }
 }
@@ -27,7 +39,11 @@ fn contradictory_equalities() {
         f: &[1.0, 3.0, 0.0],
         ..Blocks::default()
     });
-    check(&t, Infeasibility::Equality, &[Row::Equality(0), Row::Equality(1)]);
+    check(
+        &t,
+        Infeasibility::Equality,
+        &[Row::Equality(0), Row::Equality(1)],
+    );
 }
 
 #[test]
@@ -41,7 +57,11 @@ fn contradictory_inequalities() {
         b: &[5.0, -1.0, -1.0],
         ..Blocks::default()
     });
-    check(&t, Infeasibility::Inequality, &[Row::Inequality(1), Row::Inequality(2)]);
+    check(
+        &t,
+        Infeasibility::Inequality,
+        &[Row::Inequality(1), Row::Inequality(2)],
+    );
 }
 
 #[test]
@@ -57,7 +77,11 @@ fn equalities_against_inequalities() {
         f: &[2.0],
         ..Blocks::default()
     });
-    check(&t, Infeasibility::Both, &[Row::Equality(0), Row::Inequality(0)]);
+    check(
+        &t,
+        Infeasibility::Both,
+        &[Row::Equality(0), Row::Inequality(0)],
+    );
 }
 
 #[test]
@@ -76,5 +100,9 @@ fn slack_limit_too_small_for_a_soft_constraint() {
         us: &[0.5],
         ..Blocks::default()
     });
-    check(&t, Infeasibility::Inequality, &[Row::Inequality(0), Row::SlackUpper(0)]);
+    check(
+        &t,
+        Infeasibility::Inequality,
+        &[Row::Inequality(0), Row::SlackUpper(0)],
+    );
 }

@@ -8,13 +8,15 @@ use proptest::prelude::*;
 use vfc::optimizer::BackendKind;
 
 fn shapes() -> impl Strategy<Value = Shape> {
-    (1usize..9, 0usize..4, 0usize..12, 0usize..20, 0usize..4).prop_map(|(n, ns, objective, inequality, equality)| Shape {
-        n,
-        ns,
-        objective,
-        inequality,
-        equality: equality.min(n + ns),
-    })
+    (1usize..9, 0usize..4, 0usize..12, 0usize..20, 0usize..4).prop_map(
+        |(n, ns, objective, inequality, equality)| Shape {
+            n,
+            ns,
+            objective,
+            inequality,
+            equality: equality.min(n + ns),
+        },
+    )
 }
 
 proptest! {

@@ -13,14 +13,26 @@ fn anchor_problem_on_both_backends() {
         assert!((sol.x[0] + 1.0).abs() < 1e-7, "{kind}: x = {}", sol.x);
         assert!((sol.x[1] - 2.0).abs() < 1e-7, "{kind}: x = {}", sol.x);
         assert!((sol.s[0] - 0.5).abs() < 1e-7, "{kind}: s = {}", sol.s);
-        assert!((sol.objective - 5.0).abs() < 1e-7, "{kind}: {}", sol.objective);
-        assert!(common::kkt(&t, &sol).worst() < 1e-8, "{kind}: {:?}", common::kkt(&t, &sol));
+        assert!(
+            (sol.objective - 5.0).abs() < 1e-7,
+            "{kind}: {}",
+            sol.objective
+        );
+        assert!(
+            common::kkt(&t, &sol).worst() < 1e-8,
+            "{kind}: {:?}",
+            common::kkt(&t, &sol)
+        );
     }
 }
 
 #[test]
 fn anchor_problem_from_json_matches_the_library_tableau() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/problems/anchor.json")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/problems/anchor.json"
+    ))
+    .unwrap();
     let parsed = problem::parse(&text).unwrap();
     let built = common::anchor();
     assert_eq!(parsed.cx, built.cx);

@@ -102,7 +102,11 @@ impl ClarabelSolver {
         let md = dims.rows.equality + dims.rows.inequality;
         self.dims = dims;
         self.relaxed = false;
-        self.bounds = t.ls.iter().chain(t.us.iter()).map(|v| v.is_finite()).collect();
+        self.bounds =
+            t.ls.iter()
+                .chain(t.us.iter())
+                .map(|v| v.is_finite())
+                .collect();
         self.bound_rows.clear();
         for j in 0..ns {
             if t.ls[j].is_finite() {
@@ -170,11 +174,19 @@ impl ClarabelSolver {
         let mut k = 0;
         for c in 0..nv {
             for r in 0..me {
-                self.a_values[k] = if c < n { t.ex[(r, c)] } else { t.es[(r, c - n)] };
+                self.a_values[k] = if c < n {
+                    t.ex[(r, c)]
+                } else {
+                    t.es[(r, c - n)]
+                };
                 k += 1;
             }
             for r in 0..mi {
-                self.a_values[k] = if c < n { t.ax[(r, c)] } else { t.as_[(r, c - n)] };
+                self.a_values[k] = if c < n {
+                    t.ax[(r, c)]
+                } else {
+                    t.as_[(r, c - n)]
+                };
                 k += 1;
             }
             for &(j, upper) in &self.bound_rows {
@@ -286,7 +298,11 @@ impl Backend for ClarabelSolver {
         };
         let sol = &solver.solution;
         out.iterations = sol.iterations as usize;
-        let (n, me, mi) = (self.dims.n, self.dims.rows.equality, self.dims.rows.inequality);
+        let (n, me, mi) = (
+            self.dims.n,
+            self.dims.rows.equality,
+            self.dims.rows.inequality,
+        );
         match sol.status {
             SolverStatus::Solved | SolverStatus::AlmostSolved => {
                 out.status = Status::Optimal;
@@ -294,7 +310,9 @@ impl Backend for ClarabelSolver {
                 out.s.as_mut_slice().copy_from_slice(&sol.x[n..]);
                 let m = &mut out.multipliers;
                 m.equality.as_mut_slice().copy_from_slice(&sol.z[..me]);
-                m.inequality.as_mut_slice().copy_from_slice(&sol.z[me..me + mi]);
+                m.inequality
+                    .as_mut_slice()
+                    .copy_from_slice(&sol.z[me..me + mi]);
                 m.slack_lower.fill(0.0);
                 m.slack_upper.fill(0.0);
                 for (r, &(j, upper)) in self.bound_rows.iter().enumerate() {

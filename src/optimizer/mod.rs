@@ -126,7 +126,8 @@ impl ControlOptimizer {
         let dims = self.tableau.dims();
         self.backend.resize(dims);
         let r = dims.rows;
-        self.solution.resize(dims.n, r.slacks, r.inequality, r.equality);
+        self.solution
+            .resize(dims.n, r.slacks, r.inequality, r.equality);
         self.residual = nalgebra::DVector::zeros(r.objective.max(r.slack_cost));
         true
     }

@@ -61,7 +61,11 @@ pub fn parse(text: &str) -> Result<Tableau, ProblemError> {
     let value: Value = serde_json::from_str(text).map_err(|e| ProblemError {
         block: None,
         row: None,
-        message: format!("invalid JSON at line {}, column {}: {e}", e.line(), e.column()),
+        message: format!(
+            "invalid JSON at line {}, column {}: {e}",
+            e.line(),
+            e.column()
+        ),
     })?;
     let Value::Object(obj) = value else {
         return Err(ProblemError {
@@ -87,7 +91,10 @@ fn from_object(obj: &Map<String, Value>) -> Result<Tableau, ProblemError> {
         return Err(err(
             "n",
             None,
-            format!("n + ns = {} exceeds the limit of {MAX_VARIABLES} variables", n + ns),
+            format!(
+                "n + ns = {} exceeds the limit of {MAX_VARIABLES} variables",
+                n + ns
+            ),
         ));
     }
     let cx = matrix(obj, Block::Cx, n)?;
@@ -139,11 +146,21 @@ fn from_object(obj: &Map<String, Value>) -> Result<Tableau, ProblemError> {
 
 fn size(obj: &Map<String, Value>, key: &str) -> Result<usize, ProblemError> {
     match obj.get(key) {
-        None => Err(err(key, None, "required: the number of joint variables (n) or slacks (ns)")),
+        None => Err(err(
+            key,
+            None,
+            "required: the number of joint variables (n) or slacks (ns)",
+        )),
         Some(v) => v
             .as_u64()
             .and_then(|v| usize::try_from(v).ok())
-            .ok_or_else(|| err(key, None, format!("expected a non-negative integer, found {v}"))),
+            .ok_or_else(|| {
+                err(
+                    key,
+                    None,
+                    format!("expected a non-negative integer, found {v}"),
+                )
+            }),
     }
 }
 
@@ -173,15 +190,26 @@ fn matrix(
         .ok_or_else(|| err(block.symbol(), None, "expected an array of rows"))?;
     let mut m = DMatrix::zeros(rows.len(), width);
     for (i, row) in rows.iter().enumerate() {
-        let entries = row
-            .as_array()
-            .ok_or_else(|| err(block.symbol(), Some(i), "expected a row (an array of numbers)"))?;
+        let entries = row.as_array().ok_or_else(|| {
+            err(
+                block.symbol(),
+                Some(i),
+                "expected a row (an array of numbers)",
+            )
+        })?;
         if entries.len() != width {
-            let what = if matches!(block, Block::Cs | Block::As | Block::Es) { "ns" } else { "n" };
+            let what = if matches!(block, Block::Cs | Block::As | Block::Es) {
+                "ns"
+            } else {
+                "n"
+            };
             return Err(err(
                 block.symbol(),
                 Some(i),
-                format!("expected {width} entries ({what} = {width}), found {}", entries.len()),
+                format!(
+                    "expected {width} entries ({what} = {width}), found {}",
+                    entries.len()
+                ),
             ));
         }
         for (c, e) in entries.iter().enumerate() {
@@ -225,7 +253,11 @@ fn paired(
     let rows = mx
         .as_ref()
         .map(|m| m.nrows())
-        .or_else(|| partner.as_ref().and_then(|(m, _)| m.as_ref().map(|m| m.nrows())))
+        .or_else(|| {
+            partner
+                .as_ref()
+                .and_then(|(m, _)| m.as_ref().map(|m| m.nrows()))
+        })
         .or_else(|| rhs.as_ref().map(|v| v.len()))
         .unwrap_or(0);
     let rhs = rhs.unwrap_or_else(|| DVector::zeros(0));

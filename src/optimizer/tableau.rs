@@ -356,7 +356,8 @@ impl Piece<'_> {
         self.d.copy_from(&src.d.rows(o.objective, r.objective));
         self.cs.copy_from(&src.cs.rows(o.slack_cost, r.slack_cost));
         self.ax.copy_from(&src.ax.rows(o.inequality, r.inequality));
-        self.as_.copy_from(&src.as_.rows(o.inequality, r.inequality));
+        self.as_
+            .copy_from(&src.as_.rows(o.inequality, r.inequality));
         self.b.copy_from(&src.b.rows(o.inequality, r.inequality));
         self.ex.copy_from(&src.ex.rows(o.equality, r.equality));
         self.es.copy_from(&src.es.rows(o.equality, r.equality));
@@ -400,7 +401,6 @@ mod tests {
         t.reset_indices();
         let p = t.piece(a).unwrap();
         let own = p.offsets.slack(0);
-        drop(p);
         let mut q = t.piece(b).unwrap();
         assert_eq!(q.offsets.inequality, 1);
         q.as_[(1, own)] = -1.0;

@@ -7,6 +7,7 @@ use vfc::cli::bench::rng::Rng;
 use vfc::optimizer::{BackendKind, ControlOptimizer, Reservation, Solution, Tableau};
 
 /// A tableau with the given blocks (rows as slices; empty slices for no rows).
+#[derive(Default)]
 pub struct Blocks<'a> {
     pub n: usize,
     pub ns: usize,
@@ -21,26 +22,6 @@ pub struct Blocks<'a> {
     pub f: &'a [f64],
     pub ls: &'a [f64],
     pub us: &'a [f64],
-}
-
-impl Default for Blocks<'_> {
-    fn default() -> Self {
-        Self {
-            n: 0,
-            ns: 0,
-            cx: &[],
-            d: &[],
-            cs: &[],
-            ax: &[],
-            as_: &[],
-            b: &[],
-            ex: &[],
-            es: &[],
-            f: &[],
-            ls: &[],
-            us: &[],
-        }
-    }
 }
 
 fn put(dst: &mut nalgebra::DMatrixViewMut<f64>, rows: &[&[f64]]) {
@@ -79,7 +60,6 @@ pub fn tableau(b: Blocks) -> Tableau {
     if !b.us.is_empty() {
         p.us.copy_from_slice(b.us);
     }
-    drop(p);
     t
 }
 
@@ -140,14 +120,30 @@ pub fn random_feasible(shape: Shape, seed: u64) -> Tableau {
     let d = &cx * &target;
     let cs = DMatrix::from_fn(ns, ns, |i, j| if i == j { u(0.2, 2.0) } else { 0.0 });
     let ax = DMatrix::from_fn(inequality, n, |_, _| u(-1.0, 1.0));
-    let as_ = DMatrix::from_fn(inequality, ns, |_, _| if u(0.0, 1.0) < 0.5 { u(-1.0, 1.0) } else { 0.0 });
-    let margin = DVector::from_fn(inequality, |_, _| if u(0.0, 1.0) < 0.2 { 0.0 } else { u(0.0, 1.0) });
+    let as_ = DMatrix::from_fn(inequality, ns, |_, _| {
+        if u(0.0, 1.0) < 0.5 { u(-1.0, 1.0) } else { 0.0 }
+    });
+    let margin = DVector::from_fn(inequality, |_, _| {
+        if u(0.0, 1.0) < 0.2 { 0.0 } else { u(0.0, 1.0) }
+    });
     let b = &ax * &x0 + &as_ * &s0 + margin;
     let ex = DMatrix::from_fn(equality, n, |_, _| u(-1.0, 1.0));
     let es = DMatrix::from_fn(equality, ns, |_, _| u(-1.0, 1.0));
     let f = &ex * &x0 + &es * &s0;
-    let ls = DVector::from_fn(ns, |j, _| if u(0.0, 1.0) < 0.3 { f64::NEG_INFINITY } else { s0[j] - u(0.0, 1.0) });
-    let us = DVector::from_fn(ns, |j, _| if u(0.0, 1.0) < 0.3 { f64::INFINITY } else { s0[j] + u(0.0, 1.0) });
+    let ls = DVector::from_fn(ns, |j, _| {
+        if u(0.0, 1.0) < 0.3 {
+            f64::NEG_INFINITY
+        } else {
+            s0[j] - u(0.0, 1.0)
+        }
+    });
+    let us = DVector::from_fn(ns, |j, _| {
+        if u(0.0, 1.0) < 0.3 {
+            f64::INFINITY
+        } else {
+            s0[j] + u(0.0, 1.0)
+        }
+    });
     let size = Reservation::new(objective, inequality, equality, ns);
     let mut t = Tableau::new(n);
     t.reserve(size);
@@ -165,7 +161,6 @@ pub fn random_feasible(shape: Shape, seed: u64) -> Tableau {
     p.f.copy_from(&f);
     p.ls.copy_from(&ls);
     p.us.copy_from(&us);
-    drop(p);
     t
 }
 
@@ -183,7 +178,10 @@ pub struct Kkt {
 
 impl Kkt {
     pub fn worst(&self) -> f64 {
-        self.stationarity.max(self.primal).max(self.complementarity).max(self.sign)
+        self.stationarity
+            .max(self.primal)
+            .max(self.complementarity)
+            .max(self.sign)
     }
 }
 
@@ -194,7 +192,8 @@ pub fn kkt(t: &Tableau, sol: &Solution) -> Kkt {
     let task = 2.0 * t.cx.transpose() * (&t.cx * x - &t.d) + 2.0 * lambda * x;
     let cost = 2.0 * t.cs.transpose() * (&t.cs * s) + 2.0 * lambda * s;
     let gx = &task + t.ax.transpose() * &m.inequality + t.ex.transpose() * &m.equality;
-    let gs = &cost + t.as_.transpose() * &m.inequality + t.es.transpose() * &m.equality - &m.slack_lower
+    let gs = &cost + t.as_.transpose() * &m.inequality + t.es.transpose() * &m.equality
+        - &m.slack_lower
         + &m.slack_upper;
     let scale = 1.0
         + task.amax().max(cost.amax())

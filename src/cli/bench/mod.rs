@@ -69,7 +69,11 @@ fn measure(scenario: &Scenario, kind: BackendKind, passes: usize) -> Measured {
     for inst in &scenario.instances {
         inst.fill(&mut opt);
         let sol = opt.solve();
-        let f = if sol.status.is_optimal() { sol.objective } else { f64::NAN };
+        let f = if sol.status.is_optimal() {
+            sol.objective
+        } else {
+            f64::NAN
+        };
         objectives.push((f, opt.tableau().d.norm_squared()));
     }
     let total = passes * scenario.instances.len();
@@ -115,7 +119,13 @@ fn gap(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
             }
             (fa - fb).abs() / scale.max(fa.abs()).max(fb.abs()).max(GAP_FLOOR)
         })
-        .fold(0.0, |m: f64, g| if g.is_nan() || m.is_nan() { f64::NAN } else { m.max(g) })
+        .fold(0.0, |m: f64, g| {
+            if g.is_nan() || m.is_nan() {
+                f64::NAN
+            } else {
+                m.max(g)
+            }
+        })
 }
 
 /// Runs one scenario on both backends.
@@ -164,7 +174,14 @@ pub fn run(options: BenchOptions) -> Vec<BenchRow> {
 pub fn table(rows: &[BenchRow]) -> String {
     let mut out = format!(
         "{:<14} {:<9} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8}\n",
-        "scenario", "backend", "median_us", "p99_us", "optimal", "max_gap", "allocs/cycle", "cycles"
+        "scenario",
+        "backend",
+        "median_us",
+        "p99_us",
+        "optimal",
+        "max_gap",
+        "allocs/cycle",
+        "cycles"
     );
     for r in rows {
         out += &format!(

@@ -31,7 +31,7 @@ pub enum Instance {
         equality: bool,
     },
     /// A random problem held as a whole tableau, copied in as one piece.
-    Dense(Tableau),
+    Dense(Box<Tableau>),
 }
 
 /// `|dq_i| <= 0.05` in the anchor's problem.
@@ -105,7 +105,13 @@ impl Instance {
 /// The anchor's "cisst7": J uniform(-1, 1), dx uniform(-0.1, 0.1), tip
 /// uniform(-0.05, 0.05)^3. Instances the box and plane make infeasible are drawn
 /// again, so every instance has a solution.
-pub fn cisst7(name: &'static str, count: usize, slack: bool, equality: bool, seed: u64) -> Scenario {
+pub fn cisst7(
+    name: &'static str,
+    count: usize,
+    slack: bool,
+    equality: bool,
+    seed: u64,
+) -> Scenario {
     let mut rng = Rng::new(seed);
     let mut instances = Vec::with_capacity(count);
     while instances.len() < count {
@@ -149,9 +155,14 @@ pub fn cisst7_traj(count: usize, seed: u64) -> Scenario {
     let instances = (0..count)
         .map(|k| {
             let t = k as f64 / count as f64 * std::f64::consts::TAU;
-            let jacobian = DMatrix::from_fn(6, 7, |r, c| j0[(r, c)] + 0.2 * (t + phase[(r, c)]).sin());
+            let jacobian =
+                DMatrix::from_fn(6, 7, |r, c| j0[(r, c)] + 0.2 * (t + phase[(r, c)]).sin());
             let dx = DVector::from_fn(6, |r, _| 0.08 * (2.0 * t + dx_phase[r]).sin());
-            let tip = [0.03 * t.cos(), 0.03 * t.sin(), -0.01 + 0.03 * (3.0 * t).sin()];
+            let tip = [
+                0.03 * t.cos(),
+                0.03 * t.sin(),
+                -0.01 + 0.03 * (3.0 * t).sin(),
+            ];
             Instance::Cisst7 {
                 jacobian,
                 dx,
@@ -205,7 +216,9 @@ pub fn random_tableau(shape: Shape, rng: &mut Rng) -> Tableau {
     let Ok(mut p) = t.piece(size) else {
         return t;
     };
-    p.cx.copy_from(&DMatrix::from_fn(objective, n, |_, _| rng.uniform(-1.0, 1.0)));
+    p.cx.copy_from(&DMatrix::from_fn(objective, n, |_, _| {
+        rng.uniform(-1.0, 1.0)
+    }));
     let d = &p.cx * &target;
     p.d.copy_from(&d);
     for j in 0..ns {
@@ -213,15 +226,22 @@ pub fn random_tableau(shape: Shape, rng: &mut Rng) -> Tableau {
         p.ls[j] = s0[j] - rng.uniform(0.1, 1.0);
         p.us[j] = s0[j] + rng.uniform(0.1, 1.0);
     }
-    p.ax.copy_from(&DMatrix::from_fn(inequality, n, |_, _| rng.uniform(-1.0, 1.0)));
-    p.as_.copy_from(&DMatrix::from_fn(inequality, ns, |_, _| rng.uniform(-1.0, 0.0)));
+    p.ax.copy_from(&DMatrix::from_fn(inequality, n, |_, _| {
+        rng.uniform(-1.0, 1.0)
+    }));
+    p.as_.copy_from(&DMatrix::from_fn(inequality, ns, |_, _| {
+        rng.uniform(-1.0, 0.0)
+    }));
     let b = &p.ax * &x0 + &p.as_ * &s0 + DVector::from_fn(inequality, |_, _| rng.uniform(0.0, 0.5));
     p.b.copy_from(&b);
-    p.ex.copy_from(&DMatrix::from_fn(equality, n, |_, _| rng.uniform(-1.0, 1.0)));
-    p.es.copy_from(&DMatrix::from_fn(equality, ns, |_, _| rng.uniform(-1.0, 1.0)));
+    p.ex.copy_from(&DMatrix::from_fn(equality, n, |_, _| {
+        rng.uniform(-1.0, 1.0)
+    }));
+    p.es.copy_from(&DMatrix::from_fn(equality, ns, |_, _| {
+        rng.uniform(-1.0, 1.0)
+    }));
     let f = &p.ex * &x0 + &p.es * &s0;
     p.f.copy_from(&f);
-    drop(p);
     t
 }
 
@@ -231,7 +251,9 @@ pub fn random(name: &'static str, shape: Shape, count: usize, seed: u64) -> Scen
     Scenario {
         name,
         n: shape.n,
-        instances: (0..count).map(|_| Instance::Dense(random_tableau(shape, &mut rng))).collect(),
+        instances: (0..count)
+            .map(|_| Instance::Dense(Box::new(random_tableau(shape, &mut rng))))
+            .collect(),
     }
 }
 

@@ -64,11 +64,23 @@ impl ActiveSet {
     /// already at hand, `J_2 v = step - mu J[:, q]` costs `O(N)` and the update
     /// `J_2 <- J_2 - (J_2 v) v' / beta` is `N (N - q)` multiply-adds. `d[..=q]` then
     /// becomes `R`'s new column. `step` is consumed.
-    pub fn add(&mut self, k: usize, sign: f64, u: f64, d: &mut [f64], step: &mut [f64], null2: f64) {
+    pub fn add(
+        &mut self,
+        k: usize,
+        sign: f64,
+        u: f64,
+        d: &mut [f64],
+        step: &mut [f64],
+        null2: f64,
+    ) {
         let (n, q) = (self.dim, self.len());
         if q + 1 < n {
             let d0 = d[q];
-            let mu = if d0 >= 0.0 { -null2.sqrt() } else { null2.sqrt() };
+            let mu = if d0 >= 0.0 {
+                -null2.sqrt()
+            } else {
+                null2.sqrt()
+            };
             let beta = null2 - mu * d0;
             if beta > 0.0 {
                 let tail = &mut self.j[q * n..];

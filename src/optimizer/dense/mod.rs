@@ -144,7 +144,12 @@ impl DenseSolver {
 
     /// `n_k' z` for constraint `k` (before any equality sign flip).
     fn normal_dot(&self, k: usize, z: &[f64]) -> f64 {
-        let (nv, md, ns, n) = (self.dims.variables(), self.dense_rows(), self.dims.ns(), self.dims.n);
+        let (nv, md, ns, n) = (
+            self.dims.variables(),
+            self.dense_rows(),
+            self.dims.ns(),
+            self.dims.n,
+        );
         if k < md {
             dot(&self.normals[k * nv..(k + 1) * nv], z)
         } else if k < md + ns {
@@ -156,7 +161,12 @@ impl DenseSolver {
 
     /// `d = J' (sign n_k)`.
     fn load_d(&mut self, k: usize, sign: f64) {
-        let (nv, md, ns, n) = (self.dims.variables(), self.dense_rows(), self.dims.ns(), self.dims.n);
+        let (nv, md, ns, n) = (
+            self.dims.variables(),
+            self.dense_rows(),
+            self.dims.ns(),
+            self.dims.n,
+        );
         let j = &self.active.j;
         if k < md {
             let nk = &self.normals[k * nv..(k + 1) * nv];
@@ -218,17 +228,26 @@ impl DenseSolver {
             let col = &mut self.rows_t[c * md..(c + 1) * md];
             let (eq, ineq) = col.split_at_mut(me);
             let (src_e, src_i) = if c < n {
-                (&t.ex.as_slice()[c * me..(c + 1) * me], &t.ax.as_slice()[c * mi..(c + 1) * mi])
+                (
+                    &t.ex.as_slice()[c * me..(c + 1) * me],
+                    &t.ax.as_slice()[c * mi..(c + 1) * mi],
+                )
             } else {
                 let c = c - n;
-                (&t.es.as_slice()[c * me..(c + 1) * me], &t.as_.as_slice()[c * mi..(c + 1) * mi])
+                (
+                    &t.es.as_slice()[c * me..(c + 1) * me],
+                    &t.as_.as_slice()[c * mi..(c + 1) * mi],
+                )
             };
             eq.copy_from_slice(src_e);
             ineq.iter_mut().zip(src_i).for_each(|(v, s)| *v = -s);
         }
         self.viol[..md].fill(0.0);
         for c in 0..nv {
-            for (acc, v) in self.viol[..md].iter_mut().zip(&self.rows_t[c * md..(c + 1) * md]) {
+            for (acc, v) in self.viol[..md]
+                .iter_mut()
+                .zip(&self.rows_t[c * md..(c + 1) * md])
+            {
                 *acc += v * v;
             }
         }
@@ -244,7 +263,9 @@ impl DenseSolver {
         }
         for c in 0..nv {
             let col = &mut self.rows_t[c * md..(c + 1) * md];
-            col.iter_mut().zip(&self.viol[..md]).for_each(|(v, inv)| *v *= inv);
+            col.iter_mut()
+                .zip(&self.viol[..md])
+                .for_each(|(v, inv)| *v *= inv);
             for (k, &v) in col.iter().enumerate() {
                 self.normals[k * nv + c] = v;
             }
@@ -343,7 +364,11 @@ impl DenseSolver {
                 full2 = dot(&self.d, &self.d);
                 null2 = dot(&self.d[q..], &self.d[q..]);
                 for c in q..nv {
-                    axpy(self.d[c], &self.active.j[c * nv..(c + 1) * nv], &mut self.step);
+                    axpy(
+                        self.d[c],
+                        &self.active.j[c * nv..(c + 1) * nv],
+                        &mut self.step,
+                    );
                 }
                 fresh = false;
             }
@@ -362,7 +387,11 @@ impl DenseSolver {
                 }
             }
             let dependent = null2 <= DEPENDENT * DEPENDENT * full2;
-            let t2 = if dependent { f64::INFINITY } else { -slack / null2 };
+            let t2 = if dependent {
+                f64::INFINITY
+            } else {
+                -slack / null2
+            };
             let t = t1.min(t2);
             if t == f64::INFINITY {
                 // n_k = N_A r, so the miss equals the certificate's b_k - r'b_A; one of
@@ -388,7 +417,8 @@ impl DenseSolver {
                 slack += t * null2;
             }
             if t2 <= t1 {
-                self.active.add(k, sign, up, &mut self.d, &mut self.step, null2);
+                self.active
+                    .add(k, sign, up, &mut self.d, &mut self.step, null2);
                 self.in_set[k] = true;
                 return Entry::Added;
             }
@@ -435,7 +465,11 @@ impl DenseSolver {
         m.slack_upper.fill(0.0);
         // Convert from the normalised half-objective to the seed's convention.
         for pos in 0..self.active.len() {
-            let (k, u, sign) = (self.active.members[pos], self.active.u[pos], self.active.sign[pos]);
+            let (k, u, sign) = (
+                self.active.members[pos],
+                self.active.u[pos],
+                self.active.sign[pos],
+            );
             let w = 2.0 * u;
             if k < me {
                 m.equality[k] = -sign * w / self.scale[k];
@@ -448,7 +482,8 @@ impl DenseSolver {
             }
         }
         self.warm.clear();
-        self.warm.extend(self.active.members.iter().copied().filter(|&k| k >= me));
+        self.warm
+            .extend(self.active.members.iter().copied().filter(|&k| k >= me));
         self.warm_generation = Some(t.generation());
     }
 }
@@ -502,7 +537,11 @@ impl Backend for DenseSolver {
         // Rows with a zero normal bind nothing, or contradict themselves.
         for k in 0..self.dense_rows() {
             if self.scale[k] == 0.0 {
-                let miss = if k < self.me() { self.rhs[k].abs() } else { self.rhs[k] };
+                let miss = if k < self.me() {
+                    self.rhs[k].abs()
+                } else {
+                    self.rhs[k]
+                };
                 if miss > self.settings.feasibility {
                     let row = self.row_of(k);
                     out.hold_still(Status::Infeasible(Infeasibility::of_rows(&[row])));

@@ -1,0 +1,112 @@
+//! `vfc solve` end to end: output shape and exit codes.
+
+use std::process::Command;
+
+fn vfc(args: &[&str], stdin: Option<&str>) -> (i32, serde_json::Value, String) {
+    use std::io::Write;
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_vfc"));
+    cmd.args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    let mut child = cmd.spawn().unwrap();
+    if let Some(text) = stdin {
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(text.as_bytes())
+            .unwrap();
+    }
+    drop(child.stdin.take());
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let value = serde_json::from_str(&stdout).unwrap_or(serde_json::Value::Null);
+    (
+        out.status.code().unwrap_or(-1),
+        value,
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
+}
+
+const ANCHOR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/problems/anchor.json");
+
+#[test]
+fn solves_the_anchor_problem_with_both_backends() {
+    for backend in ["dense", "clarabel"] {
+        let (code, v, _) = vfc(&["solve", ANCHOR, "--backend", backend], None);
+        assert_eq!(code, 0);
+        assert_eq!(v["status"], "optimal");
+        let x: Vec<f64> = serde_json::from_value(v["x"].clone()).unwrap();
+        assert!((x[0] + 1.0).abs() < 1e-7 && (x[1] - 2.0).abs() < 1e-7);
+        assert!((v["s"][0].as_f64().unwrap() - 0.5).abs() < 1e-7);
+        assert!((v["objective"].as_f64().unwrap() - 5.0).abs() < 1e-7);
+        assert!(v["iterations"].as_u64().is_some());
+    }
+}
+
+#[test]
+fn infeasible_is_exit_zero_with_detail() {
+    let text = r#"{"n": 1, "ns": 0, "Ex": [[1], [1]], "f": [1, 2]}"#;
+    let (code, v, _) = vfc(&["solve", "-"], Some(text));
+    assert_eq!(code, 0);
+    assert_eq!(v["status"], "infeasible");
+    assert_eq!(v["infeasible"], "equality");
+    assert_eq!(v["x"][0], 0.0);
+}
+
+#[test]
+fn malformed_is_exit_one_and_io_error_exit_two() {
+    let (code, v, _) = vfc(
+        &["solve", "-"],
+        Some(r#"{"n": 2, "ns": 0, "Cx": [[1]], "d": [1]}"#),
+    );
+    assert_eq!(code, 1);
+    assert_eq!(v["status"], "malformed");
+    assert_eq!(v["block"], "Cx");
+    assert!(v["error"].as_str().unwrap().contains("expected 2 entries"));
+
+    let (code, _, err) = vfc(&["solve", "/nonexistent/problem.json"], None);
+    assert_eq!(code, 2);
+    assert!(err.contains("cannot read"));
+
+    let (code, _, _) = vfc(&["solve", ANCHOR, "--backend", "lapack"], None);
+    assert_eq!(code, 2);
+}
+
+#[test]
+fn bench_json_has_the_documented_keys() {
+    let out = Command::new(env!("CARGO_BIN_EXE_vfc"))
+        .args([
+            "bench",
+            "--json",
+            "--instances",
+            "20",
+            "--cycles",
+            "20",
+            "--only",
+            "cisst7-eq",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in rows {
+        for key in [
+            "scenario",
+            "backend",
+            "median_us",
+            "p99_us",
+            "optimal_rate",
+            "max_objective_gap",
+            "allocs_per_cycle",
+        ] {
+            assert!(r.get(key).is_some(), "missing {key}");
+        }
+        assert_eq!(r["optimal_rate"], 1.0);
+        if r["backend"] == "dense" {
+            assert_eq!(r["allocs_per_cycle"], 0.0);
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! Warm start changes no answer, and the iteration cap has a defined outcome.
+
+mod common;
+
+use vfc::cli::bench::scenarios;
+use vfc::optimizer::dense::{DenseSettings, DenseSolver};
+use vfc::optimizer::{ControlOptimizer, Status};
+
+fn optimizer(n: usize, settings: DenseSettings) -> ControlOptimizer {
+    ControlOptimizer::with_backend(n, Box::new(DenseSolver::new(settings)))
+}
+
+#[test]
+fn warm_start_gives_the_cold_answer_along_a_trajectory() {
+    let traj = scenarios::cisst7_traj(300, 3);
+    let mut warm = optimizer(7, DenseSettings::default());
+    let mut cold = optimizer(
+        7,
+        DenseSettings {
+            warm_start: false,
+            ..DenseSettings::default()
+        },
+    );
+    let (mut warm_iters, mut cold_iters) = (0, 0);
+    for inst in &traj.instances {
+        inst.fill(&mut warm);
+        inst.fill(&mut cold);
+        let (a, b) = (warm.solve().clone(), cold.solve().clone());
+        assert!(a.status.is_optimal() && b.status.is_optimal());
+        assert!((&a.x - &b.x).amax() < 1e-9, "warm {} cold {}", a.x, b.x);
+        warm_iters += a.iterations;
+        cold_iters += b.iterations;
+    }
+    assert!(
+        warm_iters <= cold_iters,
+        "warm {warm_iters} > cold {cold_iters}"
+    );
+}
+
+#[test]
+fn iteration_cap_holds_still() {
+    let t = common::random_feasible(
+        common::Shape {
+            n: 6,
+            ns: 0,
+            objective: 6,
+            inequality: 30,
+            equality: 0,
+        },
+        5,
+    );
+    let mut opt = optimizer(
+        6,
+        DenseSettings {
+            max_iterations: Some(1),
+            ..DenseSettings::default()
+        },
+    );
+    opt.load(&t).unwrap();
+    let sol = opt.solve();
+    assert_eq!(sol.status, Status::IterationLimit);
+    assert!(sol.x.iter().all(|v| *v == 0.0));
+    let mut opt = optimizer(6, DenseSettings::default());
+    opt.load(&t).unwrap();
+    assert!(opt.solve().status.is_optimal());
+}
