@@ -17,3 +17,8 @@
 pub mod alloc_counter;
 pub mod cli;
 pub mod optimizer;
+
+/// The README's Rust examples, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
