@@ -56,13 +56,14 @@ pub fn inverse_upper(r: &[f64], j: &mut [f64], n: usize) {
     }
 }
 
-/// Dot product of two equal-length slices, in four independent lanes.
+/// Dot product of two equal-length slices, in eight independent lanes so that
+/// the additions do not wait on each other.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0; 4];
-    let (ac, bc) = (a.chunks_exact(4), b.chunks_exact(4));
+    let mut acc = [0.0; 8];
+    let (ac, bc) = (a.chunks_exact(8), b.chunks_exact(8));
     let tail: f64 = ac
         .remainder()
         .iter()
@@ -70,11 +71,39 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
         .map(|(x, y)| x * y)
         .sum();
     for (x, y) in ac.zip(bc) {
-        for l in 0..4 {
+        for l in 0..8 {
             acc[l] += x[l] * y[l];
         }
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
+}
+
+/// `out = J' x` for a column-major `n x n` matrix `J`: four columns at a time, so
+/// each load of `x` serves four products.
+#[inline]
+pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
+    let x = &x[..n];
+    let mut blocks = out[..n].chunks_exact_mut(4);
+    let mut c = 0;
+    for o in &mut blocks {
+        let (c0, rest) = j[c * n..(c + 4) * n].split_at(n);
+        let (c1, rest) = rest.split_at(n);
+        let (c2, c3) = rest.split_at(n);
+        let mut acc = [0.0; 4];
+        for r in 0..n {
+            let xr = x[r];
+            acc[0] += c0[r] * xr;
+            acc[1] += c1[r] * xr;
+            acc[2] += c2[r] * xr;
+            acc[3] += c3[r] * xr;
+        }
+        o.copy_from_slice(&acc);
+        c += 4;
+    }
+    for (k, o) in blocks.into_remainder().iter_mut().enumerate() {
+        let col = &j[(c + k) * n..(c + k + 1) * n];
+        *o = dot(col, x);
+    }
 }
 
 /// `y += alpha x`.

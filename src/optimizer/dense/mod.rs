@@ -30,7 +30,7 @@ use super::damping;
 use super::status::{Infeasibility, Row, Solution, Status};
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
-use factor::{axpy, cholesky, dot, gram_into, inverse_upper};
+use factor::{axpy, cholesky, dot, gemv_t, gram_into, inverse_upper};
 
 /// Options of the dense backend.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,8 +74,10 @@ pub struct DenseSolver {
     dims: Dims,
     /// `H` then, in place, its Cholesky factor `L`.
     h: Vec<f64>,
-    /// Normals of the equality and inequality rows, one column each, normalised.
+    /// Normals of the equality and inequality rows, one column each, normalised;
+    /// filled per row on first use in a solve (`normal_ready`).
     normals: Vec<f64>,
+    normal_ready: Vec<bool>,
     /// The same rows as a `rows x N` column-major matrix, for violations `N'z`.
     rows_t: Vec<f64>,
     /// Slack `n_k'z - b_k` of every row when last computed, and the path length
@@ -142,20 +144,32 @@ impl DenseSolver {
         }
     }
 
-    /// `n_k' z` for constraint `k` (before any equality sign flip).
-    fn normal_dot(&self, k: usize, z: &[f64]) -> f64 {
-        let (nv, md, ns, n) = (
-            self.dims.variables(),
-            self.dense_rows(),
-            self.dims.ns(),
-            self.dims.n,
-        );
+    /// The normalised normal of dense row `k` as a contiguous slice, gathered from
+    /// `rows_t` the first time it is needed in a solve.
+    fn normal(&mut self, k: usize) -> &[f64] {
+        let (nv, md) = (self.dims.variables(), self.dense_rows());
+        if !self.normal_ready[k] {
+            let col = &mut self.normals[k * nv..(k + 1) * nv];
+            for (c, v) in col.iter_mut().enumerate() {
+                *v = self.rows_t[c * md + k];
+            }
+            self.normal_ready[k] = true;
+        }
+        &self.normals[k * nv..(k + 1) * nv]
+    }
+
+    /// `n_k' z` at the current iterate for constraint `k` (before any equality
+    /// sign flip).
+    fn normal_dot(&mut self, k: usize) -> f64 {
+        let (md, ns, n) = (self.dense_rows(), self.dims.ns(), self.dims.n);
         if k < md {
-            dot(&self.normals[k * nv..(k + 1) * nv], z)
+            self.normal(k);
+            let nv = self.dims.variables();
+            dot(&self.normals[k * nv..(k + 1) * nv], &self.z)
         } else if k < md + ns {
-            z[n + k - md]
+            self.z[n + k - md]
         } else {
-            -z[n + k - md - ns]
+            -self.z[n + k - md - ns]
         }
     }
 
@@ -167,11 +181,12 @@ impl DenseSolver {
             self.dims.ns(),
             self.dims.n,
         );
-        let j = &self.active.j;
         if k < md {
+            self.normal(k);
             let nk = &self.normals[k * nv..(k + 1) * nv];
-            for (c, dc) in self.d.iter_mut().enumerate() {
-                *dc = sign * dot(&j[c * nv..(c + 1) * nv], nk);
+            gemv_t(&self.active.j, nv, nk, &mut self.d);
+            if sign < 0.0 {
+                self.d.iter_mut().for_each(|v| *v = -*v);
             }
         } else {
             let (var, s) = if k < md + ns {
@@ -179,6 +194,7 @@ impl DenseSolver {
             } else {
                 (n + k - md - ns, -sign)
             };
+            let j = &self.active.j;
             for (c, dc) in self.d.iter_mut().enumerate() {
                 *dc = s * j[c * nv + var];
             }
@@ -212,13 +228,13 @@ impl DenseSolver {
         for c in 0..n {
             self.step[c] = dot(&cx[c * mc..(c + 1) * mc], d);
         }
+        // J is still upper triangular: column c has rows 0..=c only.
         let j = &self.active.j;
-        for c in 0..nv {
-            self.d[c] = dot(&j[c * nv..(c + 1) * nv], &self.step);
-        }
         self.z.fill(0.0);
         for c in 0..nv {
-            axpy(self.d[c], &j[c * nv..(c + 1) * nv], &mut self.z);
+            let jc = &j[c * nv..c * nv + c + 1];
+            let dc = dot(jc, &self.step[..=c]);
+            axpy(dc, jc, &mut self.z[..=c]);
         }
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b.
@@ -266,10 +282,9 @@ impl DenseSolver {
             col.iter_mut()
                 .zip(&self.viol[..md])
                 .for_each(|(v, inv)| *v *= inv);
-            for (k, &v) in col.iter().enumerate() {
-                self.normals[k * nv + c] = v;
-            }
         }
+        // Contiguous copies of single rows are made on first use (`normal`).
+        self.normal_ready.fill(false);
         for j in 0..ns {
             let (lo, up) = (t.ls[j], t.us[j]);
             self.rhs[md + j] = lo;
@@ -289,7 +304,7 @@ impl DenseSolver {
             axpy(self.z[c], &self.rows_t[c * md..(c + 1) * md], v);
         }
         for k in md..self.rows() {
-            self.viol[k] = self.normal_dot(k, &self.z) - self.rhs[k];
+            self.viol[k] = self.normal_dot(k) - self.rhs[k];
         }
         self.moved = 0.0;
         self.moved_at.fill(0.0);
@@ -309,7 +324,7 @@ impl DenseSolver {
         if drift == 0.0 {
             return Some(self.viol[k]);
         }
-        let s = self.normal_dot(k, &self.z) - self.rhs[k];
+        let s = self.normal_dot(k) - self.rhs[k];
         self.viol[k] = s;
         self.moved_at[k] = self.moved;
         (s < -tol).then_some(s)
@@ -343,7 +358,7 @@ impl DenseSolver {
     /// Brings constraint `k` into the working set (Goldfarb-Idnani steps 2a-2c).
     fn enter(&mut self, k: usize, equality: bool, iterations: &mut usize, cap: usize) -> Entry {
         let nv = self.dims.variables();
-        let mut slack = self.normal_dot(k, &self.z) - self.rhs[k];
+        let mut slack = self.normal_dot(k) - self.rhs[k];
         let sign = if equality && slack > 0.0 { -1.0 } else { 1.0 };
         slack *= sign;
         let mut up = 0.0;
@@ -503,6 +518,7 @@ impl Backend for DenseSolver {
         self.h = vec![0.0; nv * nv];
         self.normals = vec![0.0; self.dense_rows() * nv];
         self.rows_t = vec![0.0; self.dense_rows() * nv];
+        self.normal_ready = vec![false; self.dense_rows()];
         self.viol = vec![0.0; rows];
         self.moved_at = vec![0.0; rows];
         self.rhs = vec![0.0; rows];
