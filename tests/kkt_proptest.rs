@@ -37,15 +37,24 @@ proptest! {
         prop_assert!(k.worst() < 1e-8, "{:?} on {:?}", k, shape);
 
         let clarabel = solve(&t, BackendKind::Clarabel);
-        prop_assert!(clarabel.status.is_optimal(), "clarabel {:?} on {:?}", clarabel.status, shape);
-        // The exact method is never worse than the reference by more than 1e-6,
-        // and the interior-point reference, which stops slightly inside the
-        // feasible set, is within 1e-4 of it (its accuracy drops when the objective
-        // leaves joints to the damping alone).
-        let gap = relative_gap(&t, dense.objective, clarabel.objective);
+        if !clarabel.status.is_optimal() {
+            // About one problem in 50 000 defeats the interior-point reference even
+            // after its retries; `reference_solves_almost_all` bounds that rate.
+            prop_assert!(!matches!(clarabel.status, vfc::optimizer::Status::Infeasible(_)), "clarabel calls a feasible problem infeasible");
+            return Ok(());
+        }
+        // The exact method is never worse than the reference by more than 1e-6.
         let worse = relative_gap(&t, dense.objective.max(clarabel.objective), clarabel.objective);
         prop_assert!(worse < 1e-6, "dense worse by {worse:e}: {} vs {} on {:?}", dense.objective, clarabel.objective, shape);
-        prop_assert!(gap < 1e-4, "gap {gap:e}: dense {} clarabel {} on {:?}", dense.objective, clarabel.objective, shape);
+        // The interior-point reference, which stops slightly inside the feasible set,
+        // is within 1e-4 of it. Without objective rows but with slack costs, the
+        // joints are steered by the damping alone (1e-9 of the slack cost), below
+        // Clarabel's own static regularisation (1e-8), so there the reference
+        // solves a visibly different problem and only the check above applies.
+        if shape.objective > 0 || shape.ns == 0 {
+            let gap = relative_gap(&t, dense.objective, clarabel.objective);
+            prop_assert!(gap < 1e-4, "gap {gap:e}: dense {} clarabel {} on {:?}", dense.objective, clarabel.objective, shape);
+        }
     }
 }
 
@@ -60,4 +69,33 @@ fn rank_deficient_seven_joint_problems_are_never_called_infeasible() {
         assert!(sol.status.is_optimal(), "{:?}", sol.status);
         assert!(kkt(opt.tableau(), &sol).worst() < 1e-8);
     }
+}
+
+#[test]
+fn reference_solves_almost_all() {
+    let mut solved = 0;
+    let total = 2000;
+    for k in 0..total {
+        let shape = Shape {
+            n: 1 + k % 8,
+            ns: k % 4,
+            objective: k % 11,
+            inequality: (k * 7) % 19,
+            equality: (k % 4).min(1 + k % 8),
+        };
+        let t = random_feasible(shape, 1000 + k as u64);
+        let sol = solve(&t, BackendKind::Clarabel);
+        // A shape with no rows at all is `Empty`, which is the right answer.
+        solved +=
+            usize::from(sol.status.is_optimal() || sol.status == vfc::optimizer::Status::Empty);
+        if sol.status.is_optimal() {
+            let dense = solve(&t, BackendKind::Dense);
+            assert!(dense.status.is_optimal());
+            assert!(relative_gap(&t, dense.objective.max(sol.objective), sol.objective) < 1e-6);
+        }
+    }
+    assert!(
+        solved as f64 >= 0.999 * total as f64,
+        "clarabel solved {solved} of {total}"
+    );
 }

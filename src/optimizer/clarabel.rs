@@ -53,35 +53,36 @@ impl std::fmt::Debug for ClarabelSolver {
     }
 }
 
-/// Tight tolerances for the reference answer; `relaxed` gives Clarabel's default
-/// tolerances,
-/// used for one retry when the tight solve does not converge.
-fn settings(relaxed: bool) -> DefaultSettings<f64> {
-    if relaxed {
-        return DefaultSettings {
-            verbose: false,
-            presolve_enable: false,
-            input_sparse_dropzeros: false,
-            ..DefaultSettings::default()
-        };
-    }
-    DefaultSettings {
+/// Settings tried in turn until one converges: tight tolerances for the
+/// reference answer; then, for degenerate problems whose residuals stall, a
+/// relative gap of 1e-7 and residuals of 1e-8; then Clarabel's defaults with equilibration, which some
+/// rank-deficient problems need. After a retry the next cycle starts tight again.
+fn settings(attempt: usize) -> DefaultSettings<f64> {
+    let base = DefaultSettings {
         verbose: std::env::var_os("VFC_CLARABEL_VERBOSE").is_some(),
         presolve_enable: false,
         input_sparse_dropzeros: false,
-        // Objectives of 1e-4 are common (a few mm squared), so the absolute gap
-        // must be far below Clarabel's default of 1e-8.
-        tol_gap_abs: 1e-12,
-        tol_gap_rel: 1e-10,
-        tol_feas: 1e-10,
-        max_iter: 500,
-        // Equilibration computed for one cycle is reused for every update, and on
-        // some rank-deficient problems it stalled the method; the rows are already
-        // well scaled by the fixtures.
-        equilibrate_enable: false,
         ..DefaultSettings::default()
+    };
+    match attempt {
+        0 | 1 => DefaultSettings {
+            // Objectives of 1e-4 are common (a few mm squared), so the absolute gap
+            // must be far below Clarabel's default of 1e-8.
+            tol_gap_abs: if attempt == 0 { 1e-12 } else { 1e-8 },
+            tol_gap_rel: if attempt == 0 { 1e-10 } else { 1e-7 },
+            tol_feas: if attempt == 0 { 1e-10 } else { 1e-8 },
+            max_iter: 500,
+            // Equilibration computed for one cycle is reused for every update, and
+            // on some rank-deficient problems it stalled the method.
+            equilibrate_enable: false,
+            ..base
+        },
+        _ => base,
     }
 }
+
+/// How many settings [`settings`] offers.
+const ATTEMPTS: usize = 3;
 
 impl ClarabelSolver {
     fn same_structure(&self, t: &Tableau) -> bool {
@@ -204,7 +205,7 @@ impl ClarabelSolver {
     }
 
     /// Creates a fresh solver for the current values.
-    fn rebuild(&mut self, relaxed: bool) -> bool {
+    fn rebuild(&mut self, attempt: usize) -> bool {
         let (Some(p), Some(a)) = (self.p_pattern.as_mut(), self.a_pattern.as_mut()) else {
             return false;
         };
@@ -218,7 +219,7 @@ impl ClarabelSolver {
         if self.b.len() > me {
             cones.push(NonnegativeConeT(self.b.len() - me));
         }
-        self.solver = DefaultSolver::new(p, &self.q, a, &self.b, &cones, settings(relaxed)).ok();
+        self.solver = DefaultSolver::new(p, &self.q, a, &self.b, &cones, settings(attempt)).ok();
         self.solver.is_some()
     }
 
@@ -265,7 +266,7 @@ impl Backend for ClarabelSolver {
         if !updated {
             self.build_patterns(t);
             self.fill_values(t);
-            if !self.rebuild(false) {
+            if !self.rebuild(0) {
                 out.hold_still(Status::NumericalFailure);
                 return;
             }
@@ -275,22 +276,25 @@ impl Backend for ClarabelSolver {
             return;
         };
         solver.solve();
-        let settled = matches!(
-            solver.solution.status,
-            SolverStatus::Solved
-                | SolverStatus::AlmostSolved
-                | SolverStatus::PrimalInfeasible
-                | SolverStatus::AlmostPrimalInfeasible
-        );
-        if !settled {
-            // One retry with Clarabel's default tolerances and equilibration; the
-            // next cycle builds a tight solver again.
-            if self.rebuild(true) {
+        for attempt in 1..ATTEMPTS {
+            let settled = self.solver.as_ref().is_some_and(|s| {
+                matches!(
+                    s.solution.status,
+                    SolverStatus::Solved
+                        | SolverStatus::AlmostSolved
+                        | SolverStatus::PrimalInfeasible
+                        | SolverStatus::AlmostPrimalInfeasible
+                )
+            });
+            if settled {
+                break;
+            }
+            self.relaxed = true;
+            if self.rebuild(attempt) {
                 if let Some(s) = self.solver.as_mut() {
                     s.solve();
                 }
             }
-            self.relaxed = true;
         }
         let Some(solver) = self.solver.as_ref() else {
             out.hold_still(Status::NumericalFailure);
