@@ -38,6 +38,44 @@ fn warm_start_gives_the_cold_answer_along_a_trajectory() {
 }
 
 #[test]
+fn warm_start_gives_the_cold_answer_on_unrelated_cycles() {
+    // Here the previous working set is rarely dual feasible: the warm start must
+    // abandon it and leave no trace.
+    for scenario in [
+        scenarios::cisst7("r", 400, true, false, 4),
+        scenarios::random(
+            "m",
+            scenarios::Shape {
+                n: 7,
+                ns: 3,
+                objective: 12,
+                inequality: 40,
+                equality: 3,
+            },
+            200,
+            5,
+        ),
+    ] {
+        let mut warm = optimizer(scenario.n, DenseSettings::default());
+        let mut cold = optimizer(
+            scenario.n,
+            DenseSettings {
+                warm_start: false,
+                ..DenseSettings::default()
+            },
+        );
+        for inst in &scenario.instances {
+            inst.fill(&mut warm);
+            inst.fill(&mut cold);
+            let (a, b) = (warm.solve().clone(), cold.solve().clone());
+            assert!(a.status.is_optimal() && b.status.is_optimal());
+            assert!((&a.x - &b.x).amax() < 1e-8, "warm {} cold {}", a.x, b.x);
+            assert!((&a.s - &b.s).amax() < 1e-8);
+        }
+    }
+}
+
+#[test]
 fn iteration_cap_holds_still() {
     let t = common::random_feasible(
         common::Shape {

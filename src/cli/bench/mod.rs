@@ -1,7 +1,8 @@
 //! `vfc bench`: the built-in suite, both backends in one run.
 //!
 //! Every cycle is timed on its own (fill plus solve, `Instant` around both), after
-//! an untimed warm-up pass over all instances. Heap allocations are counted by
+//! at least 0.2 s of untimed cycles and an untimed pass over all instances. Heap
+//! allocations are counted by
 //! [`crate::alloc_counter`] over the timed cycles when the binary installs it.
 
 pub mod rng;
@@ -65,6 +66,14 @@ struct Measured {
 
 fn measure(scenario: &Scenario, kind: BackendKind, passes: usize) -> Measured {
     let mut opt = ControlOptimizer::new(scenario.n, kind);
+    // Untimed: at least 0.2 s of cycles, so that clocks and caches have settled.
+    let settle = Instant::now();
+    while settle.elapsed().as_secs_f64() < 0.2 {
+        for inst in scenario.instances.iter().take(100) {
+            inst.fill(&mut opt);
+            opt.solve();
+        }
+    }
     let mut objectives = Vec::with_capacity(scenario.instances.len());
     for inst in &scenario.instances {
         inst.fill(&mut opt);

@@ -99,6 +99,14 @@ impl ActiveSet {
         self.sign.push(sign);
     }
 
+    /// Forgets every member from position `len` on (their factor columns are the
+    /// caller's to restore).
+    pub fn truncate(&mut self, len: usize) {
+        self.members.truncate(len);
+        self.u.truncate(len);
+        self.sign.truncate(len);
+    }
+
     /// Removes the member at position `pos`, restoring `R` to triangular form by
     /// rotations on rows of `R` (columns of `J`). The same rotations are applied to
     /// `d`, so that `d = J' n` stays true for the normal being entered.

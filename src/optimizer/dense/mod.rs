@@ -24,6 +24,7 @@
 
 mod active_set;
 mod factor;
+mod warm;
 
 use super::backend::Backend;
 use super::damping;
@@ -97,8 +98,14 @@ pub struct DenseSolver {
     deferred: Vec<bool>,
     warm: Vec<usize>,
     warm_generation: Option<u64>,
-    /// The iterate `z`, the step, `J' n`, `R^{-1} J_1' n`.
+    /// Consecutive cycles whose previous working set was not dual feasible.
+    warm_misses: u32,
+    solves: u64,
+    /// The iterate `z`, the unconstrained minimiser `z0`, the step, `J' n`,
+    /// `R^{-1} J_1' n`, and `J` as it was before a warm start was tried.
     z: Vec<f64>,
+    z0: Vec<f64>,
+    j_saved: Vec<f64>,
     step: Vec<f64>,
     d: Vec<f64>,
     rv: Vec<f64>,
@@ -148,6 +155,9 @@ impl DenseSolver {
     /// `rows_t` the first time it is needed in a solve.
     fn normal(&mut self, k: usize) -> &[f64] {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
+        if k >= md {
+            return &[];
+        }
         if !self.normal_ready[k] {
             let col = &mut self.normals[k * nv..(k + 1) * nv];
             for (c, v) in col.iter_mut().enumerate() {
@@ -161,15 +171,24 @@ impl DenseSolver {
     /// `n_k' z` at the current iterate for constraint `k` (before any equality
     /// sign flip).
     fn normal_dot(&mut self, k: usize) -> f64 {
-        let (md, ns, n) = (self.dense_rows(), self.dims.ns(), self.dims.n);
+        self.normal(k);
+        self.normal_dot_at(k, &self.z)
+    }
+
+    /// `n_k' v`; a dense row's normal must have been gathered (`normal`).
+    fn normal_dot_at(&self, k: usize, v: &[f64]) -> f64 {
+        let (md, ns, n, nv) = (
+            self.dense_rows(),
+            self.dims.ns(),
+            self.dims.n,
+            self.dims.variables(),
+        );
         if k < md {
-            self.normal(k);
-            let nv = self.dims.variables();
-            dot(&self.normals[k * nv..(k + 1) * nv], &self.z)
+            dot(&self.normals[k * nv..(k + 1) * nv], v)
         } else if k < md + ns {
-            self.z[n + k - md]
+            v[n + k - md]
         } else {
-            -self.z[n + k - md - ns]
+            -v[n + k - md - ns]
         }
     }
 
@@ -236,6 +255,7 @@ impl DenseSolver {
             let dc = dot(jc, &self.step[..=c]);
             axpy(dc, jc, &mut self.z[..=c]);
         }
+        self.z0.copy_from_slice(&self.z);
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b.
         let (me, md) = (self.me(), self.dense_rows());
@@ -529,6 +549,8 @@ impl Backend for DenseSolver {
         self.warm = Vec::with_capacity(nv);
         self.warm_generation = None;
         self.z = vec![0.0; nv];
+        self.z0 = vec![0.0; nv];
+        self.j_saved = vec![0.0; nv * nv];
         self.step = vec![0.0; nv];
         self.d = vec![0.0; nv];
         self.rv = vec![0.0; nv];
@@ -578,6 +600,19 @@ impl Backend for DenseSolver {
             }
         }
         let warm = self.settings.warm_start && self.warm_generation == Some(t.generation());
+        // Random, unrelated cycles rarely share a working set; after two misses in
+        // a row the direct warm start is only retried every 16th cycle, and the
+        // old set is then just offered first to `pick`.
+        self.solves = self.solves.wrapping_add(1);
+        if warm && (self.warm_misses < 2 || self.solves % 16 == 0) {
+            let entered = self.warm_start();
+            iterations += entered;
+            self.warm_misses = if entered > 0 {
+                0
+            } else {
+                self.warm_misses.saturating_add(1)
+            };
+        }
         self.all_slacks();
         while let Some(k) = self.pick(warm) {
             match self.enter(k, false, &mut iterations, cap) {
