@@ -92,6 +92,8 @@ pub struct DenseSolver {
     rhs: Vec<f64>,
     /// Row norm of every constraint; 0 marks a row that can never bind.
     scale: Vec<f64>,
+    /// Feasibility tolerance of every constraint, `feasibility (1 + |b_k|)`.
+    tol: Vec<f64>,
     active: ActiveSet,
     in_set: Vec<bool>,
     /// Rows met to rounding at a degenerate vertex, skipped until the next drop.
@@ -221,7 +223,7 @@ impl DenseSolver {
     }
 
     fn tolerance(&self, k: usize) -> f64 {
-        self.settings.feasibility * (1.0 + self.rhs[k].abs())
+        self.tol[k]
     }
 
     /// Builds `H`, `J = L^{-T}`, the unconstrained minimum and the normalised rows.
@@ -312,6 +314,10 @@ impl DenseSolver {
             self.rhs[md + ns + j] = -up;
             self.scale[md + ns + j] = if up.is_finite() { 1.0 } else { 0.0 };
         }
+        let eps = self.settings.feasibility;
+        for (tol, rhs) in self.tol.iter_mut().zip(&self.rhs) {
+            *tol = eps * (1.0 + rhs.abs());
+        }
         true
     }
 
@@ -355,6 +361,7 @@ impl DenseSolver {
     fn pick(&mut self, warm: bool) -> Option<usize> {
         if self.dense_rows() * self.dims.variables() <= SWEEP {
             self.all_slacks();
+            return self.pick_fresh(warm);
         }
         if warm {
             for i in 0..self.warm.len() {
@@ -373,6 +380,26 @@ impl DenseSolver {
             }
         }
         best.map(|(k, _)| k)
+    }
+
+    /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
+    fn pick_fresh(&self, warm: bool) -> Option<usize> {
+        let open = |k: usize| !self.in_set[k] && !self.deferred[k] && self.scale[k] != 0.0;
+        if warm {
+            if let Some(&k) = self.warm.iter().find(|&&k| open(k) && self.viol[k] < -self.tol[k]) {
+                return Some(k);
+            }
+        }
+        let mut best = None;
+        let mut worst = 0.0;
+        for k in self.me()..self.rows() {
+            let v = self.viol[k];
+            if v < -self.tol[k] && v < worst && open(k) {
+                worst = v;
+                best = Some(k);
+            }
+        }
+        best
     }
 
     /// Brings constraint `k` into the working set (Goldfarb-Idnani steps 2a-2c).
@@ -543,6 +570,7 @@ impl Backend for DenseSolver {
         self.moved_at = vec![0.0; rows];
         self.rhs = vec![0.0; rows];
         self.scale = vec![0.0; rows];
+        self.tol = vec![0.0; rows];
         self.active = ActiveSet::new(nv);
         self.in_set = vec![false; rows];
         self.deferred = vec![false; rows];
