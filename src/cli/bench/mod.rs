@@ -86,7 +86,9 @@ fn measure(scenario: &Scenario, kind: BackendKind, passes: usize) -> Measured {
         objectives.push((f, opt.tableau().d.norm_squared()));
     }
     let total = passes * scenario.instances.len();
-    let mut times_us = Vec::with_capacity(total);
+    // Written once before timing so that no page fault lands in a timed cycle.
+    let mut times_us = vec![f64::NAN; total];
+    let mut slot = 0;
     let mut optimal = 0;
     let before = alloc_counter::allocations();
     for _ in 0..passes {
@@ -95,7 +97,8 @@ fn measure(scenario: &Scenario, kind: BackendKind, passes: usize) -> Measured {
             inst.fill(&mut opt);
             let ok = opt.solve().status.is_optimal();
             let elapsed = start.elapsed();
-            times_us.push(elapsed.as_secs_f64() * 1e6);
+            times_us[slot] = elapsed.as_secs_f64() * 1e6;
+            slot += 1;
             optimal += usize::from(ok);
         }
     }
