@@ -30,6 +30,8 @@ pub struct ActiveSet {
     pub u: Vec<f64>,
     /// Sign applied to each member's normal (`-1` for an equality entered from above).
     pub sign: Vec<f64>,
+    /// `1 / R[i][i]`, so that back substitution multiplies instead of dividing.
+    rinv: Vec<f64>,
 }
 
 impl ActiveSet {
@@ -42,6 +44,7 @@ impl ActiveSet {
             members: Vec::with_capacity(dim),
             u: Vec::with_capacity(dim),
             sign: Vec::with_capacity(dim),
+            rinv: vec![0.0; dim],
         }
     }
 
@@ -94,6 +97,7 @@ impl ActiveSet {
             }
         }
         self.r[q * n..q * n + q + 1].copy_from_slice(&d[..=q]);
+        self.rinv[q] = 1.0 / d[q];
         self.members.push(k);
         self.u.push(u);
         self.sign.push(sign);
@@ -137,6 +141,9 @@ impl ActiveSet {
             d[c] = cs * x + sn * y;
             d[c + 1] = -sn * x + cs * y;
         }
+        for c in pos..q - 1 {
+            self.rinv[c] = 1.0 / self.r[c * n + c];
+        }
         self.members.remove(pos);
         self.u.remove(pos);
         self.sign.remove(pos);
@@ -147,10 +154,10 @@ impl ActiveSet {
         let (n, q) = (self.dim, self.len());
         out[..q].copy_from_slice(&d[..q]);
         for i in (0..q).rev() {
-            let col = &self.r[i * n..i * n + i + 1];
-            let v = out[i] / col[i];
+            let col = &self.r[i * n..i * n + i];
+            let v = out[i] * self.rinv[i];
             out[i] = v;
-            for (o, r) in out[..i].iter_mut().zip(&col[..i]) {
+            for (o, r) in out[..i].iter_mut().zip(col) {
                 *o -= v * r;
             }
         }

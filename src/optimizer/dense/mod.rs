@@ -386,7 +386,11 @@ impl DenseSolver {
     fn pick_fresh(&self, warm: bool) -> Option<usize> {
         let open = |k: usize| !self.in_set[k] && !self.deferred[k] && self.scale[k] != 0.0;
         if warm {
-            if let Some(&k) = self.warm.iter().find(|&&k| open(k) && self.viol[k] < -self.tol[k]) {
+            if let Some(&k) = self
+                .warm
+                .iter()
+                .find(|&&k| open(k) && self.viol[k] < -self.tol[k])
+            {
                 return Some(k);
             }
         }
