@@ -359,6 +359,9 @@ impl DenseSolver {
     /// The constraint to add next: a warm-start member if one is violated, else the
     /// most violated inequality.
     fn pick(&mut self, warm: bool) -> Option<usize> {
+        if let Some(k) = self.pick_certain() {
+            return Some(k);
+        }
         if self.dense_rows() * self.dims.variables() <= SWEEP {
             self.all_slacks();
             return self.pick_fresh(warm);
@@ -380,6 +383,28 @@ impl DenseSolver {
             }
         }
         best.map(|(k, _)| k)
+    }
+
+    /// A row that is violated for certain without computing anything: its slack
+    /// when last computed plus the distance travelled since is still below
+    /// `-tol`. The one with the most negative such bound is taken; `None` when no
+    /// row is certainly violated and the slacks must be refreshed.
+    fn pick_certain(&self) -> Option<usize> {
+        let mut best = None;
+        let mut worst = 0.0;
+        for k in self.me()..self.rows() {
+            let bound = self.viol[k] + (self.moved - self.moved_at[k]);
+            if bound < -self.tol[k]
+                && bound < worst
+                && !self.in_set[k]
+                && !self.deferred[k]
+                && self.scale[k] != 0.0
+            {
+                worst = bound;
+                best = Some(k);
+            }
+        }
+        best
     }
 
     /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
