@@ -19,8 +19,9 @@
 //! of active rows, which are then the conflicting rows.
 //!
 //! Equalities enter first and never leave. When the tableau's structure is that of
-//! the previous solve, the previous optimal working set is offered first (warm
-//! start), which usually reproduces it without a wrong add or drop.
+//! the previous solve, the previous optimal working set is entered in one step
+//! (see `warm.rs`) and kept when it is dual feasible; it is also offered first to
+//! the selection of violated rows.
 
 mod active_set;
 mod factor;
