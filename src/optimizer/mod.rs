@@ -59,10 +59,13 @@ pub const DAMPING: f64 = 1e-9;
 /// changes the objective by `lambda ||z||^2`, about `1e-9` of the mean squared
 /// column norm of `C` times `||z||^2`, and it is invariant to scaling `C`.
 pub fn damping(t: &Tableau) -> f64 {
-    let nv = t.dims().variables().max(1);
-    let trace = t.cx.norm_squared() + t.cs.norm_squared();
+    damping_for_trace(t.cx.norm_squared() + t.cs.norm_squared(), t.dims().variables())
+}
+
+/// [`damping`] from `trace(C'C)` and the number of variables.
+pub fn damping_for_trace(trace: f64, variables: usize) -> f64 {
     if trace > 0.0 {
-        DAMPING * trace / nv as f64
+        DAMPING * trace / variables.max(1) as f64
     } else {
         1.0
     }

@@ -28,7 +28,7 @@ mod factor;
 mod warm;
 
 use super::backend::Backend;
-use super::damping;
+use super::damping_for_trace;
 use super::status::{Infeasibility, Row, Solution, Status};
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
@@ -234,7 +234,8 @@ impl DenseSolver {
         self.h.fill(0.0);
         gram_into(&mut self.h, nv, 0, t.cx.as_slice(), t.cx.nrows(), n);
         gram_into(&mut self.h, nv, n, t.cs.as_slice(), t.cs.nrows(), ns);
-        let lambda = damping(t);
+        let trace: f64 = (0..nv).map(|i| self.h[i * nv + i]).sum();
+        let lambda = damping_for_trace(trace, nv);
         for i in 0..nv {
             self.h[i * nv + i] += lambda;
         }
@@ -260,9 +261,11 @@ impl DenseSolver {
         }
         self.z0.copy_from_slice(&self.z);
 
-        // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b.
+        // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b,
+        // copied variable by variable with their squared norms accumulated alongside.
         let (me, md) = (self.me(), self.dense_rows());
         let mi = md - me;
+        self.viol[..md].fill(0.0);
         for c in 0..nv {
             let col = &mut self.rows_t[c * md..(c + 1) * md];
             let (eq, ineq) = col.split_at_mut(me);
@@ -278,16 +281,14 @@ impl DenseSolver {
                     &t.as_.as_slice()[c * mi..(c + 1) * mi],
                 )
             };
-            eq.copy_from_slice(src_e);
-            ineq.iter_mut().zip(src_i).for_each(|(v, s)| *v = -s);
-        }
-        self.viol[..md].fill(0.0);
-        for c in 0..nv {
-            for (acc, v) in self.viol[..md]
-                .iter_mut()
-                .zip(&self.rows_t[c * md..(c + 1) * md])
-            {
-                *acc += v * v;
+            let (norm_e, norm_i) = self.viol[..md].split_at_mut(me);
+            for ((v, s), acc) in eq.iter_mut().zip(src_e).zip(norm_e) {
+                *v = *s;
+                *acc += s * s;
+            }
+            for ((v, s), acc) in ineq.iter_mut().zip(src_i).zip(norm_i) {
+                *v = -s;
+                *acc += s * s;
             }
         }
         let rhs_e = t.f.as_slice().iter();
