@@ -17,6 +17,7 @@
 pub mod alloc_counter;
 pub mod cli;
 pub mod optimizer;
+pub mod state;
 
 /// The README's Rust examples, compiled and run as doc tests.
 #[cfg(doctest)]

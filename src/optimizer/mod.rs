@@ -59,7 +59,10 @@ pub const DAMPING: f64 = 1e-9;
 /// changes the objective by `lambda ||z||^2`, about `1e-9` of the mean squared
 /// column norm of `C` times `||z||^2`, and it is invariant to scaling `C`.
 pub fn damping(t: &Tableau) -> f64 {
-    damping_for_trace(t.cx.norm_squared() + t.cs.norm_squared(), t.dims().variables())
+    damping_for_trace(
+        t.cx.norm_squared() + t.cs.norm_squared(),
+        t.dims().variables(),
+    )
 }
 
 /// [`damping`] from `trace(C'C)` and the number of variables.

@@ -1,0 +1,114 @@
+//! The joint state of one robot: names, positions, velocities and their limits.
+
+use super::error::StateError;
+use nalgebra::DVector;
+
+/// Positions (rad or m), velocities (rad/s or m/s) and limits of `n` joints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointState {
+    names: Vec<String>,
+    /// Joint positions `q`.
+    pub position: DVector<f64>,
+    /// Joint velocities `dq/dt`.
+    pub velocity: DVector<f64>,
+    /// Lower position limits (`-inf` for none).
+    pub lower: DVector<f64>,
+    /// Upper position limits (`+inf` for none).
+    pub upper: DVector<f64>,
+    /// Velocity limits, symmetric: `|dq/dt| <= velocity_limit` (`+inf` for none).
+    pub velocity_limit: DVector<f64>,
+}
+
+impl JointState {
+    /// Joints with the given names, at zero, without limits.
+    pub fn new<S: Into<String>>(names: impl IntoIterator<Item = S>) -> Self {
+        let names: Vec<String> = names.into_iter().map(Into::into).collect();
+        let n = names.len();
+        Self {
+            names,
+            position: DVector::zeros(n),
+            velocity: DVector::zeros(n),
+            lower: DVector::from_element(n, f64::NEG_INFINITY),
+            upper: DVector::from_element(n, f64::INFINITY),
+            velocity_limit: DVector::from_element(n, f64::INFINITY),
+        }
+    }
+
+    /// Number of joints.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether there are no joints.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// Joint names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Index of the joint called `name`.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// Sets the position limits of joint `i`.
+    pub fn set_limits(
+        &mut self,
+        i: usize,
+        lower: f64,
+        upper: f64,
+        velocity: f64,
+    ) -> Result<(), StateError> {
+        if i >= self.len() {
+            return Err(StateError::Size {
+                what: "joint index".into(),
+                expected: self.len(),
+                found: i,
+            });
+        }
+        if lower.is_nan() || upper.is_nan() || lower > upper || velocity.is_nan() || velocity < 0.0
+        {
+            return Err(StateError::BadLimits {
+                joint: self.names[i].clone(),
+                lower,
+                upper,
+                velocity,
+            });
+        }
+        self.lower[i] = lower;
+        self.upper[i] = upper;
+        self.velocity_limit[i] = velocity;
+        Ok(())
+    }
+
+    /// Checks that positions and velocities are finite and positions lie within
+    /// the limits (with `slack` of tolerance); names the first joint at fault.
+    pub fn check(&self, owner: &str, slack: f64) -> Result<(), StateError> {
+        for i in 0..self.len() {
+            let (q, v) = (self.position[i], self.velocity[i]);
+            if !q.is_finite() || !v.is_finite() {
+                let field = if q.is_finite() {
+                    "velocity"
+                } else {
+                    "position"
+                };
+                return Err(StateError::NotFinite {
+                    name: format!("{owner}.{}", self.names[i]),
+                    field: field.into(),
+                });
+            }
+            if q < self.lower[i] - slack || q > self.upper[i] + slack {
+                return Err(StateError::OutOfRange {
+                    name: format!("{owner}.{}", self.names[i]),
+                    value: q,
+                    lower: self.lower[i],
+                    upper: self.upper[i],
+                });
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,340 @@
+//! The named registry of robot state: joint states, frames and sensors.
+//!
+//! Names are resolved once, at registration or lookup, into typed handles; every
+//! access in the control cycle goes through a handle (an index), never a string.
+//! The robot application writes new values in place every cycle and then calls
+//! [`Registry::update_derived`], which recomputes offset frames and sensors.
+
+use super::error::StateError;
+use super::frame::Frame;
+use super::joints::JointState;
+use super::sensor::{Sensor, SensorKind};
+use nalgebra::Isometry3;
+use std::collections::HashMap;
+
+/// Handle of a registered joint state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct JointsId(u32);
+
+/// Handle of a registered frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FrameId(u32);
+
+/// Handle of a registered sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct SensorId(u32);
+
+#[derive(Debug, Clone)]
+enum Source<Id> {
+    Input,
+    Offset { base: Id, offset: Isometry3<f64> },
+}
+
+#[derive(Debug, Clone)]
+struct FrameEntry {
+    name: String,
+    joints: JointsId,
+    frame: Frame,
+    source: Source<FrameId>,
+}
+
+#[derive(Debug, Clone)]
+struct SensorEntry {
+    name: String,
+    sensor: Sensor,
+    source: Source<SensorId>,
+}
+
+/// What a name refers to, for the language checker.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Entry {
+    /// A joint state with its joint names.
+    Joints(Vec<String>),
+    /// A frame over `dofs` joints.
+    Frame {
+        /// Columns of its Jacobian.
+        dofs: usize,
+    },
+    /// A sensor of a kind.
+    Sensor(SensorKind),
+}
+
+/// Names, kinds and dimensions of everything registered, in registration order.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Schema {
+    /// `(name, entry)` pairs.
+    pub entries: Vec<(String, Entry)>,
+}
+
+impl Schema {
+    /// The entry called `name`.
+    pub fn get(&self, name: &str) -> Option<&Entry> {
+        self.entries.iter().find(|(n, _)| n == name).map(|(_, e)| e)
+    }
+}
+
+/// All named robot state of one controller.
+#[derive(Debug, Clone, Default)]
+pub struct Registry {
+    joints: Vec<(String, JointState)>,
+    frames: Vec<FrameEntry>,
+    sensors: Vec<SensorEntry>,
+    names: HashMap<String, Entry>,
+    frame_ids: HashMap<String, FrameId>,
+    sensor_ids: HashMap<String, SensorId>,
+}
+
+impl Registry {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn claim(&mut self, name: &str, entry: Entry) -> Result<(), StateError> {
+        if self.names.contains_key(name) {
+            return Err(StateError::Duplicate(name.to_string()));
+        }
+        self.names.insert(name.to_string(), entry);
+        Ok(())
+    }
+
+    /// Registers a joint state.
+    pub fn add_joints(&mut self, name: &str, joints: JointState) -> Result<JointsId, StateError> {
+        self.claim(name, Entry::Joints(joints.names().to_vec()))?;
+        self.joints.push((name.to_string(), joints));
+        Ok(JointsId(self.joints.len() as u32 - 1))
+    }
+
+    /// Registers a frame whose values the application writes, over the joints of
+    /// `joints` (its Jacobian has one column per joint).
+    pub fn add_frame(&mut self, name: &str, joints: JointsId) -> Result<FrameId, StateError> {
+        let dofs = self.joints(joints).len();
+        self.claim(name, Entry::Frame { dofs })?;
+        self.frames.push(FrameEntry {
+            name: name.to_string(),
+            joints,
+            frame: Frame::new(dofs),
+            source: Source::Input,
+        });
+        let id = FrameId(self.frames.len() as u32 - 1);
+        self.frame_ids.insert(name.to_string(), id);
+        Ok(id)
+    }
+
+    /// Registers a frame rigidly attached to `base` at `offset` (in `base`'s axes),
+    /// recomputed by [`Registry::update_derived`].
+    pub fn add_offset_frame(
+        &mut self,
+        name: &str,
+        base: FrameId,
+        offset: Isometry3<f64>,
+    ) -> Result<FrameId, StateError> {
+        let joints = self.frames[base.0 as usize].joints;
+        let id = self.add_frame(name, joints)?;
+        self.frames[id.0 as usize].source = Source::Offset { base, offset };
+        self.update_derived();
+        Ok(id)
+    }
+
+    /// Registers a sensor whose values the application writes.
+    pub fn add_sensor(&mut self, name: &str, kind: SensorKind) -> Result<SensorId, StateError> {
+        self.claim(name, Entry::Sensor(kind))?;
+        self.sensors.push(SensorEntry {
+            name: name.to_string(),
+            sensor: Sensor::new(kind),
+            source: Source::Input,
+        });
+        let id = SensorId(self.sensors.len() as u32 - 1);
+        self.sensor_ids.insert(name.to_string(), id);
+        Ok(id)
+    }
+
+    /// Registers a wrench sensor that re-expresses the wrench sensor `base` in a
+    /// frame at `offset` from it, recomputed by [`Registry::update_derived`].
+    pub fn add_offset_sensor(
+        &mut self,
+        name: &str,
+        base: SensorId,
+        offset: Isometry3<f64>,
+    ) -> Result<SensorId, StateError> {
+        let b = &self.sensors[base.0 as usize];
+        if b.sensor.kind() != SensorKind::Wrench {
+            return Err(StateError::NotAWrench {
+                name: name.to_string(),
+                base: b.name.clone(),
+                kind: b.sensor.kind().to_string(),
+            });
+        }
+        let id = self.add_sensor(name, SensorKind::Wrench)?;
+        self.sensors[id.0 as usize].source = Source::Offset { base, offset };
+        self.update_derived();
+        Ok(id)
+    }
+
+    /// The handle of the frame called `name`.
+    pub fn frame_id(&self, name: &str) -> Result<FrameId, StateError> {
+        self.frame_ids
+            .get(name)
+            .copied()
+            .ok_or_else(|| StateError::Unknown {
+                kind: "frame",
+                name: name.to_string(),
+            })
+    }
+
+    /// The handle of the sensor called `name`.
+    pub fn sensor_id(&self, name: &str) -> Result<SensorId, StateError> {
+        self.sensor_ids
+            .get(name)
+            .copied()
+            .ok_or_else(|| StateError::Unknown {
+                kind: "sensor",
+                name: name.to_string(),
+            })
+    }
+
+    /// The handle of the joint state called `name`.
+    pub fn joints_id(&self, name: &str) -> Result<JointsId, StateError> {
+        self.joints
+            .iter()
+            .position(|(n, _)| n == name)
+            .map(|i| JointsId(i as u32))
+            .ok_or_else(|| StateError::Unknown {
+                kind: "joint state",
+                name: name.to_string(),
+            })
+    }
+
+    /// A joint state.
+    pub fn joints(&self, id: JointsId) -> &JointState {
+        &self.joints[id.0 as usize].1
+    }
+
+    /// A joint state, to write this cycle's values.
+    pub fn joints_mut(&mut self, id: JointsId) -> &mut JointState {
+        &mut self.joints[id.0 as usize].1
+    }
+
+    /// A frame.
+    pub fn frame(&self, id: FrameId) -> &Frame {
+        &self.frames[id.0 as usize].frame
+    }
+
+    /// A frame, to write this cycle's values (offset frames are overwritten by
+    /// [`Registry::update_derived`]).
+    pub fn frame_mut(&mut self, id: FrameId) -> &mut Frame {
+        &mut self.frames[id.0 as usize].frame
+    }
+
+    /// The joint state a frame depends on.
+    pub fn frame_joints(&self, id: FrameId) -> JointsId {
+        self.frames[id.0 as usize].joints
+    }
+
+    /// A frame's name.
+    pub fn frame_name(&self, id: FrameId) -> &str {
+        &self.frames[id.0 as usize].name
+    }
+
+    /// A sensor.
+    pub fn sensor(&self, id: SensorId) -> &Sensor {
+        &self.sensors[id.0 as usize].sensor
+    }
+
+    /// A sensor, to write this cycle's values.
+    pub fn sensor_mut(&mut self, id: SensorId) -> &mut Sensor {
+        &mut self.sensors[id.0 as usize].sensor
+    }
+
+    /// A sensor's name.
+    pub fn sensor_name(&self, id: SensorId) -> &str {
+        &self.sensors[id.0 as usize].name
+    }
+
+    /// Recomputes every offset frame and offset sensor from its base, in
+    /// registration order (a base is always registered first). Allocates nothing.
+    pub fn update_derived(&mut self) {
+        for i in 0..self.frames.len() {
+            if let Source::Offset { base, offset } = self.frames[i].source {
+                let (done, rest) = self.frames.split_at_mut(i);
+                done[base.0 as usize]
+                    .frame
+                    .offset_into(&offset, &mut rest[0].frame);
+            }
+        }
+        for i in 0..self.sensors.len() {
+            if let Source::Offset { base, offset } = self.sensors[i].source {
+                let (done, rest) = self.sensors.split_at_mut(i);
+                done[base.0 as usize]
+                    .sensor
+                    .offset_wrench_into(&offset, &mut rest[0].sensor);
+            }
+        }
+    }
+
+    /// The safety check: every joint position and velocity, frame and sensor value
+    /// finite, joint positions within their limits (plus `slack`), and every
+    /// Jacobian and sensor of its registered size. The error names the first entry
+    /// at fault.
+    pub fn check(&self, slack: f64) -> Result<(), StateError> {
+        for (name, joints) in &self.joints {
+            joints.check(name, slack)?;
+        }
+        for e in &self.frames {
+            let dofs = self.joints(e.joints).len();
+            if e.frame.jacobian.shape() != (6, dofs) {
+                return Err(StateError::Size {
+                    what: format!("Jacobian of frame `{}` (6 x joints)", e.name),
+                    expected: 6 * dofs,
+                    found: e.frame.jacobian.len(),
+                });
+            }
+            if let Some(field) = e.frame.first_non_finite() {
+                return Err(StateError::NotFinite {
+                    name: e.name.clone(),
+                    field,
+                });
+            }
+        }
+        for e in &self.sensors {
+            let dim = e.sensor.kind().dim();
+            if e.sensor.values.len() != dim {
+                return Err(StateError::Size {
+                    what: format!("values of {} sensor `{}`", e.sensor.kind(), e.name),
+                    expected: dim,
+                    found: e.sensor.values.len(),
+                });
+            }
+            if let Some(index) = e.sensor.values.iter().position(|v| !v.is_finite()) {
+                return Err(StateError::NotFinite {
+                    name: e.name.clone(),
+                    field: format!("value {index}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Names, kinds and dimensions of everything registered.
+    pub fn schema(&self) -> Schema {
+        let joints = self
+            .joints
+            .iter()
+            .map(|(n, j)| (n.clone(), Entry::Joints(j.names().to_vec())));
+        let frames = self.frames.iter().map(|e| {
+            (
+                e.name.clone(),
+                Entry::Frame {
+                    dofs: e.frame.dofs(),
+                },
+            )
+        });
+        let sensors = self
+            .sensors
+            .iter()
+            .map(|e| (e.name.clone(), Entry::Sensor(e.sensor.kind())));
+        Schema {
+            entries: joints.chain(frames).chain(sensors).collect(),
+        }
+    }
+}
