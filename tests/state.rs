@@ -2,9 +2,7 @@
 //! an independently computed chain, offset wrenches against the power they
 //! transmit, the safety check's errors, and allocation-free updates.
 
-use nalgebra::{
-    DMatrix, DVector, Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3,
-};
+use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use vfc::alloc_counter::{CountingAllocator, allocations};
 use vfc::state::{Entry, JointState, Registry, SensorKind, StateError};
 
