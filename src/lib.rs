@@ -16,7 +16,9 @@
 
 pub mod alloc_counter;
 pub mod cli;
+pub mod fixture;
 pub mod optimizer;
+pub mod runtime;
 pub mod state;
 
 /// The README's Rust examples, compiled and run as doc tests.

@@ -2,6 +2,8 @@
 //! independent KKT check that uses only the tableau, the answer and its multipliers.
 #![allow(dead_code)]
 
+pub mod chain;
+
 use nalgebra::{DMatrix, DVector};
 use vfc::cli::bench::rng::Rng;
 use vfc::optimizer::{BackendKind, ControlOptimizer, Reservation, Solution, Tableau};

@@ -1,0 +1,239 @@
+//! The control cycle (the seed's Figure 2):
+//!
+//! 1. apply queued commands;
+//! 2. safety check of the robot state;
+//! 3. reset the indices; every used slack group, then every active fixture in the
+//!    order added, reserves its rows;
+//! 4. allocate (only when sizes changed);
+//! 5. reset the indices; every group and fixture fills its piece;
+//! 6. solve, giving `dq` and the slack values.
+//!
+//! A refused cycle (bad state) or a problem without solution gives the hold-still
+//! command `dq = 0`.
+
+use super::command::{Command, CommandQueue, CommandSender};
+use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
+use crate::optimizer::{BackendKind, ControlOptimizer, PieceOffsets, Row, Solution};
+use crate::state::{Registry, StateError};
+use std::sync::mpsc::sync_channel;
+
+/// Stable handle of a fixture in a controller's set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FixtureId(u32);
+
+/// Why a cycle was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ControllerError {
+    /// The robot state failed the safety check; the command is hold-still.
+    #[error("safety check refused the cycle: {0}")]
+    State(#[from] StateError),
+    /// A fixture filled more rows than it reserved.
+    #[error("fixture `{0}` asked for a piece beyond what it reserved")]
+    Piece(String),
+}
+
+#[derive(Debug)]
+struct Slot {
+    id: FixtureId,
+    name: String,
+    fixture: Box<dyn Fixture>,
+    active: bool,
+    offsets: PieceOffsets,
+}
+
+/// Owns the fixture set, the slack groups, the command queue and the optimizer.
+#[derive(Debug)]
+pub struct Controller {
+    optimizer: ControlOptimizer,
+    fixtures: Vec<Slot>,
+    groups: Vec<SlackGroup>,
+    group_first: Vec<usize>,
+    group_sizes: Vec<usize>,
+    group_used: Vec<bool>,
+    queue: CommandQueue,
+    sender: CommandSender,
+    next_id: u32,
+    /// Tolerance of the safety check on joint limits (rad or m).
+    pub limit_tolerance: f64,
+}
+
+/// Commands that can wait in the queue at once.
+const QUEUE: usize = 256;
+
+impl Controller {
+    /// A controller over `n` joints solving with `backend`.
+    pub fn new(n: usize, backend: BackendKind) -> Self {
+        let (tx, rx) = sync_channel(QUEUE);
+        Self {
+            optimizer: ControlOptimizer::new(n, backend),
+            fixtures: Vec::new(),
+            groups: Vec::new(),
+            group_first: Vec::new(),
+            group_sizes: Vec::new(),
+            group_used: Vec::new(),
+            queue: rx,
+            sender: CommandSender(tx),
+            next_id: 0,
+            limit_tolerance: 1e-9,
+        }
+    }
+
+    /// A handle for sending commands, from any thread.
+    pub fn sender(&self) -> CommandSender {
+        self.sender.clone()
+    }
+
+    /// Registers a slack group that fixtures may share.
+    pub fn add_slack_group(&mut self, group: SlackGroup) -> SlackGroupId {
+        self.group_sizes.push(group.size);
+        self.groups.push(group);
+        self.group_first.push(0);
+        self.group_used.push(false);
+        SlackGroupId(self.groups.len() - 1)
+    }
+
+    /// Adds a fixture at the end of the order (outside the cycle; from another
+    /// thread use [`Command::Add`]).
+    pub fn add(&mut self, name: &str, fixture: Box<dyn Fixture>, active: bool) -> FixtureId {
+        let id = FixtureId(self.next_id);
+        self.next_id += 1;
+        self.fixtures.push(Slot {
+            id,
+            name: name.to_string(),
+            fixture,
+            active,
+            offsets: PieceOffsets::default(),
+        });
+        id
+    }
+
+    /// The id of the fixture called `name`.
+    pub fn id(&self, name: &str) -> Option<FixtureId> {
+        self.fixtures.iter().find(|s| s.name == name).map(|s| s.id)
+    }
+
+    /// Whether fixture `id` takes part in cycles.
+    pub fn is_active(&self, id: FixtureId) -> Option<bool> {
+        self.slot(id).map(|s| self.fixtures[s].active)
+    }
+
+    fn slot(&self, id: FixtureId) -> Option<usize> {
+        self.fixtures.iter().position(|s| s.id == id)
+    }
+
+    fn apply(&mut self, command: Command) {
+        match command {
+            Command::Add {
+                name,
+                fixture,
+                active,
+            } => {
+                self.add(&name, fixture, active);
+            }
+            Command::Remove(id) => {
+                if let Some(i) = self.slot(id) {
+                    self.fixtures.remove(i);
+                }
+            }
+            Command::Activate(id) | Command::Deactivate(id) => {
+                let on = matches!(command, Command::Activate(_));
+                if let Some(i) = self.slot(id) {
+                    self.fixtures[i].active = on;
+                }
+            }
+            Command::Update(id, fixture) => {
+                if let Some(i) = self.slot(id) {
+                    self.fixtures[i].fixture = fixture;
+                }
+            }
+            Command::Replace(set) => {
+                self.fixtures.clear();
+                for (name, fixture, active) in set {
+                    self.add(&name, fixture, active);
+                }
+            }
+        }
+    }
+
+    /// Runs one cycle on `state`. On `Err` the command is hold-still (`dq = 0`);
+    /// on `Ok` the solution's status says whether `x` is an optimum or the
+    /// hold-still command of an infeasible problem.
+    pub fn cycle(&mut self, state: &Registry) -> Result<&Solution, ControllerError> {
+        while let Ok(command) = self.queue.try_recv() {
+            self.apply(command);
+        }
+        state.check(self.limit_tolerance)?;
+
+        self.group_used.fill(false);
+        for slot in self.fixtures.iter().filter(|s| s.active) {
+            for g in slot.fixture.groups() {
+                self.group_used[g.0] = true;
+            }
+        }
+        let ctx = Context {
+            state,
+            groups: &self.group_first,
+            group_sizes: &self.group_sizes,
+        };
+        let opt = &mut self.optimizer;
+        opt.reset_indices();
+        for (g, group) in self.groups.iter().enumerate() {
+            if self.group_used[g] {
+                opt.reserve(group.reservation());
+            }
+        }
+        for slot in self.fixtures.iter_mut().filter(|s| s.active) {
+            slot.offsets.size = slot.fixture.reservation(&ctx);
+            opt.reserve(slot.offsets.size);
+        }
+        opt.allocate();
+
+        opt.reset_indices();
+        for (g, group) in self.groups.iter().enumerate() {
+            if self.group_used[g] {
+                let mut piece = opt
+                    .piece(group.reservation())
+                    .map_err(|_| ControllerError::Piece(format!("slack group {g}")))?;
+                group.fill(&mut piece);
+                self.group_first[g] = piece.offsets.slacks;
+            }
+        }
+        let ctx = Context {
+            state,
+            groups: &self.group_first,
+            group_sizes: &self.group_sizes,
+        };
+        for slot in self.fixtures.iter_mut().filter(|s| s.active) {
+            let mut piece = opt
+                .piece(slot.offsets.size)
+                .map_err(|_| ControllerError::Piece(slot.name.clone()))?;
+            slot.fixture.fill(&ctx, &mut piece);
+            slot.offsets = piece.offsets;
+        }
+        Ok(opt.solve())
+    }
+
+    /// The optimizer, with the last cycle's tableau and solution.
+    pub fn optimizer(&self) -> &ControlOptimizer {
+        &self.optimizer
+    }
+
+    /// Names of the active fixtures owning a row of the last solution's conflict.
+    pub fn conflicting_fixtures(&self) -> impl Iterator<Item = &str> {
+        let conflict = &self.optimizer.solution().conflict;
+        self.fixtures
+            .iter()
+            .filter(|s| s.active)
+            .filter_map(move |s| {
+                let o = s.offsets;
+                let owns = conflict.iter().any(|row| match *row {
+                    Row::Inequality(i) => {
+                        (o.inequality..o.inequality + o.size.inequality).contains(&i)
+                    }
+                    Row::Equality(i) => (o.equality..o.equality + o.size.equality).contains(&i),
+                    Row::SlackLower(j) | Row::SlackUpper(j) => o.slacks().contains(&j),
+                });
+                owns.then_some(s.name.as_str())
+            })
+    }
+}

@@ -1,0 +1,77 @@
+//! A 7-joint spatial arm for tests: forward kinematics and its geometric
+//! Jacobian, computed here independently of the library.
+#![allow(dead_code)]
+
+use nalgebra::{DMatrix, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use vfc::state::{FrameId, JointState, JointsId, Registry};
+
+pub const N: usize = 7;
+
+fn axis(i: usize) -> Vector3<f64> {
+    if i % 2 == 0 {
+        Vector3::z()
+    } else {
+        Vector3::y()
+    }
+}
+
+fn link(i: usize) -> Vector3<f64> {
+    [
+        Vector3::new(0.0, 0.0, 0.33),
+        Vector3::new(0.0, 0.0, 0.3),
+        Vector3::new(0.08, 0.0, 0.0),
+        Vector3::new(-0.08, 0.0, 0.38),
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.09, 0.0, 0.0),
+        Vector3::new(0.0, 0.0, 0.1),
+    ][i]
+}
+
+/// Tip pose and `6 x 7` Jacobian (rows [v; w] in base coordinates) at `q`.
+pub fn kinematics(q: &[f64]) -> (Isometry3<f64>, DMatrix<f64>) {
+    let mut t = Isometry3::identity();
+    let mut origins = Vec::new();
+    let mut zs = Vec::new();
+    for (i, &qi) in q.iter().enumerate().take(N) {
+        origins.push(t.translation.vector);
+        zs.push(t.rotation * axis(i));
+        let rot = UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis(i)), qi);
+        let l = link(i);
+        t = t
+            * Isometry3::from_parts(Translation3::identity(), rot)
+            * Isometry3::translation(l.x, l.y, l.z);
+    }
+    let p = t.translation.vector;
+    let mut j = DMatrix::zeros(6, N);
+    for i in 0..N {
+        let v = zs[i].cross(&(p - origins[i]));
+        for r in 0..3 {
+            j[(r, i)] = v[r];
+            j[(3 + r, i)] = zs[i][r];
+        }
+    }
+    (t, j)
+}
+
+/// A registry with the arm's joints (limits +-2.5 rad, 2 rad/s), its tip frame
+/// and a goal frame.
+pub fn registry() -> (Registry, JointsId, FrameId, FrameId) {
+    let mut reg = Registry::new();
+    let mut joints = JointState::new((0..N).map(|i| format!("j{}", i + 1)));
+    for i in 0..N {
+        joints.set_limits(i, -2.5, 2.5, 2.0).unwrap();
+    }
+    let arm = reg.add_joints("arm", joints).unwrap();
+    let tip = reg.add_frame("tip", arm).unwrap();
+    let goal = reg.add_frame("goal", arm).unwrap();
+    (reg, arm, tip, goal)
+}
+
+/// Writes `q` and the tip's kinematics into the registry.
+pub fn set_q(reg: &mut Registry, arm: JointsId, tip: FrameId, q: &[f64]) {
+    reg.joints_mut(arm).position.copy_from_slice(q);
+    let (pose, jac) = kinematics(q);
+    let f = reg.frame_mut(tip);
+    f.pose = pose;
+    f.jacobian.copy_from(&jac);
+}

@@ -1,0 +1,321 @@
+//! The fixture library: each kind's rows against finite differences of its
+//! geometric quantity, and the behaviour of a 7-joint arm under the controller.
+
+mod common;
+
+use common::chain::{self, N};
+use nalgebra::{DVector, Isometry3, Unit, Vector3};
+use vfc::fixture::{Context, Fixture};
+use vfc::fixture::{Follow, FollowRows, JointLimits, LimitMode, Plane, SlackGroup, Softness};
+use vfc::optimizer::{BackendKind, ControlOptimizer};
+use vfc::runtime::{Command, Controller, ControllerError};
+use vfc::state::StateError;
+
+const Q0: [f64; N] = [0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
+
+fn fill_one(fixture: &dyn Fixture, reg: &vfc::state::Registry) -> vfc::optimizer::Tableau {
+    let ctx = Context {
+        state: reg,
+        groups: &[],
+        group_sizes: &[],
+    };
+    let size = fixture.reservation(&ctx);
+    let mut opt = ControlOptimizer::new(N, BackendKind::Dense);
+    opt.reset_indices();
+    opt.reserve(size);
+    opt.allocate();
+    opt.reset_indices();
+    let mut piece = opt.piece(size).unwrap();
+    fixture.fill(&ctx, &mut piece);
+    opt.tableau().clone()
+}
+
+fn random_dq(seed: u64) -> DVector<f64> {
+    let mut rng = vfc::cli::bench::rng::Rng::new(seed);
+    DVector::from_fn(N, |_, _| rng.uniform(-1.0, 1.0))
+}
+
+#[test]
+fn plane_row_is_the_first_order_change_of_the_distance() {
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &Q0);
+    let normal = Unit::new_normalize(Vector3::new(0.2, -0.3, 1.0));
+    let point = Vector3::new(0.1, 0.0, 0.2);
+    let plane = Plane {
+        frame: tip,
+        normal,
+        point,
+        softness: Softness::Hard,
+    };
+    let t = fill_one(&plane, &reg);
+    let dist = |q: &[f64]| normal.dot(&(chain::kinematics(q).0.translation.vector - point));
+    assert!((t.b[0] - dist(&Q0)).abs() < 1e-12);
+    for seed in 0..5 {
+        let dq = random_dq(seed);
+        let h = 1e-6;
+        let q1: Vec<f64> = Q0.iter().zip(dq.iter()).map(|(q, d)| q + h * d).collect();
+        let fd = (dist(&q1) - dist(&Q0)) / h;
+        let row = -(t.ax.row(0) * &dq)[0];
+        assert!((fd - row).abs() < 1e-5, "fd {fd} row {row}");
+    }
+}
+
+#[test]
+fn follow_rows_are_the_first_order_change_of_the_pose() {
+    let (mut reg, arm, tip, goal) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &Q0);
+    reg.frame_mut(goal).pose = Isometry3::translation(0.3, 0.2, 0.6);
+    let follow = Follow {
+        current: tip,
+        goal,
+        rows: FollowRows::Both,
+        gain: 0.5,
+        weight: 4.0,
+    };
+    let t = fill_one(&follow, &reg);
+    let p = chain::kinematics(&Q0).0;
+    let error = Vector3::new(0.3, 0.2, 0.6) - p.translation.vector;
+    for r in 0..3 {
+        assert!((t.d[r] - 2.0 * 0.5 * error[r]).abs() < 1e-12);
+    }
+    let rot_err = (reg.frame(goal).pose.rotation * p.rotation.inverse()).scaled_axis();
+    assert!((t.d[3] - 2.0 * 0.5 * rot_err[0]).abs() < 1e-12);
+    let dq = random_dq(9);
+    let h = 1e-6;
+    let q1: Vec<f64> = Q0.iter().zip(dq.iter()).map(|(q, d)| q + h * d).collect();
+    let p1 = chain::kinematics(&q1).0;
+    let fd_v = (p1.translation.vector - p.translation.vector) / h;
+    let fd_w = (p1.rotation * p.rotation.inverse()).scaled_axis() / h;
+    let rows = &t.cx * &dq / 2.0;
+    for r in 0..3 {
+        assert!((rows[r] - fd_v[r]).abs() < 1e-5);
+        assert!((rows[3 + r] - fd_w[r]).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn joint_limit_rows_bound_the_step_by_the_distance_to_the_limits() {
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &Q0);
+    reg.joints_mut(arm)
+        .set_limits(6, f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY)
+        .unwrap();
+    let limits = JointLimits {
+        joints: arm,
+        mode: LimitMode::Absolute,
+        softness: Softness::Hard,
+    };
+    let t = fill_one(&limits, &reg);
+    assert_eq!(t.b.len(), 12, "the unlimited joint gives no rows");
+    assert_eq!(t.ax[(0, 0)], 1.0);
+    assert!((t.b[0] - (2.5 - Q0[0])).abs() < 1e-15);
+    assert_eq!(t.ax[(6, 0)], -1.0);
+    assert!((t.b[6] - (Q0[0] + 2.5)).abs() < 1e-15);
+    let vel = JointLimits {
+        joints: arm,
+        mode: LimitMode::Velocity { dt: 0.01 },
+        softness: Softness::Hard,
+    };
+    let t = fill_one(&vel, &reg);
+    assert_eq!(t.b.len(), 12);
+    assert!((t.b[3] - 0.02).abs() < 1e-15);
+}
+
+/// Runs `cycles` cycles, integrating dq into q; returns the tip heights.
+fn run(
+    ctl: &mut Controller,
+    reg: &mut vfc::state::Registry,
+    q: &mut [f64],
+    cycles: usize,
+) -> Vec<f64> {
+    let (arm, tip) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap());
+    let mut heights = Vec::new();
+    for _ in 0..cycles {
+        chain::set_q(reg, arm, tip, q);
+        let sol = ctl.cycle(reg).expect("cycle").clone();
+        assert!(sol.status.is_optimal(), "{:?}", sol.status);
+        for (qi, dq) in q.iter_mut().zip(sol.x.iter()) {
+            *qi += dq;
+        }
+        chain::set_q(reg, arm, tip, q);
+        heights.push(reg.frame(tip).pose.translation.vector.z);
+    }
+    heights
+}
+
+fn teleop(softness: Softness) -> (Controller, vfc::state::Registry, Vec<f64>, f64) {
+    let (mut reg, arm, tip, goal) = chain::registry();
+    let q = Q0.to_vec();
+    chain::set_q(&mut reg, arm, tip, &q);
+    let start = reg.frame(tip).pose.translation.vector;
+    let floor = start.z - 0.05;
+    // The goal lies 0.2 m below the start, behind the plane.
+    reg.frame_mut(goal).pose = Isometry3::translation(start.x + 0.05, start.y, start.z - 0.2);
+    let mut ctl = Controller::new(N, BackendKind::Dense);
+    let follow = Follow {
+        current: tip,
+        goal,
+        rows: FollowRows::Translation,
+        gain: 0.2,
+        weight: 1.0,
+    };
+    ctl.add("follow", Box::new(follow), true);
+    ctl.add(
+        "limits",
+        Box::new(JointLimits {
+            joints: arm,
+            mode: LimitMode::Absolute,
+            softness: Softness::Hard,
+        }),
+        true,
+    );
+    ctl.add(
+        "velocity",
+        Box::new(JointLimits {
+            joints: arm,
+            mode: LimitMode::Velocity { dt: 0.01 },
+            softness: Softness::Hard,
+        }),
+        true,
+    );
+    let plane = Plane {
+        frame: tip,
+        normal: Unit::new_normalize(Vector3::z()),
+        point: Vector3::new(0.0, 0.0, floor),
+        softness,
+    };
+    ctl.add("floor", Box::new(plane), true);
+    (ctl, reg, q, floor)
+}
+
+#[test]
+fn the_arm_follows_down_to_the_plane_and_never_crosses_it() {
+    let (mut ctl, mut reg, mut q, floor) = teleop(Softness::Hard);
+    let heights = run(&mut ctl, &mut reg, &mut q, 300);
+    // The row is the plane to first order; a 0.02 rad step overshoots it by its
+    // second-order term, about 0.1 mm here, which the next cycle takes back.
+    let lowest = heights.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(lowest >= floor - 1e-4, "lowest {lowest}, floor {floor}");
+    assert!(
+        (heights.last().unwrap() - floor).abs() < 1e-3,
+        "ends on the plane"
+    );
+    let arm = reg.joints_id("arm").unwrap();
+    let j = reg.joints(arm);
+    assert!((0..N).all(|i| j.position[i] >= j.lower[i] && j.position[i] <= j.upper[i]));
+}
+
+#[test]
+fn a_soft_plane_is_crossed_by_at_most_its_slack_limit() {
+    let (mut ctl, mut reg, mut q, floor) = teleop(Softness::Own {
+        cost: 1.0,
+        limit: 0.01,
+    });
+    let heights = run(&mut ctl, &mut reg, &mut q, 300);
+    let lowest = heights.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(lowest < floor - 1e-3, "the slack is used");
+    assert!(
+        lowest >= floor - 0.01 - 1e-4,
+        "lowest {lowest}, floor {floor}"
+    );
+}
+
+#[test]
+fn a_slack_group_shared_by_two_planes_is_reserved_once() {
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &Q0);
+    let z = reg.frame(tip).pose.translation.vector.z;
+    for (above, feasible) in [(0.01, true), (0.5, false)] {
+        let mut ctl = Controller::new(N, BackendKind::Dense);
+        let group = ctl.add_slack_group(SlackGroup {
+            size: 1,
+            cost: 3.0,
+            lower: 0.0,
+            upper: 0.02,
+        });
+        ctl.add(
+            "steps",
+            Box::new(JointLimits {
+                joints: arm,
+                mode: LimitMode::Velocity { dt: 0.001 },
+                softness: Softness::Hard,
+            }),
+            true,
+        );
+        for (name, normal) in [("a", Vector3::z()), ("b", Vector3::new(0.0, 0.3, 1.0))] {
+            let point = Vector3::new(0.0, 0.0, z + above);
+            let p = Plane {
+                frame: tip,
+                normal: Unit::new_normalize(normal),
+                point,
+                softness: Softness::Group(group),
+            };
+            ctl.add(name, Box::new(p), true);
+        }
+        let sol = ctl.cycle(&reg).unwrap().clone();
+        let t = ctl.optimizer().tableau();
+        assert_eq!(t.dims().ns(), 1, "one slack for the group");
+        // Rows: 14 step limits, then the two planes, both coupled to slack 0.
+        assert_eq!((t.as_[(14, 0)], t.as_[(15, 0)]), (-1.0, -1.0));
+        assert!(t.as_.rows(0, 14).iter().all(|v| *v == 0.0));
+        assert_eq!(t.cs[(0, 0)], 3.0);
+        assert_eq!((t.ls[0], t.us[0]), (0.0, 0.02));
+        if feasible {
+            // 1 cm in one 1 ms step is out of reach (2 mrad per joint): the slack
+            // takes the rest, and its cost is the objective.
+            assert!(sol.status.is_optimal(), "{:?}", sol.status);
+            assert!(
+                sol.s[0] > 0.0 && sol.s[0] <= 0.02 + 1e-12,
+                "s = {}",
+                sol.s[0]
+            );
+            assert!((sol.objective - 9.0 * sol.s[0] * sol.s[0]).abs() < 1e-12);
+        } else {
+            assert!(!sol.status.is_optimal());
+            assert!(sol.x.iter().all(|v| *v == 0.0));
+            let names: Vec<&str> = ctl.conflicting_fixtures().collect();
+            assert!(
+                names.contains(&"a") && names.contains(&"steps"),
+                "{names:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn commands_from_another_thread_apply_at_the_next_cycle() {
+    let (mut ctl, mut reg, mut q, _) = teleop(Softness::Hard);
+    let follow = ctl.id("follow").unwrap();
+    let sender = ctl.sender();
+    run(&mut ctl, &mut reg, &mut q, 2);
+    std::thread::spawn(move || sender.send(Command::Deactivate(follow)).unwrap())
+        .join()
+        .unwrap();
+    assert_eq!(
+        ctl.is_active(follow),
+        Some(true),
+        "not before the next cycle"
+    );
+    let (arm, tip) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap());
+    chain::set_q(&mut reg, arm, tip, &q);
+    let sol = ctl.cycle(&reg).unwrap().clone();
+    assert_eq!(ctl.is_active(follow), Some(false));
+    assert!(sol.x.amax() < 1e-9, "nothing left to pull the arm");
+}
+
+#[test]
+fn a_bad_state_refuses_the_cycle_and_names_the_frame() {
+    let (mut ctl, mut reg, _, _) = teleop(Softness::Hard);
+    let tip = reg.frame_id("tip").unwrap();
+    reg.frame_mut(tip).jacobian[(2, 3)] = f64::NAN;
+    let err = ctl.cycle(&reg).unwrap_err();
+    assert!(
+        matches!(&err, ControllerError::State(StateError::NotFinite { name, .. }) if name == "tip"),
+        "{err}"
+    );
+    reg.frame_mut(tip).jacobian = nalgebra::DMatrix::zeros(6, 3);
+    assert!(matches!(
+        ctl.cycle(&reg).unwrap_err(),
+        ControllerError::State(StateError::Size { .. })
+    ));
+}
