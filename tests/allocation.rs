@@ -49,3 +49,16 @@ fn a_size_change_reallocates_once_then_settles() {
     }
     assert_eq!(allocations() - before, 0);
 }
+
+#[test]
+fn controller_cycles_allocate_nothing_after_the_first() {
+    use vfc::cli::bench::{Workload, teleop::Teleop};
+    let teleop = Teleop::new(50, 3);
+    let mut runner = teleop.runner(BackendKind::Dense);
+    assert!(runner.cycle(0).optimal);
+    let before = allocations();
+    for i in 0..50 {
+        assert!(runner.cycle(i).optimal);
+    }
+    assert_eq!(allocations() - before, 0, "registry update + controller cycle allocated");
+}

@@ -72,10 +72,10 @@ pub fn main() -> ExitCode {
                 dense_cycles: cycles,
                 clarabel_passes: 1,
             };
-            let rows: Vec<_> = bench::scenarios::suite(options.instances)
+            let rows: Vec<_> = bench::suite(options.instances)
                 .iter()
-                .filter(|s| only.as_deref().is_none_or(|o| s.name.contains(o)))
-                .flat_map(|s| bench::run_scenario(s, options))
+                .filter(|s| only.as_deref().is_none_or(|o| s.name().contains(o)))
+                .flat_map(|s| bench::run_scenario(s.as_ref(), options))
                 .collect();
             if json {
                 match serde_json::to_string_pretty(&rows) {

@@ -7,6 +7,7 @@
 
 pub mod rng;
 pub mod scenarios;
+pub mod teleop;
 
 use crate::alloc_counter;
 use crate::optimizer::{BackendKind, ControlOptimizer};
@@ -64,38 +65,97 @@ struct Measured {
     allocations: u64,
 }
 
-fn measure(scenario: &Scenario, kind: BackendKind, passes: usize) -> Measured {
-    let mut opt = ControlOptimizer::new(scenario.n, kind);
+/// The outcome of one benchmark cycle.
+#[derive(Debug, Clone, Copy)]
+pub struct Outcome {
+    /// Whether the cycle ended optimal.
+    pub optimal: bool,
+    /// Its objective value.
+    pub objective: f64,
+    /// `||d||^2`, the objective of the hold-still command.
+    pub scale: f64,
+}
+
+impl Outcome {
+    fn of(opt: &ControlOptimizer) -> Self {
+        let sol = opt.solution();
+        Self {
+            optimal: sol.status.is_optimal(),
+            objective: sol.objective,
+            scale: opt.tableau().d.norm_squared(),
+        }
+    }
+}
+
+/// Something that runs one benchmark cycle on instance `i`.
+pub trait Runner {
+    /// Runs the cycle.
+    fn cycle(&mut self, i: usize) -> Outcome;
+}
+
+/// A benchmark scenario: named instances and a runner per backend.
+pub trait Workload {
+    /// The scenario's name.
+    fn name(&self) -> &str;
+    /// How many instances are cycled through.
+    fn instances(&self) -> usize;
+    /// A fresh runner on `kind`.
+    fn runner(&self, kind: BackendKind) -> Box<dyn Runner + '_>;
+}
+
+struct OptimizerRunner<'a> {
+    scenario: &'a Scenario,
+    opt: ControlOptimizer,
+}
+
+impl Runner for OptimizerRunner<'_> {
+    fn cycle(&mut self, i: usize) -> Outcome {
+        self.scenario.instances[i].fill(&mut self.opt);
+        self.opt.solve();
+        Outcome::of(&self.opt)
+    }
+}
+
+impl Workload for Scenario {
+    fn name(&self) -> &str {
+        self.name
+    }
+    fn instances(&self) -> usize {
+        self.instances.len()
+    }
+    fn runner(&self, kind: BackendKind) -> Box<dyn Runner + '_> {
+        Box::new(OptimizerRunner {
+            scenario: self,
+            opt: ControlOptimizer::new(self.n, kind),
+        })
+    }
+}
+
+fn measure(workload: &dyn Workload, kind: BackendKind, passes: usize) -> Measured {
+    let mut runner = workload.runner(kind);
+    let count = workload.instances();
     // Untimed: at least 0.2 s of cycles, so that clocks and caches have settled.
     let settle = Instant::now();
     while settle.elapsed().as_secs_f64() < 0.2 {
-        for inst in scenario.instances.iter().take(100) {
-            inst.fill(&mut opt);
-            opt.solve();
+        for i in 0..count.min(100) {
+            runner.cycle(i);
         }
     }
-    let mut objectives = Vec::with_capacity(scenario.instances.len());
-    for inst in &scenario.instances {
-        inst.fill(&mut opt);
-        let sol = opt.solve();
-        let f = if sol.status.is_optimal() {
-            sol.objective
-        } else {
-            f64::NAN
-        };
-        objectives.push((f, opt.tableau().d.norm_squared()));
-    }
-    let total = passes * scenario.instances.len();
+    let objectives = (0..count)
+        .map(|i| {
+            let o = runner.cycle(i);
+            (if o.optimal { o.objective } else { f64::NAN }, o.scale)
+        })
+        .collect();
     // Written once before timing so that no page fault lands in a timed cycle.
-    let mut times_us = vec![f64::NAN; total];
+    let mut times_us = vec![f64::NAN; passes * count];
     let mut slot = 0;
     let mut optimal = 0;
     let before = alloc_counter::allocations();
     for _ in 0..passes {
-        for inst in &scenario.instances {
+        for i in 0..count {
             let start = Instant::now();
-            inst.fill(&mut opt);
-            let ok = opt.solve().status.is_optimal();
+            let ok = runner.cycle(i).optimal;
             let elapsed = start.elapsed();
             times_us[slot] = elapsed.as_secs_f64() * 1e6;
             slot += 1;
@@ -141,8 +201,8 @@ fn gap(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
 }
 
 /// Runs one scenario on both backends.
-pub fn run_scenario(scenario: &Scenario, options: BenchOptions) -> Vec<BenchRow> {
-    let count = scenario.instances.len().max(1);
+pub fn run_scenario(scenario: &dyn Workload, options: BenchOptions) -> Vec<BenchRow> {
+    let count = scenario.instances().max(1);
     let dense_passes = options.dense_cycles.div_ceil(count).max(1);
     let runs: Vec<(BackendKind, Measured)> = BackendKind::ALL
         .iter()
@@ -161,7 +221,7 @@ pub fn run_scenario(scenario: &Scenario, options: BenchOptions) -> Vec<BenchRow>
             sorted.sort_by(f64::total_cmp);
             let cycles = sorted.len();
             BenchRow {
-                scenario: scenario.name.to_string(),
+                scenario: scenario.name().to_string(),
                 backend: kind.name().to_string(),
                 median_us: percentile(&sorted, 0.5),
                 p99_us: percentile(&sorted, 0.99),
@@ -174,18 +234,28 @@ pub fn run_scenario(scenario: &Scenario, options: BenchOptions) -> Vec<BenchRow>
         .collect()
 }
 
+/// The whole suite: the optimizer scenarios, then the controller's.
+pub fn suite(instances: usize) -> Vec<Box<dyn Workload>> {
+    let mut all: Vec<Box<dyn Workload>> = scenarios::suite(instances)
+        .into_iter()
+        .map(|s| Box::new(s) as Box<dyn Workload>)
+        .collect();
+    all.push(Box::new(teleop::Teleop::new(instances, 13)));
+    all
+}
+
 /// Runs the whole suite.
 pub fn run(options: BenchOptions) -> Vec<BenchRow> {
-    scenarios::suite(options.instances)
+    suite(options.instances)
         .iter()
-        .flat_map(|s| run_scenario(s, options))
+        .flat_map(|s| run_scenario(s.as_ref(), options))
         .collect()
 }
 
 /// The report as a fixed-width table.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut out = format!(
-        "{:<14} {:<9} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8}\n",
+        "{:<18} {:<9} {:>10} {:>10} {:>8} {:>10} {:>12} {:>8}\n",
         "scenario",
         "backend",
         "median_us",
@@ -197,7 +267,7 @@ pub fn table(rows: &[BenchRow]) -> String {
     );
     for r in rows {
         out += &format!(
-            "{:<14} {:<9} {:>10.3} {:>10.3} {:>8.3} {:>10.1e} {:>12.2} {:>8}\n",
+            "{:<18} {:<9} {:>10.3} {:>10.3} {:>8.3} {:>10.1e} {:>12.2} {:>8}\n",
             r.scenario,
             r.backend,
             r.median_us,
