@@ -60,5 +60,9 @@ fn controller_cycles_allocate_nothing_after_the_first() {
     for i in 0..50 {
         assert!(runner.cycle(i).optimal);
     }
-    assert_eq!(allocations() - before, 0, "registry update + controller cycle allocated");
+    assert_eq!(
+        allocations() - before,
+        0,
+        "registry update + controller cycle allocated"
+    );
 }
