@@ -319,3 +319,98 @@ fn a_bad_state_refuses_the_cycle_and_names_the_frame() {
         ControllerError::State(StateError::Size { .. })
     ));
 }
+
+#[test]
+fn velocity_mode_gives_the_increment_divided_by_dt() {
+    let (mut ctl, mut reg, q, _) = teleop(Softness::Hard);
+    let (arm, tip) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap());
+    chain::set_q(&mut reg, arm, tip, &q);
+    let dq = ctl.cycle(&reg).unwrap().x.clone();
+    ctl.mode = vfc::runtime::Mode::Velocity { dt: 0.01 };
+    let v = ctl.cycle(&reg).unwrap().x.clone();
+    assert!(
+        (&v * 0.01 - &dq).amax() < 1e-9,
+        "v dt {} dq {}",
+        &v * 0.01,
+        dq
+    );
+}
+
+#[test]
+fn the_report_shows_margins_residuals_and_slacks() {
+    let (mut ctl, mut reg, mut q, _) = teleop(Softness::Own {
+        cost: 1.0,
+        limit: 0.01,
+    });
+    run(&mut ctl, &mut reg, &mut q, 300);
+    let report: Vec<_> = ctl.report().collect();
+    assert_eq!(
+        report.iter().map(|r| r.name).collect::<Vec<_>>(),
+        ["follow", "limits", "velocity", "floor"]
+    );
+    let floor_report = report[3];
+    assert_eq!(floor_report.slacks().len(), 1);
+    let s = floor_report.slacks()[0];
+    assert!(
+        s > 0.0 && s <= 0.01 + 1e-12,
+        "the soft plane is pushed: s = {s}"
+    );
+    assert!(floor_report.binding(1e-9), "the plane binds at the end");
+    assert!(floor_report.margins().all(|m| m >= -1e-9));
+    assert_eq!(report[0].residuals().count(), 3);
+}
+
+#[test]
+fn a_dumped_cycle_resolves_offline_to_the_same_command() {
+    let (mut ctl, mut reg, q, _) = teleop(Softness::Own {
+        cost: 1.0,
+        limit: 0.01,
+    });
+    let (arm, tip) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap());
+    chain::set_q(&mut reg, arm, tip, &q);
+    let x = ctl.cycle(&reg).unwrap().x.clone();
+    let (value, code) = vfc::cli::solve::solve_text(&ctl.dump().to_string(), BackendKind::Dense);
+    assert_eq!(code, 0);
+    let again: Vec<f64> = serde_json::from_value(value["x"].clone()).unwrap();
+    assert!(
+        again
+            .iter()
+            .zip(x.iter())
+            .all(|(a, b)| (a - b).abs() < 1e-12)
+    );
+}
+
+#[test]
+fn fallback_policy_resolves_with_clarabel() {
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &Q0);
+    let mut ctl = Controller::new(N, BackendKind::Dense);
+    ctl.on_infeasible = vfc::runtime::OnInfeasible::Fallback;
+    ctl.add(
+        "steps",
+        Box::new(JointLimits {
+            joints: arm,
+            mode: LimitMode::Velocity { dt: 0.001 },
+            softness: Softness::Hard,
+        }),
+        true,
+    );
+    let z = reg.frame(tip).pose.translation.vector.z;
+    ctl.add(
+        "up",
+        Box::new(Plane {
+            frame: tip,
+            normal: Unit::new_normalize(Vector3::z()),
+            point: Vector3::new(0.0, 0.0, z + 0.5),
+            softness: Softness::Hard,
+        }),
+        true,
+    );
+    let sol = ctl.cycle(&reg).unwrap();
+    assert!(matches!(sol.status, vfc::optimizer::Status::Infeasible(_)));
+    assert!(sol.x.iter().all(|v| *v == 0.0));
+    assert!(
+        sol.iterations > 3,
+        "interior-point iterations of the fallback"
+    );
+}

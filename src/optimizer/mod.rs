@@ -175,8 +175,42 @@ impl ControlOptimizer {
     /// tableau whose pieces do not cover what was allocated never reach the
     /// backend; every status but optimal comes with `x = 0`, `s = 0`.
     pub fn solve(&mut self) -> &Solution {
-        let t = &self.tableau;
-        let out = &mut self.solution;
+        Self::solve_into(
+            &self.tableau,
+            self.backend.as_mut(),
+            &mut self.solution,
+            &mut self.residual,
+        )
+    }
+
+    /// Solves the same tableau again with another backend (a fallback), which is
+    /// resized to the tableau first.
+    pub fn solve_with(&mut self, backend: &mut dyn Backend) -> &Solution {
+        backend.resize(self.tableau.dims());
+        Self::solve_into(
+            &self.tableau,
+            backend,
+            &mut self.solution,
+            &mut self.residual,
+        )
+    }
+
+    /// Substitutes `x = factor x'` in every row: the joint columns of `Cx`, `Ax`
+    /// and `Ex` are multiplied by `factor`. With `factor = dt`, rows written for
+    /// joint increments hold for joint velocities.
+    pub fn scale_joint_columns(&mut self, factor: f64) {
+        let t = &mut self.tableau;
+        for m in [&mut t.cx, &mut t.ax, &mut t.ex] {
+            m.as_mut_slice().iter_mut().for_each(|v| *v *= factor);
+        }
+    }
+
+    fn solve_into<'a>(
+        t: &Tableau,
+        backend: &mut dyn Backend,
+        out: &'a mut Solution,
+        residual: &mut nalgebra::DVector<f64>,
+    ) -> &'a Solution {
         out.conflict.clear();
         out.iterations = 0;
         if let Err(m) = validate::check(t).and_then(|()| filled(t)) {
@@ -189,9 +223,9 @@ impl ControlOptimizer {
         if t.dims().variables() == 0 || (rows == 0 && !bounded) {
             out.hold_still(Status::Empty);
         } else {
-            self.backend.solve(t, out);
+            backend.solve(t, out);
         }
-        out.objective = validate::objective(t, &out.x, &out.s, &mut self.residual);
+        out.objective = validate::objective(t, &out.x, &out.s, residual);
         out
     }
 }

@@ -12,14 +12,41 @@
 //! command `dq = 0`.
 
 use super::command::{Command, CommandQueue, CommandSender};
+use super::report::FixtureReport;
 use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
-use crate::optimizer::{BackendKind, ControlOptimizer, PieceOffsets, Row, Solution};
+use crate::optimizer::clarabel::ClarabelSolver;
+use crate::optimizer::{BackendKind, ControlOptimizer, PieceOffsets, Row, Solution, problem};
 use crate::state::{Registry, StateError};
 use std::sync::mpsc::sync_channel;
 
 /// Stable handle of a fixture in a controller's set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct FixtureId(u32);
+
+/// What the optimizer's variables are.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Mode {
+    /// Joint increments of this cycle, `x = dq` (rad or m).
+    #[default]
+    Position,
+    /// Joint velocities, `x = dq / dt` (rad/s or m/s); fixtures' rows, written for
+    /// increments, get their joint columns scaled by `dt`.
+    Velocity {
+        /// Cycle time, s.
+        dt: f64,
+    },
+}
+
+/// What a cycle whose problem has no solution does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OnInfeasible {
+    /// Hold still: `x = 0` (the status says why).
+    #[default]
+    HoldStill,
+    /// Solve the same tableau with Clarabel once more, then hold still if that
+    /// also fails (useful when the default backend reports an iteration cap).
+    Fallback,
+}
 
 /// Why a cycle was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -53,8 +80,13 @@ pub struct Controller {
     queue: CommandQueue,
     sender: CommandSender,
     next_id: u32,
+    fallback: Option<ClarabelSolver>,
     /// Tolerance of the safety check on joint limits (rad or m).
     pub limit_tolerance: f64,
+    /// Position or velocity mode.
+    pub mode: Mode,
+    /// What an infeasible (or unsolved) cycle does.
+    pub on_infeasible: OnInfeasible,
 }
 
 /// Commands that can wait in the queue at once.
@@ -74,7 +106,10 @@ impl Controller {
             queue: rx,
             sender: CommandSender(tx),
             next_id: 0,
+            fallback: None,
             limit_tolerance: 1e-9,
+            mode: Mode::default(),
+            on_infeasible: OnInfeasible::default(),
         }
     }
 
@@ -210,7 +245,29 @@ impl Controller {
             slot.fixture.fill(&ctx, &mut piece);
             slot.offsets = piece.offsets;
         }
-        Ok(opt.solve())
+        if let Mode::Velocity { dt } = self.mode {
+            opt.scale_joint_columns(dt);
+        }
+        let optimal = opt.solve().status.is_optimal();
+        if !optimal && self.on_infeasible == OnInfeasible::Fallback {
+            let fallback = self.fallback.get_or_insert_with(ClarabelSolver::default);
+            return Ok(opt.solve_with(fallback));
+        }
+        Ok(opt.solution())
+    }
+
+    /// The last cycle's report, one entry per active fixture, in order.
+    pub fn report(&self) -> impl Iterator<Item = FixtureReport<'_>> {
+        let (t, sol) = (self.optimizer.tableau(), self.optimizer.solution());
+        self.fixtures
+            .iter()
+            .filter(|s| s.active)
+            .map(move |s| FixtureReport::new(&s.name, s.offsets, t, sol))
+    }
+
+    /// The last cycle's tableau in the JSON form `vfc solve` reads.
+    pub fn dump(&self) -> serde_json::Value {
+        problem::to_json(self.optimizer.tableau())
     }
 
     /// The optimizer, with the last cycle's tableau and solution.

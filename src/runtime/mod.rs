@@ -2,6 +2,8 @@
 
 mod command;
 mod controller;
+mod report;
 
 pub use command::{Command, CommandSender};
-pub use controller::{Controller, ControllerError, FixtureId};
+pub use controller::{Controller, ControllerError, FixtureId, Mode, OnInfeasible};
+pub use report::FixtureReport;
