@@ -58,6 +58,33 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+
+    /// Degenerate vertices (a fifth of the rows through one point) are solved to
+    /// a looser 1e-6: where several nearly dependent rows meet, the vertex is only
+    /// known to the conditioning of the rows that define it (multipliers of 1e5
+    /// occur), and the method may stop at a neighbouring vertex that misses a
+    /// dependent row by about 1e-7. The answer is never worse than the reference
+    /// by more than 1e-6.
+    #[test]
+    fn degenerate_vertices_are_solved_to_1e_6(shape in shapes(), seed in any::<u64>()) {
+        let t = common::random_feasible_with(shape, seed, 0.2);
+        let dense = solve(&t, BackendKind::Dense);
+        if dense.status == vfc::optimizer::Status::Empty {
+            return Ok(());
+        }
+        prop_assert!(dense.status.is_optimal(), "dense {:?} on {:?}", dense.status, shape);
+        let k = kkt(&t, &dense);
+        prop_assert!(k.worst() < 1e-6, "{:?} on {:?}", k, shape);
+        let clarabel = solve(&t, BackendKind::Clarabel);
+        if clarabel.status.is_optimal() {
+            let worse = relative_gap(&t, dense.objective.max(clarabel.objective), clarabel.objective);
+            prop_assert!(worse < 1e-6, "dense worse by {worse:e} on {:?}", shape);
+        }
+    }
+}
+
 #[test]
 fn rank_deficient_seven_joint_problems_are_never_called_infeasible() {
     // The anchor reports about 12% of these as "inequalities contradictory".

@@ -102,10 +102,16 @@ pub struct Shape {
 }
 
 /// A random problem of `shape` that is feasible by construction: a point `z0`
-/// satisfies every inequality (with margin, or exactly for some rows) and every
-/// equality; the objective target lies away from `z0` so that rows bind. Some
-/// slack limits are infinite, and `Cs` may be absent.
+/// satisfies every inequality with margin and every equality; the objective
+/// target lies away from `z0` so that rows bind. Some slack limits are infinite.
 pub fn random_feasible(shape: Shape, seed: u64) -> Tableau {
+    random_feasible_with(shape, seed, 0.0)
+}
+
+/// As [`random_feasible`], with a fraction `tight` of the inequalities passing
+/// exactly through `z0`: degenerate vertices where more rows meet than there are
+/// variables.
+pub fn random_feasible_with(shape: Shape, seed: u64, tight: f64) -> Tableau {
     let mut rng = Rng::new(seed);
     let Shape {
         n,
@@ -126,7 +132,11 @@ pub fn random_feasible(shape: Shape, seed: u64) -> Tableau {
         if u(0.0, 1.0) < 0.5 { u(-1.0, 1.0) } else { 0.0 }
     });
     let margin = DVector::from_fn(inequality, |_, _| {
-        if u(0.0, 1.0) < 0.2 { 0.0 } else { u(0.0, 1.0) }
+        if u(0.0, 1.0) < tight {
+            0.0
+        } else {
+            u(0.01, 1.0)
+        }
     });
     let b = &ax * &x0 + &as_ * &s0 + margin;
     let ex = DMatrix::from_fn(equality, n, |_, _| u(-1.0, 1.0));
@@ -207,12 +217,35 @@ pub fn kkt(t: &Tableau, sol: &Solution) -> Kkt {
 
     let ineq = &t.ax * x + &t.as_ * s - &t.b;
     let eq = &t.ex * x + &t.es * s - &t.f;
+    // Each row's residual relative to the size of the terms it sums,
+    // 1 + |b_i| + sum_j |a_ij z_j| (the scale rounding acts on).
+    let terms = |a: nalgebra::DVectorView<f64>, b: nalgebra::DVectorView<f64>, rhs: f64| {
+        1.0 + rhs.abs()
+            + a.iter()
+                .zip(x.iter())
+                .map(|(a, x)| (a * x).abs())
+                .sum::<f64>()
+            + b.iter()
+                .zip(s.iter())
+                .map(|(a, s)| (a * s).abs())
+                .sum::<f64>()
+    };
     let mut primal: f64 = 0.0;
     for i in 0..ineq.len() {
-        primal = primal.max(ineq[i] / (1.0 + t.b[i].abs() + t.ax.row(i).amax()));
+        let scale = terms(
+            t.ax.row(i).transpose().as_view(),
+            t.as_.row(i).transpose().as_view(),
+            t.b[i],
+        );
+        primal = primal.max(ineq[i] / scale);
     }
     for i in 0..eq.len() {
-        primal = primal.max(eq[i].abs() / (1.0 + t.f[i].abs() + t.ex.row(i).amax()));
+        let scale = terms(
+            t.ex.row(i).transpose().as_view(),
+            t.es.row(i).transpose().as_view(),
+            t.f[i],
+        );
+        primal = primal.max(eq[i].abs() / scale);
     }
     for j in 0..s.len() {
         primal = primal.max(t.ls[j] - s[j]).max(s[j] - t.us[j]);

@@ -673,12 +673,35 @@ impl Backend for DenseSolver {
             };
         }
         self.all_slacks();
-        while let Some(k) = self.pick(warm) {
-            match self.enter(k, false, &mut iterations, cap) {
-                Entry::Added | Entry::Redundant => {}
-                Entry::Infeasible => return self.fail_infeasible(k, iterations, out),
-                Entry::Capped => return self.fail_capped(iterations, out),
+        let mut polished = false;
+        loop {
+            while let Some(k) = self.pick(warm) {
+                match self.enter(k, false, &mut iterations, cap) {
+                    Entry::Added | Entry::Redundant => {}
+                    Entry::Infeasible => return self.fail_infeasible(k, iterations, out),
+                    Entry::Capped => return self.fail_capped(iterations, out),
+                }
             }
+            if polished || !self.deferred.iter().any(|&d| d) {
+                break;
+            }
+            // Rows were set aside at a degenerate vertex as met to rounding. The
+            // iterate, grown by many steps, is recomputed once from the working
+            // set; rows it still misses then enter as usual.
+            self.working_set_minimiser();
+            self.z.copy_from_slice(&self.step);
+            let me = self.me();
+            for pos in 0..self.active.len() {
+                let u = self.rv[pos];
+                self.active.u[pos] = if self.active.members[pos] < me {
+                    u
+                } else {
+                    u.max(0.0)
+                };
+            }
+            self.deferred.fill(false);
+            self.all_slacks();
+            polished = true;
         }
         self.finish_optimal(t, iterations, out);
     }

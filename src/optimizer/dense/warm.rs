@@ -54,25 +54,7 @@ impl DenseSolver {
         if q == first {
             return 0;
         }
-        // y: forward substitution with R' on the residuals at z0.
-        for pos in 0..q {
-            let (k, sign) = (self.active.members[pos], self.active.sign[pos]);
-            let mut v = sign * (self.rhs[k] - self.normal_dot_at(k, &self.z0));
-            let col = &self.active.r[pos * nv..pos * nv + pos + 1];
-            v -= dot(&col[..pos], &self.rv[..pos]);
-            self.rv[pos] = v / col[pos];
-        }
-        // z = z0 + J_1 y, before y is overwritten by u = R^{-1} y.
-        self.step.copy_from_slice(&self.z0);
-        for pos in 0..q {
-            axpy(
-                self.rv[pos],
-                &self.active.j[pos * nv..(pos + 1) * nv],
-                &mut self.step,
-            );
-        }
-        self.d[..q].copy_from_slice(&self.rv[..q]);
-        self.active.solve_r(&self.d, &mut self.rv);
+        self.working_set_minimiser();
         let me = self.me();
         let dual_feasible = (0..q).all(|pos| self.active.members[pos] < me || self.rv[pos] >= 0.0);
         if !dual_feasible {
@@ -86,5 +68,30 @@ impl DenseSolver {
         self.active.u.copy_from_slice(&self.rv[..q]);
         self.z.copy_from_slice(&self.step);
         q - first
+    }
+
+    /// The minimiser on the working set, straight from `z0`: `step <- z0 + J_1 y`
+    /// with `R' y = b_A - N_A' z0`, and `rv <- u = R^{-1} y`. Every row must have
+    /// its normal gathered.
+    pub(super) fn working_set_minimiser(&mut self) {
+        let nv = self.dims.variables();
+        let q = self.active.len();
+        for pos in 0..q {
+            let (k, sign) = (self.active.members[pos], self.active.sign[pos]);
+            let mut v = sign * (self.rhs[k] - self.normal_dot_at(k, &self.z0));
+            let col = &self.active.r[pos * nv..pos * nv + pos + 1];
+            v -= dot(&col[..pos], &self.rv[..pos]);
+            self.rv[pos] = v / col[pos];
+        }
+        self.step.copy_from_slice(&self.z0);
+        for pos in 0..q {
+            axpy(
+                self.rv[pos],
+                &self.active.j[pos * nv..(pos + 1) * nv],
+                &mut self.step,
+            );
+        }
+        self.d[..q].copy_from_slice(&self.rv[..q]);
+        self.active.solve_r(&self.d, &mut self.rv);
     }
 }
