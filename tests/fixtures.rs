@@ -307,8 +307,18 @@ fn commands_from_another_thread_apply_at_the_next_cycle() {
 fn a_bad_state_refuses_the_cycle_and_names_the_frame() {
     let (mut ctl, mut reg, _, _) = teleop(Softness::Hard);
     let tip = reg.frame_id("tip").unwrap();
+    assert!(
+        ctl.cycle(&reg).unwrap().x.amax() > 0.0,
+        "a good cycle moves"
+    );
     reg.frame_mut(tip).jacobian[(2, 3)] = f64::NAN;
     let err = ctl.cycle(&reg).unwrap_err();
+    let sol = ctl.optimizer().solution();
+    assert_eq!(sol.status, vfc::optimizer::Status::Refused);
+    assert!(
+        sol.x.iter().all(|v| *v == 0.0),
+        "the refused cycle holds still"
+    );
     assert!(
         matches!(&err, ControllerError::State(StateError::NotFinite { name, .. }) if name == "tip"),
         "{err}"

@@ -195,6 +195,15 @@ impl ControlOptimizer {
         )
     }
 
+    /// Sets the hold-still command `x = 0`, `s = 0` with [`Status::Refused`], for a
+    /// cycle refused before its tableau was filled.
+    pub fn refuse(&mut self) -> &Solution {
+        self.solution.conflict.clear();
+        self.solution.iterations = 0;
+        self.solution.hold_still(Status::Refused);
+        &self.solution
+    }
+
     /// Substitutes `x = factor x'` in every row: the joint columns of `Cx`, `Ax`
     /// and `Ex` are multiplied by `factor`. With `factor = dt`, rows written for
     /// joint increments hold for joint velocities.

@@ -193,6 +193,9 @@ pub enum Status {
     IterationLimit,
     /// The backend failed numerically; the command is hold-still.
     NumericalFailure,
+    /// The cycle was refused before solving (its input failed a check); the
+    /// command is hold-still.
+    Refused,
 }
 
 impl Status {
@@ -206,6 +209,7 @@ impl Status {
             Status::Empty => "empty",
             Status::IterationLimit => "iteration_limit",
             Status::NumericalFailure => "numerical_failure",
+            Status::Refused => "refused",
         }
     }
 

@@ -190,14 +190,18 @@ impl Controller {
         }
     }
 
-    /// Runs one cycle on `state`. On `Err` the command is hold-still (`dq = 0`);
+    /// Runs one cycle on `state`. On `Err` the command is hold-still (`dq = 0`, and
+    /// the optimizer's solution says [`Status::Refused`](crate::optimizer::Status));
     /// on `Ok` the solution's status says whether `x` is an optimum or the
     /// hold-still command of an infeasible problem.
     pub fn cycle(&mut self, state: &Registry) -> Result<&Solution, ControllerError> {
         while let Ok(command) = self.queue.try_recv() {
             self.apply(command);
         }
-        state.check(self.limit_tolerance)?;
+        if let Err(e) = state.check(self.limit_tolerance) {
+            self.optimizer.refuse();
+            return Err(e.into());
+        }
 
         self.group_used.fill(false);
         for slot in self.fixtures.iter().filter(|s| s.active) {
@@ -226,9 +230,10 @@ impl Controller {
         opt.reset_indices();
         for (g, group) in self.groups.iter().enumerate() {
             if self.group_used[g] {
-                let mut piece = opt
-                    .piece(group.reservation())
-                    .map_err(|_| ControllerError::Piece(format!("slack group {g}")))?;
+                let Ok(mut piece) = opt.piece(group.reservation()) else {
+                    opt.refuse();
+                    return Err(ControllerError::Piece(format!("slack group {g}")));
+                };
                 group.fill(&mut piece);
                 self.group_first[g] = piece.offsets.slacks;
             }
@@ -239,9 +244,10 @@ impl Controller {
             group_sizes: &self.group_sizes,
         };
         for slot in self.fixtures.iter_mut().filter(|s| s.active) {
-            let mut piece = opt
-                .piece(slot.offsets.size)
-                .map_err(|_| ControllerError::Piece(slot.name.clone()))?;
+            let Ok(mut piece) = opt.piece(slot.offsets.size) else {
+                opt.refuse();
+                return Err(ControllerError::Piece(slot.name.clone()));
+            };
             slot.fixture.fill(&ctx, &mut piece);
             slot.offsets = piece.offsets;
         }
