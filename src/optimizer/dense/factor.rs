@@ -106,6 +106,34 @@ pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
     }
 }
 
+/// `out += sum_{c in cols} coef[c] m[:, c]` for a column-major `rows`-row matrix
+/// `m`, four columns per pass so that `out` is loaded and stored a quarter as often.
+#[inline]
+pub fn gemv_cols(
+    m: &[f64],
+    rows: usize,
+    cols: std::ops::Range<usize>,
+    coef: &[f64],
+    out: &mut [f64],
+) {
+    let out = &mut out[..rows];
+    let mut c = cols.start;
+    while c + 4 <= cols.end {
+        let (a0, a1, a2, a3) = (coef[c], coef[c + 1], coef[c + 2], coef[c + 3]);
+        let block = &m[c * rows..(c + 4) * rows];
+        let (m0, rest) = block.split_at(rows);
+        let (m1, rest) = rest.split_at(rows);
+        let (m2, m3) = rest.split_at(rows);
+        for ((((o, x0), x1), x2), x3) in out.iter_mut().zip(m0).zip(m1).zip(m2).zip(m3) {
+            *o += (a0 * x0 + a1 * x1) + (a2 * x2 + a3 * x3);
+        }
+        c += 4;
+    }
+    for c in c..cols.end {
+        axpy(coef[c], &m[c * rows..(c + 1) * rows], out);
+    }
+}
+
 /// `y += alpha x`.
 #[inline]
 pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {

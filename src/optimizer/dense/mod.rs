@@ -32,7 +32,7 @@ use super::damping_for_trace;
 use super::status::{Infeasibility, Row, Solution, Status};
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
-use factor::{axpy, cholesky, dot, gemv_t, gram_into, inverse_upper};
+use factor::{axpy, cholesky, dot, gemv_cols, gemv_t, gram_into, inverse_upper};
 
 /// Options of the dense backend.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -328,9 +328,7 @@ impl DenseSolver {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
         let v = &mut self.viol[..md];
         v.iter_mut().zip(&self.rhs[..md]).for_each(|(v, b)| *v = -b);
-        for c in 0..nv {
-            axpy(self.z[c], &self.rows_t[c * md..(c + 1) * md], v);
-        }
+        gemv_cols(&self.rows_t, md, 0..nv, &self.z, v);
         for k in md..self.rows() {
             self.viol[k] = self.normal_dot(k) - self.rhs[k];
         }
@@ -456,13 +454,7 @@ impl DenseSolver {
                 self.step.fill(0.0);
                 full2 = dot(&self.d, &self.d);
                 null2 = dot(&self.d[q..], &self.d[q..]);
-                for c in q..nv {
-                    axpy(
-                        self.d[c],
-                        &self.active.j[c * nv..(c + 1) * nv],
-                        &mut self.step,
-                    );
-                }
+                gemv_cols(&self.active.j, nv, q..nv, &self.d, &mut self.step);
                 fresh = false;
             }
             self.active.solve_r(&self.d, &mut self.rv);

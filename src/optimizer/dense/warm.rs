@@ -14,7 +14,7 @@
 //! Entering `|A|` rows this way costs their factor updates only: no step lengths,
 //! no violation sweeps between them.
 
-use super::factor::{axpy, dot};
+use super::factor::{dot, gemv_cols};
 use super::{DEPENDENT, DenseSolver};
 
 impl DenseSolver {
@@ -39,13 +39,7 @@ impl DenseSolver {
                 continue;
             }
             self.step.fill(0.0);
-            for c in q..nv {
-                axpy(
-                    self.d[c],
-                    &self.active.j[c * nv..(c + 1) * nv],
-                    &mut self.step,
-                );
-            }
+            gemv_cols(&self.active.j, nv, q..nv, &self.d, &mut self.step);
             self.active
                 .add(k, 1.0, 0.0, &mut self.d, &mut self.step, null2);
             self.in_set[k] = true;
@@ -84,13 +78,7 @@ impl DenseSolver {
             self.rv[pos] = v / col[pos];
         }
         self.step.copy_from_slice(&self.z0);
-        for pos in 0..q {
-            axpy(
-                self.rv[pos],
-                &self.active.j[pos * nv..(pos + 1) * nv],
-                &mut self.step,
-            );
-        }
+        gemv_cols(&self.active.j, nv, 0..q, &self.rv, &mut self.step);
         self.d[..q].copy_from_slice(&self.rv[..q]);
         self.active.solve_r(&self.d, &mut self.rv);
     }
