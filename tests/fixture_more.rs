@@ -250,6 +250,7 @@ fn the_tip_does_not_enter_a_mesh() {
         faces: vec![[0, 1, 2], [0, 2, 3]],
         influence: 0.05,
         clearance: 0.005,
+        softness: Softness::Hard,
     };
     reg.frame_mut(goal).pose = Isometry3::translation(p0.x + 0.02, p0.y, p0.z - 0.1);
     let mut ctl = Controller::new(N, BackendKind::Dense);

@@ -424,3 +424,53 @@ fn fallback_policy_resolves_with_clarabel() {
         "interior-point iterations of the fallback"
     );
 }
+
+#[test]
+fn an_approach_gain_slows_the_arm_down_towards_the_plane() {
+    let (mut reg, arm, tip, goal) = chain::registry();
+    let mut q = Q0.to_vec();
+    chain::set_q(&mut reg, arm, tip, &q);
+    let start = reg.frame(tip).pose.translation.vector;
+    let floor = start.z - 0.05;
+    reg.frame_mut(goal).pose = Isometry3::translation(start.x, start.y, start.z - 0.2);
+    let mut ctl = Controller::new(N, BackendKind::Dense);
+    ctl.add(
+        "follow",
+        Box::new(Follow {
+            current: tip,
+            goal,
+            rows: FollowRows::Translation,
+            gain: 1.0,
+            weight: 1.0,
+        }),
+        true,
+    );
+    let plane = Plane {
+        frame: tip,
+        normal: Unit::new_normalize(Vector3::z()),
+        point: Vector3::new(0.0, 0.0, floor),
+        softness: Softness::Hard,
+    };
+    ctl.add(
+        "floor",
+        Box::new(vfc::fixture::Approach {
+            inner: Box::new(plane),
+            gain: 0.5,
+        }),
+        true,
+    );
+    let mut gaps = Vec::new();
+    for _ in 0..6 {
+        chain::set_q(&mut reg, arm, tip, &q);
+        let sol = ctl.cycle(&reg).unwrap().clone();
+        for (qi, dq) in q.iter_mut().zip(sol.x.iter()) {
+            *qi += dq;
+        }
+        chain::set_q(&mut reg, arm, tip, &q);
+        gaps.push(reg.frame(tip).pose.translation.vector.z - floor);
+    }
+    // Each cycle uses half the room left (to first order): 0.05, 0.025, 0.0125, ...
+    for w in gaps.windows(2) {
+        assert!((w[1] / w[0] - 0.5).abs() < 0.05, "gaps {gaps:?}");
+    }
+}
