@@ -4,34 +4,17 @@
 
 mod common;
 
-use common::chain::{self, N};
+use common::chain::{self, N, fill_one, run, tip_pos};
 use nalgebra::{DVector, Isometry3, Unit, UnitQuaternion, Vector3};
 use vfc::fixture::{
-    BoxRegion, Compliance, Cone, Context, Cylinder, Fixture, Follow, FollowRows, JointLimits,
-    LimitMode, Posture, Rcm, Side, Softness, Sphere,
+    BoxRegion, Compliance, Cone, Cylinder, Fixture, Follow, FollowRows, JointLimits, LimitMode,
+    Posture, Rcm, Side, Softness, Sphere,
 };
-use vfc::optimizer::{BackendKind, ControlOptimizer, Tableau};
+use vfc::optimizer::{BackendKind, Tableau};
 use vfc::runtime::Controller;
 use vfc::state::{Registry, SensorKind};
 
 const Q0: [f64; N] = [0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
-
-fn fill_one(fixture: &dyn Fixture, reg: &Registry) -> Tableau {
-    let ctx = Context {
-        state: reg,
-        groups: &[],
-        group_sizes: &[],
-    };
-    let size = fixture.reservation(&ctx);
-    let mut opt = ControlOptimizer::new(N, BackendKind::Dense);
-    opt.reset_indices();
-    opt.reserve(size);
-    opt.allocate();
-    opt.reset_indices();
-    let mut piece = opt.piece(size).unwrap();
-    fixture.fill(&ctx, &mut piece);
-    opt.tableau().clone()
-}
 
 /// Row `r` must be `-(dg/dq) dq <= g` for the function `g`.
 fn check_rows(t: &Tableau, g: impl Fn(&[f64], usize) -> f64) {
@@ -59,10 +42,6 @@ fn arm() -> (Registry, vfc::state::FrameId) {
     let (mut reg, arm, tip, _) = chain::registry();
     chain::set_q(&mut reg, arm, tip, &Q0);
     (reg, tip)
-}
-
-fn tip_pos(q: &[f64]) -> Vector3<f64> {
-    chain::kinematics(q).0.translation.vector
 }
 
 #[test]
@@ -201,20 +180,6 @@ fn compliance_and_posture_rows() {
     let t = fill_one(&p, &reg);
     assert_eq!(t.cx[(3, 3)], 1.0);
     assert!((t.d[3] - 0.5 * (0.0 - Q0[3])).abs() < 1e-15);
-}
-
-/// Runs cycles on the arm, integrating dq; calls `each` with the tip pose.
-fn run(ctl: &mut Controller, reg: &mut Registry, cycles: usize, mut each: impl FnMut(&Registry)) {
-    let (arm, tip) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap());
-    let mut q = reg.joints(arm).position.clone();
-    for _ in 0..cycles {
-        chain::set_q(reg, arm, tip, q.as_slice());
-        let sol = ctl.cycle(reg).expect("cycle").clone();
-        assert!(sol.status.is_optimal(), "{:?}", sol.status);
-        q += &sol.x;
-        chain::set_q(reg, arm, tip, q.as_slice());
-        each(reg);
-    }
 }
 
 fn step_limits(reg: &Registry, dt: f64) -> Box<dyn Fixture> {

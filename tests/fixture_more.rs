@@ -3,43 +3,22 @@
 
 mod common;
 
-use common::chain::{self, N};
+use common::chain::{self, N, fill_one, run, tip_pos};
 use nalgebra::{DMatrix, DVector, Isometry3, Unit, Vector3};
 use vfc::fixture::{
-    CartesianLimits, Context, FixOrientation, Fixture, Follow, FollowRows, JointLimits, JointSpace,
+    CartesianLimits, FixOrientation, Fixture, Follow, FollowRows, JointLimits, JointSpace,
     JointSpaceOf, LimitMode, Mesh, Softness, StayOnAxis, closest_on_triangle,
 };
-use vfc::optimizer::{BackendKind, ControlOptimizer, Tableau};
+use vfc::optimizer::BackendKind;
 use vfc::runtime::Controller;
 use vfc::state::Registry;
 
 const Q0: [f64; N] = [0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
 
-fn fill_one(fixture: &dyn Fixture, reg: &Registry) -> Tableau {
-    let ctx = Context {
-        state: reg,
-        groups: &[],
-        group_sizes: &[],
-    };
-    let size = fixture.reservation(&ctx);
-    let mut opt = ControlOptimizer::new(N, BackendKind::Dense);
-    opt.reset_indices();
-    opt.reserve(size);
-    opt.allocate();
-    opt.reset_indices();
-    let mut piece = opt.piece(size).unwrap();
-    fixture.fill(&ctx, &mut piece);
-    opt.tableau().clone()
-}
-
 fn arm() -> (Registry, vfc::state::JointsId, vfc::state::FrameId) {
     let (mut reg, arm, tip, _) = chain::registry();
     chain::set_q(&mut reg, arm, tip, &Q0);
     (reg, arm, tip)
-}
-
-fn tip_pos(q: &[f64]) -> Vector3<f64> {
-    chain::kinematics(q).0.translation.vector
 }
 
 fn step(q: &[f64], dq: &DVector<f64>, h: f64) -> Vec<f64> {
@@ -145,19 +124,6 @@ fn closest_point_on_a_triangle_matches_dense_sampling() {
             "{} vs {best}",
             (x - p).norm()
         );
-    }
-}
-
-fn run(ctl: &mut Controller, reg: &mut Registry, cycles: usize, mut each: impl FnMut(&Registry)) {
-    let (arm, tip) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap());
-    let mut q = reg.joints(arm).position.clone();
-    for _ in 0..cycles {
-        chain::set_q(reg, arm, tip, q.as_slice());
-        let sol = ctl.cycle(reg).expect("cycle").clone();
-        assert!(sol.status.is_optimal(), "{:?}", sol.status);
-        q += &sol.x;
-        chain::set_q(reg, arm, tip, q.as_slice());
-        each(reg);
     }
 }
 

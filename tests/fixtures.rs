@@ -3,32 +3,14 @@
 
 mod common;
 
-use common::chain::{self, N};
+use common::chain::{self, N, fill_one};
 use nalgebra::{DVector, Isometry3, Unit, Vector3};
-use vfc::fixture::{Context, Fixture};
 use vfc::fixture::{Follow, FollowRows, JointLimits, LimitMode, Plane, SlackGroup, Softness};
-use vfc::optimizer::{BackendKind, ControlOptimizer};
+use vfc::optimizer::BackendKind;
 use vfc::runtime::{Command, Controller, ControllerError};
 use vfc::state::StateError;
 
 const Q0: [f64; N] = [0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
-
-fn fill_one(fixture: &dyn Fixture, reg: &vfc::state::Registry) -> vfc::optimizer::Tableau {
-    let ctx = Context {
-        state: reg,
-        groups: &[],
-        group_sizes: &[],
-    };
-    let size = fixture.reservation(&ctx);
-    let mut opt = ControlOptimizer::new(N, BackendKind::Dense);
-    opt.reset_indices();
-    opt.reserve(size);
-    opt.allocate();
-    opt.reset_indices();
-    let mut piece = opt.piece(size).unwrap();
-    fixture.fill(&ctx, &mut piece);
-    opt.tableau().clone()
-}
 
 fn random_dq(seed: u64) -> DVector<f64> {
     let mut rng = vfc::cli::bench::rng::Rng::new(seed);

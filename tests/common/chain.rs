@@ -3,6 +3,9 @@
 #![allow(dead_code)]
 
 use nalgebra::{DMatrix, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use vfc::fixture::{Context, Fixture};
+use vfc::optimizer::{BackendKind, ControlOptimizer, Tableau};
+use vfc::runtime::Controller;
 use vfc::state::{FrameId, JointState, JointsId, Registry};
 
 pub const N: usize = 7;
@@ -74,4 +77,47 @@ pub fn set_q(reg: &mut Registry, arm: JointsId, tip: FrameId, q: &[f64]) {
     let f = reg.frame_mut(tip);
     f.pose = pose;
     f.jacobian.copy_from(&jac);
+}
+
+/// The arm's tip position at `q`.
+pub fn tip_pos(q: &[f64]) -> Vector3<f64> {
+    kinematics(q).0.translation.vector
+}
+
+/// The tableau one fixture fills on its own, for the arm's `N` joints.
+pub fn fill_one(fixture: &dyn Fixture, reg: &Registry) -> Tableau {
+    let ctx = Context {
+        state: reg,
+        groups: &[],
+        group_sizes: &[],
+    };
+    let size = fixture.reservation(&ctx);
+    let mut opt = ControlOptimizer::new(N, BackendKind::Dense);
+    opt.reset_indices();
+    opt.reserve(size);
+    opt.allocate();
+    opt.reset_indices();
+    let mut piece = opt.piece(size).unwrap();
+    fixture.fill(&ctx, &mut piece);
+    opt.tableau().clone()
+}
+
+/// Runs `cycles` cycles of `ctl` on the arm from its registered joint positions,
+/// integrating each optimal `dq`; calls `each` after every cycle.
+pub fn run(
+    ctl: &mut Controller,
+    reg: &mut Registry,
+    cycles: usize,
+    mut each: impl FnMut(&Registry),
+) {
+    let (arm, tip) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap());
+    let mut q = reg.joints(arm).position.clone();
+    for _ in 0..cycles {
+        set_q(reg, arm, tip, q.as_slice());
+        let sol = ctl.cycle(reg).expect("cycle").clone();
+        assert!(sol.status.is_optimal(), "{:?}", sol.status);
+        q += &sol.x;
+        set_q(reg, arm, tip, q.as_slice());
+        each(reg);
+    }
 }
