@@ -59,7 +59,7 @@ impl std::fmt::Debug for ClarabelSolver {
 /// rank-deficient problems need. After a retry the next cycle starts tight again.
 fn settings(attempt: usize) -> DefaultSettings<f64> {
     let base = DefaultSettings {
-        verbose: std::env::var_os("VFC_CLARABEL_VERBOSE").is_some(),
+        verbose: false,
         presolve_enable: false,
         input_sparse_dropzeros: false,
         ..DefaultSettings::default()

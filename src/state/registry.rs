@@ -4,6 +4,10 @@
 //! access in the control cycle goes through a handle (an index), never a string.
 //! The robot application writes new values in place every cycle and then calls
 //! [`Registry::update_derived`], which recomputes offset frames and sensors.
+//!
+//! A handle indexes the registry that issued it; it is not checked against
+//! another registry (giving one registry's handle to another is a programming
+//! error, caught by the index bound).
 
 use super::error::StateError;
 use super::frame::Frame;
