@@ -1,0 +1,120 @@
+//! Bringing one row into the working set: the Goldfarb-Idnani primal and dual
+//! steps, with drops of rows whose multiplier reaches zero, and the certificate
+//! when no step exists.
+
+use super::factor::{axpy, dot, gemv_cols};
+use super::{DEGENERATE, DEPENDENT, DenseSolver, Entry};
+use crate::optimizer::status::Solution;
+
+impl DenseSolver {
+    /// Brings constraint `k` into the working set (Goldfarb-Idnani steps 2a-2c).
+    pub(super) fn enter(
+        &mut self,
+        k: usize,
+        equality: bool,
+        iterations: &mut usize,
+        cap: usize,
+    ) -> Entry {
+        let nv = self.dims.variables();
+        let mut slack = self.normal_dot(k) - self.rhs[k];
+        let sign = if equality && slack > 0.0 { -1.0 } else { 1.0 };
+        slack *= sign;
+        let mut up = 0.0;
+        // After a drop, `d` and the step are updated by the drop's rotations
+        // (O(N)) instead of being recomputed (O(N^2)).
+        let mut fresh = true;
+        let (mut null2, mut full2) = (0.0, 0.0);
+        loop {
+            *iterations += 1;
+            if *iterations > cap {
+                return Entry::Capped;
+            }
+            let q = self.active.len();
+            if fresh {
+                self.load_d(k, sign);
+                // Primal step direction z = J_2 d_2 and its length along n_k.
+                self.step.fill(0.0);
+                full2 = dot(&self.d, &self.d);
+                null2 = dot(&self.d[q..], &self.d[q..]);
+                gemv_cols(&self.active.j, nv, q..nv, &self.d, &mut self.step);
+                fresh = false;
+            }
+            self.active.solve_r(&self.d, &mut self.rv);
+            // Partial (dual) step: the first inequality member whose multiplier hits 0.
+            let mut t1 = f64::INFINITY;
+            let mut leave = None;
+            for pos in 0..q {
+                let member = self.active.members[pos];
+                if member >= self.me() && self.rv[pos] > 0.0 {
+                    let ratio = self.active.u[pos] / self.rv[pos];
+                    if ratio < t1 {
+                        t1 = ratio;
+                        leave = Some(pos);
+                    }
+                }
+            }
+            let dependent = null2 <= DEPENDENT * DEPENDENT * full2;
+            let t2 = if dependent {
+                f64::INFINITY
+            } else {
+                -slack / null2
+            };
+            let t = t1.min(t2);
+            if t == f64::INFINITY {
+                // n_k = N_A r, so the miss equals the certificate's b_k - r'b_A; one of
+                // the size of the rounding in that combination is a degenerate vertex
+                // (more rows meet than there are variables), not a contradiction.
+                let terms: f64 = (0..q)
+                    .map(|pos| (self.rv[pos] * self.rhs[self.active.members[pos]]).abs())
+                    .sum::<f64>()
+                    + self.rhs[k].abs();
+                if slack.abs() <= self.tolerance(k).max(DEGENERATE * (1.0 + terms)) {
+                    self.deferred[k] = true;
+                    return Entry::Redundant;
+                }
+                return Entry::Infeasible;
+            }
+            for pos in 0..q {
+                self.active.u[pos] -= t * self.rv[pos];
+            }
+            up += t;
+            if !dependent {
+                axpy(t, &self.step, &mut self.z);
+                self.moved += t * dot(&self.step, &self.step).sqrt();
+                slack += t * null2;
+            }
+            if t2 <= t1 {
+                self.active
+                    .add(k, sign, up, &mut self.d, &mut self.step, null2);
+                self.in_set[k] = true;
+                return Entry::Added;
+            }
+            let Some(pos) = leave else {
+                return Entry::Infeasible;
+            };
+            self.in_set[self.active.members[pos]] = false;
+            self.active.drop_at(pos, &mut self.d);
+            // With fewer members the iterate may move; deferred rows count again.
+            self.deferred.fill(false);
+            // Column q - 1 of J joins the null space.
+            let c = q - 1;
+            let dc = self.d[c];
+            null2 += dc * dc;
+            axpy(dc, &self.active.j[c * nv..(c + 1) * nv], &mut self.step);
+        }
+    }
+
+    /// Records the conflicting rows: `k` and every member with a non-zero weight in
+    /// the certificate `n_k = N_A r`.
+    pub(super) fn record_conflict(&self, k: usize, out: &mut Solution) {
+        out.conflict.clear();
+        out.conflict.push(self.row_of(k));
+        let q = self.active.len();
+        let big = self.rv[..q].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for pos in 0..q {
+            if self.rv[pos].abs() > 1e-9 * big.max(1e-300) {
+                out.conflict.push(self.row_of(self.active.members[pos]));
+            }
+        }
+    }
+}
