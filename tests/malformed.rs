@@ -46,6 +46,24 @@ fn nan_and_inf_entries_name_block_row_and_column() {
 }
 
 #[test]
+fn entries_whose_squares_overflow_are_malformed() {
+    let mut t = common::anchor();
+    t.ax[(1, 1)] = -1e200;
+    let m = malformed(&t);
+    assert_eq!(
+        (m.block, m.row, m.column, m.defect),
+        (Block::Ax, 1, Some(1), Defect::TooLarge)
+    );
+    let mut t = common::anchor();
+    t.d[0] = 1e151;
+    assert_eq!(malformed(&t).defect, Defect::TooLarge);
+    // Large but representable slack limits are fine.
+    let mut t = common::anchor();
+    t.us[0] = 1e300;
+    assert!(common::solve(&t, BackendKind::Dense).status.is_optimal());
+}
+
+#[test]
 fn crossed_slack_limits_are_malformed() {
     let mut t = common::anchor();
     t.ls[0] = 2.0;

@@ -63,6 +63,9 @@ pub enum Defect {
     NaN,
     /// An infinite entry where only finite values are allowed.
     Infinite,
+    /// A finite entry so large that its square would overflow (beyond
+    /// [`MAX_ENTRY`](crate::optimizer::validate::MAX_ENTRY)).
+    TooLarge,
     /// A row or vector of the wrong length.
     Size {
         /// Length required by `n`, `ns` or the block's row count.
@@ -104,6 +107,10 @@ fn defect_text(d: &Defect) -> String {
         Defect::Infinite => {
             "infinite; only slack limits Ls/Us may be infinite (use null for no limit)".into()
         }
+        Defect::TooLarge => format!(
+            "magnitude above {:e}, whose square overflows; rescale the row (units)",
+            crate::optimizer::validate::MAX_ENTRY
+        ),
         Defect::Size { expected, found } => {
             format!("expected {expected} entries, found {found}")
         }

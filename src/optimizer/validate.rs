@@ -5,7 +5,11 @@ use super::status::{Block, Defect, Malformed};
 use super::tableau::Tableau;
 use nalgebra::{DMatrix, DVector};
 
-/// Finds the first NaN or infinite entry (in block order `Cx d Cs Ax As b Ex Es f`),
+/// Largest magnitude accepted in the matrices and right-hand sides: squares and
+/// sums of squares of such entries stay finite. (Slack limits may be anything.)
+pub const MAX_ENTRY: f64 = 1e150;
+
+/// Finds the first NaN, infinite or too large (> [`MAX_ENTRY`]) entry (in block order `Cx d Cs Ax As b Ex Es f`),
 /// or a slack whose limits are NaN, cross, or leave no room (`Ls = +inf`, `Us = -inf`).
 pub fn check(t: &Tableau) -> Result<(), Malformed> {
     matrix(Block::Cx, &t.cx)?;
@@ -54,14 +58,17 @@ fn defect(v: f64) -> Option<Defect> {
         Some(Defect::NaN)
     } else if v.is_infinite() {
         Some(Defect::Infinite)
+    } else if v.abs() > MAX_ENTRY {
+        Some(Defect::TooLarge)
     } else {
         None
     }
 }
 
 fn matrix(block: Block, m: &DMatrix<f64>) -> Result<(), Malformed> {
-    // A sum is finite when every term is; the slow search runs only when it is not.
-    if m.as_slice().iter().sum::<f64>().is_finite() {
+    // One pass for the common case (a NaN fails the comparison too); the search
+    // for the culprit runs only on failure.
+    if m.as_slice().iter().all(|v| v.abs() <= MAX_ENTRY) {
         return Ok(());
     }
     for (c, col) in m.column_iter().enumerate() {

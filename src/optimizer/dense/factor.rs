@@ -29,7 +29,7 @@ pub fn cholesky(h: &mut [f64], n: usize) -> bool {
             col_j[i] = v / col_i[i];
         }
         let pivot = col_j[j] - dot(&col_j[..j], &col_j[..j]);
-        if pivot.is_nan() || pivot <= 0.0 {
+        if !pivot.is_finite() || pivot <= 0.0 {
             return false;
         }
         col_j[j] = pivot.sqrt();
