@@ -456,3 +456,30 @@ fn an_approach_gain_slows_the_arm_down_towards_the_plane() {
         assert!((w[1] / w[0] - 0.5).abs() < 0.05, "gaps {gaps:?}");
     }
 }
+
+#[test]
+fn a_slack_group_of_another_controller_is_an_error() {
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &Q0);
+    let mut other = Controller::new(N, BackendKind::Dense);
+    let foreign = other.add_slack_group(SlackGroup {
+        size: 1,
+        cost: 1.0,
+        lower: 0.0,
+        upper: 1.0,
+    });
+    let mut ctl = Controller::new(N, BackendKind::Dense);
+    let plane = Plane {
+        frame: tip,
+        normal: Unit::new_normalize(Vector3::z()),
+        point: Vector3::zeros(),
+        softness: Softness::Group(foreign),
+    };
+    ctl.add("plane", Box::new(plane), true);
+    let err = ctl.cycle(&reg).unwrap_err();
+    assert_eq!(err, ControllerError::UnknownGroup("plane".into()));
+    assert_eq!(
+        ctl.optimizer().solution().status,
+        vfc::optimizer::Status::Refused
+    );
+}

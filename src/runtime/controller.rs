@@ -54,6 +54,9 @@ pub enum ControllerError {
     /// The robot state failed the safety check; the command is hold-still.
     #[error("safety check refused the cycle: {0}")]
     State(#[from] StateError),
+    /// A fixture couples into a slack group this controller does not have.
+    #[error("fixture `{0}` uses a slack group that is not registered with this controller")]
+    UnknownGroup(String),
     /// A fixture filled more rows than it reserved.
     #[error("fixture `{0}` asked for a piece beyond what it reserved")]
     Piece(String),
@@ -206,7 +209,11 @@ impl Controller {
         self.group_used.fill(false);
         for slot in self.fixtures.iter().filter(|s| s.active) {
             for g in slot.fixture.groups() {
-                self.group_used[g.0] = true;
+                let Some(used) = self.group_used.get_mut(g.0) else {
+                    self.optimizer.refuse();
+                    return Err(ControllerError::UnknownGroup(slot.name.clone()));
+                };
+                *used = true;
             }
         }
         let ctx = Context {
