@@ -483,3 +483,36 @@ fn a_slack_group_of_another_controller_is_an_error() {
         vfc::optimizer::Status::Refused
     );
 }
+
+#[test]
+fn a_group_smaller_than_the_rows_couples_only_the_rows_it_has() {
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &Q0);
+    let mut ctl = Controller::new(N, BackendKind::Dense);
+    let group = ctl.add_slack_group(SlackGroup {
+        size: 3,
+        cost: 1.0,
+        lower: 0.0,
+        upper: 0.1,
+    });
+    ctl.add(
+        "limits",
+        Box::new(JointLimits {
+            joints: arm,
+            mode: LimitMode::Absolute,
+            softness: Softness::Group(group),
+        }),
+        true,
+    );
+    let sol = ctl.cycle(&reg).unwrap().clone();
+    assert!(sol.status.is_optimal());
+    let t = ctl.optimizer().tableau();
+    assert_eq!(
+        (t.as_[(0, 0)], t.as_[(1, 1)], t.as_[(2, 2)]),
+        (-1.0, -1.0, -1.0)
+    );
+    assert!(
+        t.as_.rows(3, 11).iter().all(|v| *v == 0.0),
+        "rows past the group stay hard"
+    );
+}
