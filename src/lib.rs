@@ -16,6 +16,7 @@
 
 pub mod alloc_counter;
 pub mod cli;
+pub mod dsl;
 pub mod fixture;
 pub mod optimizer;
 pub mod runtime;
