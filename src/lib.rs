@@ -18,6 +18,7 @@ pub mod alloc_counter;
 pub mod cli;
 pub mod dsl;
 pub mod fixture;
+pub mod model;
 pub mod optimizer;
 pub mod runtime;
 pub mod state;

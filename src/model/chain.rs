@@ -1,0 +1,348 @@
+//! A serial kinematic chain read from a URDF: forward kinematics and the 6 x n
+//! Jacobian of its tip, in the DESIGN.md convention.
+//!
+//! Walking from the base link, each joint first applies its fixed origin
+//! `T_i = (R_i, p_i)` and then its motion about (or along) its unit axis `a_i`:
+//!
+//! ```text
+//! T = T_0 M_0(q_0) T_1 M_1(q_1) ...,   M(q) = Rot(a, q) (revolute) or Trans(a q) (prismatic)
+//! ```
+//!
+//! With `z_i` the axis and `o_i` the origin of joint `i` in base coordinates and
+//! `p` the tip position, the Jacobian's columns are
+//!
+//! ```text
+//! revolute:  [z_i x (p - o_i); z_i]        prismatic:  [z_i; 0]
+//! ```
+
+use crate::state::{Frame, JointState, StateError};
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// How a chain joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation within limits.
+    Revolute,
+    /// Rotation without limits.
+    Continuous,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+/// One actuated joint of the chain, with the fixed transforms before it folded
+/// into its origin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainJoint {
+    /// The URDF joint's name.
+    pub name: String,
+    /// How it moves.
+    pub kind: JointKind,
+    /// Pose of the joint frame in its parent's frame (fixed joints before it included).
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Position limits (rad or m); infinite for continuous joints.
+    pub lower: f64,
+    /// Upper position limit.
+    pub upper: f64,
+    /// Velocity limit (rad/s or m/s); infinite when the file gives none.
+    pub velocity: f64,
+}
+
+/// Why a URDF chain could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The file could not be read or parsed.
+    #[error("cannot read URDF: {0}")]
+    Urdf(String),
+    /// A link name that the file does not have.
+    #[error("no link named `{name}` in the URDF; links: {known}")]
+    UnknownLink {
+        /// The name given.
+        name: String,
+        /// The links the file has.
+        known: String,
+    },
+    /// The tip is not below the base.
+    #[error("link `{tip}` is not below `{base}`; choose a tip on a chain from the base")]
+    NotBelow {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+    },
+    /// Following parents from the tip never ended.
+    #[error("the joints form a cycle through link `{0}`")]
+    Cycle(String),
+    /// A joint type a serial chain cannot hold.
+    #[error(
+        "joint `{joint}` is {kind}; only revolute, continuous, prismatic and fixed joints are supported"
+    )]
+    Unsupported {
+        /// The joint.
+        joint: String,
+        /// Its type.
+        kind: String,
+    },
+}
+
+/// A serial chain from a base link to a tip link.
+#[derive(Debug, Clone)]
+pub struct Chain {
+    /// The base link (poses are expressed in it).
+    pub base: String,
+    /// The tip link.
+    pub tip: String,
+    /// The actuated joints, base to tip.
+    pub joints: Vec<ChainJoint>,
+    /// Fixed transform from the last actuated joint's frame to the tip link.
+    pub tip_offset: Isometry3<f64>,
+    origins: Vec<Vector3<f64>>,
+    axes: Vec<Vector3<f64>>,
+}
+
+fn actuated(j: &urdf_rs::Joint) -> bool {
+    !matches!(j.joint_type, urdf_rs::JointType::Fixed)
+}
+
+/// Most actuated joints on any path down from `link` (bounded by `budget` steps
+/// against cycles).
+fn depth(robot: &urdf_rs::Robot, link: &str, budget: usize) -> usize {
+    if budget == 0 {
+        return 0;
+    }
+    robot
+        .joints
+        .iter()
+        .filter(|j| j.parent.link == link)
+        .map(|j| usize::from(actuated(j)) + depth(robot, &j.child.link, budget - 1))
+        .max()
+        .unwrap_or(0)
+}
+
+/// The default tip: from `base`, descend into the child whose subtree holds the
+/// most actuated joints while that child is the only such one; stop where the
+/// tree branches into equal subtrees (a gripper's fingers) or ends.
+fn default_tip<'a>(robot: &'a urdf_rs::Robot, base: &'a str) -> &'a str {
+    let mut at = base;
+    for _ in 0..=robot.joints.len() {
+        let children: Vec<(&urdf_rs::Joint, usize)> = robot
+            .joints
+            .iter()
+            .filter(|j| j.parent.link == at)
+            .map(|j| {
+                (
+                    j,
+                    usize::from(actuated(j)) + depth(robot, &j.child.link, robot.joints.len()),
+                )
+            })
+            .collect();
+        let best = children.iter().map(|c| c.1).max().unwrap_or(0);
+        let leaders: Vec<&(&urdf_rs::Joint, usize)> =
+            children.iter().filter(|c| c.1 == best).collect();
+        if children.is_empty() || (leaders.len() > 1) || (best == 0 && children.len() > 1) {
+            break;
+        }
+        at = leaders[0].0.child.link.as_str();
+    }
+    at
+}
+
+fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    let (x, r) = (p.xyz.0, p.rpy.0);
+    Isometry3::from_parts(
+        Translation3::new(x[0], x[1], x[2]),
+        UnitQuaternion::from_euler_angles(r[0], r[1], r[2]),
+    )
+}
+
+impl Chain {
+    /// Reads a URDF file and selects the chain from `base` (default: the root
+    /// link) to `tip` (default: down the most actuated branch until the tree
+    /// splits into equal branches, such as a gripper's fingers, or ends).
+    pub fn from_urdf_file(
+        path: &Path,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ModelError::Urdf(format!("{}: {e}", path.display())))?;
+        Self::from_urdf_str(&text, base, tip)
+    }
+
+    /// As [`Chain::from_urdf_file`], from the file's text. Meshes are ignored.
+    pub fn from_urdf_str(
+        text: &str,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<Self, ModelError> {
+        let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Urdf(e.to_string()))?;
+        let links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+        let known = || links.join(", ");
+        let by_child: HashMap<&str, &urdf_rs::Joint> = robot
+            .joints
+            .iter()
+            .map(|j| (j.child.link.as_str(), j))
+            .collect();
+        let check = |name: &str| {
+            if links.contains(&name) {
+                Ok(())
+            } else {
+                Err(ModelError::UnknownLink {
+                    name: name.to_string(),
+                    known: known(),
+                })
+            }
+        };
+        let root = links
+            .iter()
+            .find(|l| !by_child.contains_key(*l))
+            .copied()
+            .ok_or_else(|| ModelError::Cycle(links.first().unwrap_or(&"?").to_string()))?;
+        let base = base.unwrap_or(root);
+        check(base)?;
+        let tip = match tip {
+            Some(t) => t,
+            None => default_tip(&robot, base),
+        };
+        check(tip)?;
+
+        // Walk up from the tip to the base.
+        let mut path = Vec::new();
+        let mut at = tip;
+        while at != base {
+            let Some(j) = by_child.get(at) else {
+                return Err(ModelError::NotBelow {
+                    base: base.to_string(),
+                    tip: tip.to_string(),
+                });
+            };
+            path.push(*j);
+            if path.len() > robot.joints.len() {
+                return Err(ModelError::Cycle(at.to_string()));
+            }
+            at = j.parent.link.as_str();
+        }
+        path.reverse();
+
+        let mut joints = Vec::new();
+        let mut pending = Isometry3::identity();
+        for j in path {
+            let origin = pending * pose(&j.origin);
+            let kind = match j.joint_type {
+                urdf_rs::JointType::Fixed => {
+                    pending = origin;
+                    continue;
+                }
+                urdf_rs::JointType::Revolute => JointKind::Revolute,
+                urdf_rs::JointType::Continuous => JointKind::Continuous,
+                urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+                ref other => {
+                    return Err(ModelError::Unsupported {
+                        joint: j.name.clone(),
+                        kind: format!("{other:?}").to_lowercase(),
+                    });
+                }
+            };
+            pending = Isometry3::identity();
+            let a = Vector3::from(j.axis.xyz.0);
+            let axis = Unit::try_new(a, 1e-12).unwrap_or(Vector3::x_axis());
+            let (lower, upper) = match kind {
+                JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+                _ => (j.limit.lower, j.limit.upper),
+            };
+            let velocity = if j.limit.velocity > 0.0 {
+                j.limit.velocity
+            } else {
+                f64::INFINITY
+            };
+            joints.push(ChainJoint {
+                name: j.name.clone(),
+                kind,
+                origin,
+                axis,
+                lower,
+                upper,
+                velocity,
+            });
+        }
+        let n = joints.len();
+        Ok(Self {
+            base: base.to_string(),
+            tip: tip.to_string(),
+            joints,
+            tip_offset: pending,
+            origins: vec![Vector3::zeros(); n],
+            axes: vec![Vector3::zeros(); n],
+        })
+    }
+
+    /// Number of actuated joints.
+    pub fn dofs(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// A joint state with the chain's names and limits, at zero.
+    pub fn joint_state(&self) -> Result<JointState, StateError> {
+        let mut js = JointState::new(self.joints.iter().map(|j| j.name.clone()));
+        for (i, j) in self.joints.iter().enumerate() {
+            js.set_limits(i, j.lower, j.upper, j.velocity)?;
+        }
+        Ok(js)
+    }
+
+    /// The tip pose at `q` (missing entries count as 0).
+    pub fn pose(&mut self, q: &[f64]) -> Isometry3<f64> {
+        self.walk(q)
+    }
+
+    fn walk(&mut self, q: &[f64]) -> Isometry3<f64> {
+        let mut t = Isometry3::identity();
+        for (i, j) in self.joints.iter().enumerate() {
+            t *= j.origin;
+            self.origins[i] = t.translation.vector;
+            self.axes[i] = t.rotation * j.axis.into_inner();
+            let qi = q.get(i).copied().unwrap_or(0.0);
+            t *= match j.kind {
+                JointKind::Prismatic => Isometry3::from_parts(
+                    Translation3::from(j.axis.into_inner() * qi),
+                    UnitQuaternion::identity(),
+                ),
+                _ => Isometry3::from_parts(
+                    Translation3::identity(),
+                    UnitQuaternion::from_axis_angle(&j.axis, qi),
+                ),
+            };
+        }
+        t * self.tip_offset
+    }
+
+    /// Writes the tip pose, Jacobian and twist `J qd` at joint positions `q` and
+    /// velocities `qd` (missing entries count as 0) into `frame`, whose Jacobian
+    /// should have one column per joint (extra columns are left untouched).
+    /// Allocates nothing.
+    pub fn update(&mut self, q: &[f64], qd: &[f64], frame: &mut Frame) {
+        let tip = self.walk(q);
+        frame.pose = tip;
+        let p = tip.translation.vector;
+        frame.linear_velocity = Vector3::zeros();
+        frame.angular_velocity = Vector3::zeros();
+        let cols = frame.jacobian.ncols().min(self.joints.len());
+        for i in 0..cols {
+            let z = self.axes[i];
+            let (v, w) = match self.joints[i].kind {
+                JointKind::Prismatic => (z, Vector3::zeros()),
+                _ => (z.cross(&(p - self.origins[i])), z),
+            };
+            for r in 0..3 {
+                frame.jacobian[(r, i)] = v[r];
+                frame.jacobian[(3 + r, i)] = w[r];
+            }
+            let rate = qd.get(i).copied().unwrap_or(0.0);
+            frame.linear_velocity += v * rate;
+            frame.angular_velocity += w * rate;
+        }
+    }
+}
