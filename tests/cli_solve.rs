@@ -110,3 +110,50 @@ fn bench_json_has_the_documented_keys() {
         }
     }
 }
+
+#[test]
+fn robot_prints_the_chain_pose_and_jacobian() {
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/robots/panda.urdf");
+    let (code, v, _) = vfc(&["robot", urdf, "--tip", "panda_link8", "--json"], None);
+    assert_eq!(code, 0);
+    let joints = v["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 7);
+    assert_eq!(joints[0]["name"], "panda_joint1");
+    assert_eq!(joints[0]["type"], "revolute");
+    for key in ["lower", "upper", "velocity"] {
+        assert!(joints[0][key].is_number(), "{key}");
+    }
+    let t: Vec<f64> = serde_json::from_value(v["pose"]["translation"].clone()).unwrap();
+    assert!(
+        (t[0] - 0.088).abs() < 1e-9 && (t[2] - 0.926).abs() < 1e-9,
+        "{t:?}"
+    );
+    assert_eq!(v["pose"]["rotation"].as_array().unwrap().len(), 3);
+    let jac = v["jacobian"].as_array().unwrap();
+    assert_eq!(jac.len(), 6);
+    assert_eq!(jac[0].as_array().unwrap().len(), 7);
+
+    let (code, v, _) = vfc(
+        &[
+            "robot",
+            urdf,
+            "--tip",
+            "panda_link8",
+            "--q",
+            "0,0,0,-1.5708,0,1.5708,0",
+            "--json",
+        ],
+        None,
+    );
+    assert_eq!(code, 0);
+    assert!((v["pose"]["translation"][0].as_f64().unwrap() - 0.5545).abs() < 1e-3);
+
+    let (code, _, err) = vfc(&["robot", urdf, "--q", "1,2"], None);
+    assert_eq!(code, 2);
+    assert!(err.contains("7 joints"), "{err}");
+    let (code, _, err) = vfc(&["robot", urdf, "--tip", "nowhere"], None);
+    assert_eq!(code, 1);
+    assert!(err.contains("no link named `nowhere`"), "{err}");
+    let (code, _, _) = vfc(&["robot", "/nonexistent.urdf"], None);
+    assert_eq!(code, 2);
+}

@@ -1,7 +1,17 @@
 //! The `vfc` command line: argument definitions and one module per command.
 //! `src/bin/vfc.rs` only installs the counting allocator and calls [`main`].
 
+/// `println!` that ignores a closed standard output (`vfc ... | head`) instead of
+/// panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 pub mod bench;
+pub mod robot;
 pub mod solve;
 
 use crate::optimizer::BackendKind;
@@ -32,6 +42,26 @@ pub enum Command {
         #[arg(long, default_value = "dense")]
         backend: BackendKind,
     },
+    /// Print a URDF chain's joints and limits, and its tip pose and Jacobian at q.
+    ///
+    /// Exit code 1 for a malformed URDF or an impossible chain, 2 for a usage or
+    /// I/O error (a bad --q, a missing file).
+    Robot {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// The chain's tip link (default: down the most actuated branch).
+        #[arg(long)]
+        tip: Option<String>,
+        /// The chain's base link (default: the root link).
+        #[arg(long)]
+        base: Option<String>,
+        /// Joint positions, comma-separated, in chain order (default: zeros).
+        #[arg(long, allow_hyphen_values = true)]
+        q: Option<String>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run the built-in benchmark suite on both backends.
     Bench {
         /// Print one JSON array instead of a table.
@@ -61,6 +91,13 @@ pub fn main() -> ExitCode {
     };
     match cli.command {
         Command::Solve { file, backend } => solve::run(&file, backend),
+        Command::Robot {
+            urdf,
+            tip,
+            base,
+            q,
+            json,
+        } => robot::run(&urdf, base.as_deref(), tip.as_deref(), q.as_deref(), json),
         Command::Bench {
             json,
             instances,
@@ -79,14 +116,14 @@ pub fn main() -> ExitCode {
                 .collect();
             if json {
                 match serde_json::to_string_pretty(&rows) {
-                    Ok(text) => println!("{text}"),
+                    Ok(text) => say!("{text}"),
                     Err(e) => {
                         eprintln!("error: {e}");
                         return ExitCode::from(2);
                     }
                 }
             } else {
-                print!("{}", bench::table(&rows));
+                say!("{}", bench::table(&rows).trim_end());
             }
             ExitCode::SUCCESS
         }

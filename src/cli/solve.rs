@@ -84,6 +84,6 @@ pub fn run(file: &Path, backend: BackendKind) -> ExitCode {
         }
     };
     let (value, code) = solve_text(&text, backend);
-    println!("{value}");
+    say!("{value}");
     ExitCode::from(code)
 }
