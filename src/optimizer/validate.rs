@@ -66,9 +66,7 @@ fn defect(v: f64) -> Option<Defect> {
 }
 
 fn matrix(block: Block, m: &DMatrix<f64>) -> Result<(), Malformed> {
-    // One pass for the common case (a NaN fails the comparison too); the search
-    // for the culprit runs only on failure.
-    if m.as_slice().iter().all(|v| v.abs() <= MAX_ENTRY) {
+    if quick_ok(m.as_slice()) {
         return Ok(());
     }
     for (c, col) in m.column_iter().enumerate() {
@@ -86,7 +84,17 @@ fn matrix(block: Block, m: &DMatrix<f64>) -> Result<(), Malformed> {
     Ok(())
 }
 
+/// One branch-free pass for the common case: the sum of squares is at most
+/// `MAX_ENTRY^2` only if every entry is a number of at most `MAX_ENTRY` (a NaN
+/// or an overflow fails the comparison). When it fails, the caller searches.
+fn quick_ok(values: &[f64]) -> bool {
+    values.iter().map(|v| v * v).sum::<f64>() <= MAX_ENTRY * MAX_ENTRY
+}
+
 fn vector(block: Block, v: &DVector<f64>) -> Result<(), Malformed> {
+    if quick_ok(v.as_slice()) {
+        return Ok(());
+    }
     for (r, &x) in v.iter().enumerate() {
         if let Some(defect) = defect(x) {
             return Err(Malformed {

@@ -46,7 +46,10 @@ impl DenseSolver {
             return Some(k);
         }
         if self.dense_rows() * self.dims.variables() <= SWEEP {
-            self.all_slacks();
+            // `moved` is 0 exactly when the iterate has not moved since the last sweep.
+            if self.moved != 0.0 {
+                self.all_slacks();
+            }
             return self.pick_fresh(warm);
         }
         if warm {
