@@ -2,7 +2,7 @@
 //! steps, with drops of rows whose multiplier reaches zero, and the certificate
 //! when no step exists.
 
-use super::factor::{axpy, dot, gemv_cols};
+use super::factor::{axpy, dot, gemv_cols_set};
 use super::{DEGENERATE, DEPENDENT, DenseSolver, Entry};
 use crate::optimizer::status::Solution;
 
@@ -33,10 +33,9 @@ impl DenseSolver {
             if fresh {
                 self.load_d(k, sign);
                 // Primal step direction z = J_2 d_2 and its length along n_k.
-                self.step.fill(0.0);
                 full2 = dot(&self.d, &self.d);
                 null2 = dot(&self.d[q..], &self.d[q..]);
-                gemv_cols(&self.active.j, nv, q..nv, &self.d, &mut self.step);
+                gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
                 fresh = false;
             }
             self.active.solve_r(&self.d, &mut self.rv);
@@ -70,6 +69,7 @@ impl DenseSolver {
                     + self.rhs[k].abs();
                 if slack.abs() <= self.tolerance(k).max(DEGENERATE * (1.0 + terms)) {
                     self.deferred[k] = true;
+                    self.any_deferred = true;
                     return Entry::Redundant;
                 }
                 return Entry::Infeasible;
@@ -95,7 +95,7 @@ impl DenseSolver {
             self.in_set[self.active.members[pos]] = false;
             self.active.drop_at(pos, &mut self.d);
             // With fewer members the iterate may move; deferred rows count again.
-            self.deferred.fill(false);
+            self.clear_deferred();
             // Column q - 1 of J joins the null space.
             let c = q - 1;
             let dc = self.d[c];

@@ -134,6 +134,28 @@ pub fn gemv_cols(
     }
 }
 
+/// `out = sum_{c in cols} coef[c] m[:, c]`: [`gemv_cols`] without zeroing `out`
+/// first (small vectors pay more for a `memset` call than for the products).
+#[inline]
+pub fn gemv_cols_set(
+    m: &[f64],
+    rows: usize,
+    cols: std::ops::Range<usize>,
+    coef: &[f64],
+    out: &mut [f64],
+) {
+    let out = &mut out[..rows];
+    let Some(first) = cols.clone().next() else {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        return;
+    };
+    let a = coef[first];
+    for (o, x) in out.iter_mut().zip(&m[first * rows..(first + 1) * rows]) {
+        *o = a * x;
+    }
+    gemv_cols(m, rows, first + 1..cols.end, coef, out);
+}
+
 /// `y += alpha x`.
 #[inline]
 pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {

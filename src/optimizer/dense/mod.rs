@@ -91,6 +91,8 @@ pub struct DenseSolver {
     viol: Vec<f64>,
     moved_at: Vec<f64>,
     moved: f64,
+    /// Whether some row is deferred (so that clearing is needed).
+    any_deferred: bool,
     /// Right-hand side of every constraint in normalised `>=` form.
     rhs: Vec<f64>,
     /// Row norm of every constraint; 0 marks a row that can never bind.
@@ -309,7 +311,7 @@ impl Backend for DenseSolver {
         }
         self.active.clear();
         self.in_set.fill(false);
-        self.deferred.fill(false);
+        self.clear_deferred();
         let cap = self
             .settings
             .max_iterations
@@ -367,7 +369,7 @@ impl Backend for DenseSolver {
                     Entry::Capped => return self.fail_capped(iterations, out),
                 }
             }
-            if polished || !self.deferred.iter().any(|&d| d) {
+            if polished || !self.any_deferred {
                 break;
             }
             // Rows were set aside at a degenerate vertex as met to rounding. The
@@ -384,7 +386,7 @@ impl Backend for DenseSolver {
                     u.max(0.0)
                 };
             }
-            self.deferred.fill(false);
+            self.clear_deferred();
             self.all_slacks();
             polished = true;
         }
@@ -393,6 +395,13 @@ impl Backend for DenseSolver {
 }
 
 impl DenseSolver {
+    fn clear_deferred(&mut self) {
+        if self.any_deferred {
+            self.deferred.fill(false);
+            self.any_deferred = false;
+        }
+    }
+
     fn fail_infeasible(&mut self, k: usize, iterations: usize, out: &mut Solution) {
         self.record_conflict(k, out);
         let kind = Infeasibility::of_rows(&out.conflict);

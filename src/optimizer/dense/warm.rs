@@ -14,7 +14,7 @@
 //! Entering `|A|` rows this way costs their factor updates only: no step lengths,
 //! no violation sweeps between them.
 
-use super::factor::{dot, gemv_cols};
+use super::factor::{dot, gemv_cols, gemv_cols_set};
 use super::{DEPENDENT, DenseSolver};
 
 impl DenseSolver {
@@ -38,8 +38,7 @@ impl DenseSolver {
             if null2 <= DEPENDENT * DEPENDENT * dot(&self.d, &self.d) {
                 continue;
             }
-            self.step.fill(0.0);
-            gemv_cols(&self.active.j, nv, q..nv, &self.d, &mut self.step);
+            gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
             self.active
                 .add(k, 1.0, 0.0, &mut self.d, &mut self.step, null2);
             self.in_set[k] = true;
