@@ -7,8 +7,8 @@ mod common;
 use common::chain::{self, N, fill_one, run, tip_pos};
 use nalgebra::{DVector, Isometry3, Unit, UnitQuaternion, Vector3};
 use vfc::fixture::{
-    BoxRegion, Compliance, Cone, Cylinder, Fixture, Follow, FollowRows, JointLimits, LimitMode,
-    Posture, Rcm, Side, Softness, Sphere,
+    BoxRegion, Compliance, Cone, Cylinder, Fixture, JointLimits, LimitMode, Posture, Rcm, Side,
+    Softness, Sphere,
 };
 use vfc::optimizer::{BackendKind, Tableau};
 use vfc::runtime::Controller;
@@ -207,17 +207,7 @@ fn rcm_keeps_the_shaft_within_a_millimetre_while_following() {
             pose0.rotation,
         );
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add(
-        "follow",
-        Box::new(Follow {
-            current: tip,
-            goal,
-            rows: FollowRows::Translation,
-            gain: 0.1,
-            weight: 1.0,
-        }),
-        true,
-    );
+    ctl.add("follow", chain::follow(tip, goal, 0.1), true);
     ctl.add(
         "rcm",
         Box::new(Rcm {
@@ -284,17 +274,7 @@ fn the_tip_stays_inside_a_spherical_workspace() {
     reg.frame_mut(goal).pose = Isometry3::translation(start.x + 0.3, start.y, start.z);
     let center = start;
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add(
-        "follow",
-        Box::new(Follow {
-            current: tip,
-            goal,
-            rows: FollowRows::Translation,
-            gain: 0.2,
-            weight: 1.0,
-        }),
-        true,
-    );
+    ctl.add("follow", chain::follow(tip, goal, 0.2), true);
     ctl.add(
         "ball",
         Box::new(Sphere {

@@ -6,8 +6,8 @@ mod common;
 use common::chain::{self, N, fill_one, run, tip_pos};
 use nalgebra::{DMatrix, DVector, Isometry3, Unit, Vector3};
 use vfc::fixture::{
-    CartesianLimits, FixOrientation, Fixture, Follow, FollowRows, JointLimits, JointSpace,
-    JointSpaceOf, LimitMode, Mesh, Softness, StayOnAxis, closest_on_triangle,
+    CartesianLimits, FixOrientation, Fixture, JointLimits, JointSpace, JointSpaceOf, LimitMode,
+    Mesh, Softness, StayOnAxis, closest_on_triangle,
 };
 use vfc::optimizer::BackendKind;
 use vfc::runtime::Controller;
@@ -147,17 +147,7 @@ fn the_tip_slides_along_an_axis_with_a_fixed_orientation_and_a_speed_cap() {
         start.translation.z,
     );
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add(
-        "follow",
-        Box::new(Follow {
-            current: tip,
-            goal,
-            rows: FollowRows::Translation,
-            gain: 0.2,
-            weight: 1.0,
-        }),
-        true,
-    );
+    ctl.add("follow", chain::follow(tip, goal, 0.2), true);
     ctl.add(
         "axis",
         Box::new(StayOnAxis {
@@ -220,17 +210,7 @@ fn the_tip_does_not_enter_a_mesh() {
     };
     reg.frame_mut(goal).pose = Isometry3::translation(p0.x + 0.02, p0.y, p0.z - 0.1);
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add(
-        "follow",
-        Box::new(Follow {
-            current: tip,
-            goal,
-            rows: FollowRows::Translation,
-            gain: 0.2,
-            weight: 1.0,
-        }),
-        true,
-    );
+    ctl.add("follow", chain::follow(tip, goal, 0.2), true);
     ctl.add("mesh", Box::new(mesh), true);
     ctl.add("steps", steps(arm), true);
     let mut lowest = f64::INFINITY;

@@ -416,17 +416,7 @@ fn an_approach_gain_slows_the_arm_down_towards_the_plane() {
     let floor = start.z - 0.05;
     reg.frame_mut(goal).pose = Isometry3::translation(start.x, start.y, start.z - 0.2);
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add(
-        "follow",
-        Box::new(Follow {
-            current: tip,
-            goal,
-            rows: FollowRows::Translation,
-            gain: 1.0,
-            weight: 1.0,
-        }),
-        true,
-    );
+    ctl.add("follow", chain::follow(tip, goal, 1.0), true);
     let plane = Plane {
         frame: tip,
         normal: Unit::new_normalize(Vector3::z()),

@@ -2,10 +2,13 @@
 //! joint limits hold, a tracked surface plane is respected, and commands sent
 //! from another thread while cycles run are applied between cycles.
 
+mod common;
+
+use common::chain;
 use nalgebra::{DMatrix, Isometry3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use vfc::fixture::{Follow, FollowRows, FramePlane, JointLimits, LimitMode, Softness};
+use vfc::fixture::{FramePlane, JointLimits, LimitMode, Softness};
 use vfc::optimizer::BackendKind;
 use vfc::runtime::{Command, Controller};
 use vfc::state::{FrameId, JointState, JointsId, Registry};
@@ -58,17 +61,7 @@ fn follow_converges_within_the_joint_limits() {
     let mut q = vec![0.3, 0.6, -0.4];
     reg.frame_mut(goal).pose = Isometry3::translation(0.2, 0.6, 0.0);
     let mut ctl = Controller::new(3, BackendKind::Dense);
-    ctl.add(
-        "follow",
-        Box::new(Follow {
-            current: tip,
-            goal,
-            rows: FollowRows::Translation,
-            gain: 0.3,
-            weight: 1.0,
-        }),
-        true,
-    );
+    ctl.add("follow", chain::follow(tip, goal, 0.3), true);
     ctl.add(
         "limits",
         Box::new(JointLimits {
@@ -114,17 +107,7 @@ fn a_tracked_surface_plane_is_respected() {
     let mut q = vec![0.2, 0.3, 0.2];
     assert!(planar(&q).0.x > 0.5);
     let mut ctl = Controller::new(3, BackendKind::Dense);
-    ctl.add(
-        "follow",
-        Box::new(Follow {
-            current: tip,
-            goal,
-            rows: FollowRows::Translation,
-            gain: 0.3,
-            weight: 1.0,
-        }),
-        true,
-    );
+    ctl.add("follow", chain::follow(tip, goal, 0.3), true);
     ctl.add(
         "wall",
         Box::new(FramePlane {
@@ -163,17 +146,7 @@ fn commands_sent_while_cycles_run_take_effect_between_cycles() {
     set(&mut reg, arm, tip, &q);
     reg.frame_mut(goal).pose = Isometry3::translation(0.2, 0.6, 0.0);
     let mut ctl = Controller::new(3, BackendKind::Dense);
-    let follow = ctl.add(
-        "follow",
-        Box::new(Follow {
-            current: tip,
-            goal,
-            rows: FollowRows::Translation,
-            gain: 0.3,
-            weight: 1.0,
-        }),
-        true,
-    );
+    let follow = ctl.add("follow", chain::follow(tip, goal, 0.3), true);
     ctl.add(
         "limits",
         Box::new(JointLimits {

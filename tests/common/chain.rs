@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use nalgebra::{DMatrix, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
-use vfc::fixture::{Context, Fixture};
+use vfc::fixture::{Context, Fixture, Follow, FollowRows};
 use vfc::optimizer::{BackendKind, ControlOptimizer, Tableau};
 use vfc::runtime::Controller;
 use vfc::state::{FrameId, JointState, JointsId, Registry};
@@ -120,4 +120,15 @@ pub fn run(
         set_q(reg, arm, tip, q.as_slice());
         each(reg);
     }
+}
+
+/// A translation-only follow of `goal` by `current` with weight 1.
+pub fn follow(current: FrameId, goal: FrameId, gain: f64) -> Box<dyn Fixture> {
+    Box::new(Follow {
+        current,
+        goal,
+        rows: FollowRows::Translation,
+        gain,
+        weight: 1.0,
+    })
 }
