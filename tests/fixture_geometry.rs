@@ -173,6 +173,7 @@ fn compliance_and_posture_rows() {
     let arm_id = reg.joints_id("arm").unwrap();
     let p = Posture {
         joints: arm_id,
+        only: None,
         reference: DVector::zeros(N),
         gain: 0.5,
         weight: 1.0,
@@ -186,6 +187,7 @@ fn step_limits(reg: &Registry, dt: f64) -> Box<dyn Fixture> {
     let arm = reg.joints_id("arm").unwrap();
     Box::new(JointLimits {
         joints: arm,
+        only: None,
         mode: LimitMode::Velocity { dt },
         softness: Softness::Hard,
     })

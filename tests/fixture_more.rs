@@ -130,6 +130,7 @@ fn closest_point_on_a_triangle_matches_dense_sampling() {
 fn steps(arm: vfc::state::JointsId) -> Box<dyn Fixture> {
     Box::new(JointLimits {
         joints: arm,
+        only: None,
         mode: LimitMode::Velocity { dt: 0.005 },
         softness: Softness::Hard,
     })

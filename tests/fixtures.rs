@@ -84,6 +84,7 @@ fn joint_limit_rows_bound_the_step_by_the_distance_to_the_limits() {
         .unwrap();
     let limits = JointLimits {
         joints: arm,
+        only: None,
         mode: LimitMode::Absolute,
         softness: Softness::Hard,
     };
@@ -95,6 +96,7 @@ fn joint_limit_rows_bound_the_step_by_the_distance_to_the_limits() {
     assert!((t.b[6] - (Q0[0] + 2.5)).abs() < 1e-15);
     let vel = JointLimits {
         joints: arm,
+        only: None,
         mode: LimitMode::Velocity { dt: 0.01 },
         softness: Softness::Hard,
     };
@@ -146,6 +148,7 @@ fn teleop(softness: Softness) -> (Controller, vfc::state::Registry, Vec<f64>, f6
         "limits",
         Box::new(JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Absolute,
             softness: Softness::Hard,
         }),
@@ -155,6 +158,7 @@ fn teleop(softness: Softness) -> (Controller, vfc::state::Registry, Vec<f64>, f6
         "velocity",
         Box::new(JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Velocity { dt: 0.01 },
             softness: Softness::Hard,
         }),
@@ -219,6 +223,7 @@ fn a_slack_group_shared_by_two_planes_is_reserved_once() {
             "steps",
             Box::new(JointLimits {
                 joints: arm,
+                only: None,
                 mode: LimitMode::Velocity { dt: 0.001 },
                 softness: Softness::Hard,
             }),
@@ -382,6 +387,7 @@ fn fallback_policy_resolves_with_clarabel() {
         "steps",
         Box::new(JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Velocity { dt: 0.001 },
             softness: Softness::Hard,
         }),
@@ -489,6 +495,7 @@ fn a_group_smaller_than_the_rows_couples_only_the_rows_it_has() {
         "limits",
         Box::new(JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Absolute,
             softness: Softness::Group(group),
         }),

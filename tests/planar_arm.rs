@@ -66,6 +66,7 @@ fn follow_converges_within_the_joint_limits() {
         "limits",
         Box::new(JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Absolute,
             softness: Softness::Hard,
         }),
@@ -75,6 +76,7 @@ fn follow_converges_within_the_joint_limits() {
         "speed",
         Box::new(JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Velocity { dt: 0.01 },
             softness: Softness::Hard,
         }),
@@ -121,6 +123,7 @@ fn a_tracked_surface_plane_is_respected() {
         "speed",
         Box::new(JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Velocity { dt: 0.01 },
             softness: Softness::Hard,
         }),
@@ -151,6 +154,7 @@ fn commands_sent_while_cycles_run_take_effect_between_cycles() {
         "limits",
         Box::new(JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Absolute,
             softness: Softness::Hard,
         }),

@@ -11,6 +11,7 @@ macro_rules! say {
 }
 
 pub mod bench;
+pub mod check;
 pub mod robot;
 pub mod solve;
 
@@ -62,6 +63,29 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Check .vf files: names, types, units, dimensions, constants.
+    ///
+    /// Exit code 0 when clean, 1 on errors (or warnings under --deny warnings),
+    /// 2 on a usage or I/O error.
+    Check {
+        /// The files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// The robot: a TOML manifest or a URDF (overrides the files' `robot`).
+        #[arg(long)]
+        robot: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "human")]
+        format: check::Format,
+        /// `--deny warnings` makes warnings fail the check.
+        #[arg(long, value_parser = ["warnings"])]
+        deny: Option<String>,
+    },
+    /// Print the long explanation of a diagnostic code (all codes without one).
+    Explain {
+        /// The code, such as E0101.
+        code: Option<String>,
+    },
     /// Run the built-in benchmark suite on both backends.
     Bench {
         /// Print one JSON array instead of a table.
@@ -98,6 +122,13 @@ pub fn main() -> ExitCode {
             q,
             json,
         } => robot::run(&urdf, base.as_deref(), tip.as_deref(), q.as_deref(), json),
+        Command::Check {
+            files,
+            robot,
+            format,
+            deny,
+        } => check::run(&files, robot.as_deref(), format, deny.is_some()),
+        Command::Explain { code } => check::explain(code.as_deref()),
         Command::Bench {
             json,
             instances,

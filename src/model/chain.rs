@@ -15,7 +15,7 @@
 //! revolute:  [z_i x (p - o_i); z_i]        prismatic:  [z_i; 0]
 //! ```
 
-use crate::state::{Frame, JointState, StateError};
+use crate::state::{Entry, Frame, JointState, Schema, StateError};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
@@ -283,6 +283,22 @@ impl Chain {
     pub fn dofs(&self) -> usize {
         self.joints.len()
     }
+
+    /// The chain as the language checker sees it: the joint set `joints` (the
+    /// chain's joints in order) and the frames of its base and tip links.
+    pub fn schema(&self) -> Schema {
+        let dofs = self.dofs();
+        let names = self.joints.iter().map(|j| j.name.clone()).collect();
+        let mut entries = vec![(Self::JOINT_SET.to_string(), Entry::Joints(names))];
+        entries.push((self.base.clone(), Entry::Frame { dofs }));
+        if self.tip != self.base {
+            entries.push((self.tip.clone(), Entry::Frame { dofs }));
+        }
+        Schema { entries }
+    }
+
+    /// The registry name of a URDF chain's joint set.
+    pub const JOINT_SET: &'static str = "joints";
 
     /// A joint state with the chain's names and limits, at zero.
     pub fn joint_state(&self) -> Result<JointState, StateError> {

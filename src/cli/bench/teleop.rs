@@ -127,6 +127,7 @@ impl Workload for Teleop {
         };
         let limits = JointLimits {
             joints: arm,
+            only: None,
             mode: LimitMode::Absolute,
             softness: Softness::Hard,
         };

@@ -1,0 +1,165 @@
+//! `vfc check FILES... [--robot ROBOT] [--format human|json] [--deny warnings]`
+//! and `vfc explain CODE`.
+
+use crate::dsl::check::{CheckOptions, Checked, Loader, check_file};
+use crate::dsl::codes::Code;
+use crate::dsl::diagnostic::{Diagnostic, Severity, Sources};
+use crate::dsl::manifest::Manifest;
+use crate::dsl::render;
+use crate::model::Chain;
+use crate::state::Schema;
+use std::io::IsTerminal;
+use std::path::Path;
+use std::process::ExitCode;
+
+/// Output format of `vfc check`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// rustc-like text.
+    Human,
+    /// `{"diagnostics": [...]}`.
+    Json,
+}
+
+/// Reads includes from disk, and robots as TOML manifests or URDFs.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FileLoader;
+
+impl Loader for FileLoader {
+    fn read(&self, path: &Path) -> std::io::Result<String> {
+        std::fs::read_to_string(path)
+    }
+
+    fn robot(&self, path: &Path) -> Result<Schema, String> {
+        robot_schema(path)
+    }
+}
+
+/// The schema of a robot file: a URDF (by extension) or a TOML manifest.
+pub fn robot_schema(path: &Path) -> Result<Schema, String> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+    {
+        return Chain::from_urdf_file(path, None, None)
+            .map(|c| c.schema())
+            .map_err(|e| e.to_string());
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    Manifest::parse(&text)
+        .map(|m| m.schema())
+        .map_err(|e| e.to_string())
+}
+
+/// Checks every file; exit 0 clean, 1 on errors (or warnings under `deny`), 2
+/// on a usage or I/O error.
+pub fn run(
+    files: &[std::path::PathBuf],
+    robot: Option<&Path>,
+    format: Format,
+    deny_warnings: bool,
+) -> ExitCode {
+    let schema = match robot.map(robot_schema).transpose() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!(
+                "error: cannot load robot `{}`: {e}",
+                robot.map_or(String::new(), |r| r.display().to_string())
+            );
+            return ExitCode::from(2);
+        }
+    };
+    let options = CheckOptions {
+        robot: schema,
+        loader: &FileLoader,
+    };
+    let mut io_error = false;
+    let mut failed = false;
+    let mut all_json = Vec::new();
+    let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    for file in files {
+        if !file.is_file() {
+            eprintln!("error: cannot read `{}`: no such file", file.display());
+            io_error = true;
+            continue;
+        }
+        let Checked {
+            program,
+            diagnostics,
+        } = check_file(file, &options);
+        failed |= fails(&diagnostics, deny_warnings);
+        match format {
+            Format::Human => {
+                eprint!(
+                    "{}",
+                    render::human(&diagnostics, &program.sources, color, 100)
+                );
+            }
+            Format::Json => {
+                if let Some(items) =
+                    render::json(&diagnostics, &program.sources)["diagnostics"].as_array()
+                {
+                    all_json.extend(items.iter().cloned());
+                }
+            }
+        }
+        if format == Format::Human {
+            summary(file, &diagnostics, &program.sources);
+        }
+    }
+    if format == Format::Json {
+        say!("{}", serde_json::json!({ "diagnostics": all_json }));
+    }
+    if io_error {
+        ExitCode::from(2)
+    } else if failed {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+fn fails(diagnostics: &[Diagnostic], deny_warnings: bool) -> bool {
+    diagnostics
+        .iter()
+        .any(|d| d.severity == Severity::Error || deny_warnings)
+}
+
+fn summary(file: &Path, diagnostics: &[Diagnostic], _sources: &Sources) {
+    let errors = diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .count();
+    let warnings = diagnostics.len() - errors;
+    let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+    if diagnostics.is_empty() {
+        eprintln!("{}: ok", file.display());
+    } else {
+        eprintln!(
+            "{}: {}, {}",
+            file.display(),
+            plural(errors, "error"),
+            plural(warnings, "warning")
+        );
+    }
+}
+
+/// `vfc explain CODE`: the code's long explanation; exit 2 for an unknown code.
+pub fn explain(code: Option<&str>) -> ExitCode {
+    let Some(code) = code else {
+        for c in Code::ALL {
+            say!("{}  {}", c.as_str(), c.summary());
+        }
+        return ExitCode::SUCCESS;
+    };
+    match code.parse::<Code>() {
+        Ok(c) => {
+            say!("{}", c.explain().trim_end());
+            ExitCode::SUCCESS
+        }
+        Err(()) => {
+            eprintln!("error: `{code}` is not a diagnostic code; `vfc explain` lists them");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,276 @@
+//! The checker: reads a file and its includes, checks names, types, dimensions
+//! and constants, and compiles every fixture into a [`Program`]. All findings of
+//! a run are reported, in source order; one mistake gives one diagnostic.
+
+mod eval;
+mod fixture;
+mod scope;
+
+use super::ast::{File, Item, Span};
+use super::codes::Code;
+use super::diagnostic::{self, Diagnostic, FileId, Severity, Sources};
+use super::parse;
+use super::program::Program;
+use crate::state::Schema;
+use std::path::{Path, PathBuf};
+
+/// How the checker reads the files a `.vf` file names.
+pub trait Loader {
+    /// The text of an included file.
+    fn read(&self, path: &Path) -> std::io::Result<String>;
+    /// The schema of a robot file (a manifest or a URDF); the error says why not.
+    fn robot(&self, path: &Path) -> Result<Schema, String>;
+}
+
+/// Reads files from disk; robots must be TOML manifests (the command line adds
+/// URDF through [`crate::model`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FsLoader;
+
+impl Loader for FsLoader {
+    fn read(&self, path: &Path) -> std::io::Result<String> {
+        std::fs::read_to_string(path)
+    }
+
+    fn robot(&self, path: &Path) -> Result<Schema, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+        super::manifest::Manifest::parse(&text)
+            .map_err(|e| e.to_string())
+            .map(|m| m.schema())
+    }
+}
+
+/// What a check ran with.
+pub struct CheckOptions<'a> {
+    /// The robot to check against, overriding the file's `robot` item.
+    pub robot: Option<Schema>,
+    /// How to read includes and robots.
+    pub loader: &'a dyn Loader,
+}
+
+impl Default for CheckOptions<'_> {
+    fn default() -> Self {
+        Self {
+            robot: None,
+            loader: &FsLoader,
+        }
+    }
+}
+
+/// The result of a check: the compiled program (complete only when there are no
+/// errors) and every diagnostic, in source order.
+#[derive(Debug, Clone, Default)]
+pub struct Checked {
+    /// The program.
+    pub program: Program,
+    /// Diagnostics in source order.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Checked {
+    /// Whether any diagnostic is an error.
+    pub fn has_errors(&self) -> bool {
+        self.diagnostics
+            .iter()
+            .any(|d| d.severity == Severity::Error)
+    }
+
+    /// The program if there are no errors, else the diagnostics.
+    pub fn into_result(self) -> Result<Program, (Sources, Vec<Diagnostic>)> {
+        if self.has_errors() {
+            Err((self.program.sources, self.diagnostics))
+        } else {
+            Ok(self.program)
+        }
+    }
+}
+
+/// Checks the file at `path`.
+pub fn check_file(path: &Path, options: &CheckOptions<'_>) -> Checked {
+    let mut sources = Sources::default();
+    match options.loader.read(path) {
+        Ok(text) => check_in(sources, path, text, options),
+        Err(e) => {
+            let file = sources.add(path, "");
+            let d = Diagnostic::new(
+                Code::Io,
+                file,
+                Span::default(),
+                format!("cannot read `{}`: {e}", path.display()),
+            )
+            .help("check the path");
+            Checked {
+                program: Program {
+                    sources,
+                    ..Program::default()
+                },
+                diagnostics: vec![d],
+            }
+        }
+    }
+}
+
+/// Checks `text` as if it were the file at `path` (includes and the robot are
+/// read relative to its folder).
+pub fn check_source(path: impl AsRef<Path>, text: &str, options: &CheckOptions<'_>) -> Checked {
+    check_in(Sources::default(), path.as_ref(), text.to_string(), options)
+}
+
+fn check_in(
+    mut sources: Sources,
+    path: &Path,
+    text: String,
+    options: &CheckOptions<'_>,
+) -> Checked {
+    let main = sources.add(path, text);
+    let mut diagnostics = Vec::new();
+    let mut items = Vec::new();
+    let mut stack = vec![canonical(path)];
+    splice(
+        main,
+        &mut sources,
+        &mut stack,
+        options.loader,
+        &mut items,
+        &mut diagnostics,
+    );
+    let robot = robot(&items, &sources, options, &mut diagnostics);
+    let mut scope = scope::Scope::new(robot);
+    scope.declare(&items, &sources, &mut diagnostics);
+    let mut program = Program::default();
+    scope.compile(&items, &mut program, &mut diagnostics);
+    scope.warn_unused(&mut diagnostics);
+    program.sources = sources;
+    diagnostic::sort(&mut diagnostics);
+    dedup(&mut diagnostics);
+    Checked {
+        program,
+        diagnostics,
+    }
+}
+
+fn dedup(diagnostics: &mut Vec<Diagnostic>) {
+    diagnostics
+        .dedup_by(|a, b| a.code == b.code && a.primary == b.primary && a.message == b.message);
+}
+
+fn canonical(path: &Path) -> PathBuf {
+    path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// Parses file `id` and appends its items, with includes replaced by the items
+/// of the included files.
+fn splice(
+    id: FileId,
+    sources: &mut Sources,
+    stack: &mut Vec<PathBuf>,
+    loader: &dyn Loader,
+    out: &mut Vec<(FileId, Item)>,
+    diagnostics: &mut Vec<Diagnostic>,
+) {
+    let Some(source) = sources.get(id) else {
+        return;
+    };
+    let parsed: File = match parse::parse(&source.text, id) {
+        Ok(f) => f,
+        Err(d) => {
+            diagnostics.push(*d);
+            return;
+        }
+    };
+    let dir = source
+        .path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    for item in parsed.items {
+        let Item::Include { path, span } = &item else {
+            out.push((id, item));
+            continue;
+        };
+        let target = dir.join(path);
+        let key = canonical(&target);
+        if stack.contains(&key) {
+            diagnostics.push(
+                Diagnostic::new(
+                    Code::IncludeCycle,
+                    id,
+                    *span,
+                    format!("`{path}` is already being included"),
+                )
+                .label("includes a file that includes this one")
+                .help("move what both files need into a third file that both include"),
+            );
+            continue;
+        }
+        match loader.read(&target) {
+            Ok(text) => {
+                let child = sources.add(&target, text);
+                stack.push(key);
+                splice(child, sources, stack, loader, out, diagnostics);
+                stack.pop();
+            }
+            Err(e) => diagnostics.push(
+                Diagnostic::new(
+                    Code::Io,
+                    id,
+                    *span,
+                    format!("cannot read `{}`: {e}", target.display()),
+                )
+                .label("this file")
+                .help("include paths are relative to the including file"),
+            ),
+        }
+    }
+}
+
+/// The robot's schema: the option's, else the one the main file names.
+fn robot(
+    items: &[(FileId, Item)],
+    sources: &Sources,
+    options: &CheckOptions<'_>,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Option<Schema> {
+    let named: Vec<_> = items
+        .iter()
+        .filter_map(|(f, i)| match i {
+            Item::Robot { path, span } => Some((*f, path, *span)),
+            _ => None,
+        })
+        .collect();
+    if let Some((f, _, span)) = named.get(1) {
+        diagnostics.push(
+            Diagnostic::new(Code::Duplicate, *f, *span, "a second `robot`")
+                .label("second robot")
+                .also(named[0].0, named[0].2, "first named here")
+                .help("a set of files checks against one robot; keep one `robot` item"),
+        );
+    }
+    if options.robot.is_some() {
+        return options.robot.clone();
+    }
+    let (file, path, span) = named.first()?;
+    let dir = sources.path(*file).parent().unwrap_or(Path::new(""));
+    let target = dir.join(path);
+    match options.loader.robot(&target) {
+        Ok(schema) => Some(schema),
+        Err(e) => {
+            let code = if target.exists() {
+                Code::Robot
+            } else {
+                Code::Io
+            };
+            diagnostics.push(
+                Diagnostic::new(
+                    code,
+                    *file,
+                    *span,
+                    format!("cannot load robot `{}`: {e}", target.display()),
+                )
+                .label("this robot")
+                .help("name a TOML manifest or a URDF, relative to this file"),
+            );
+            None
+        }
+    }
+}

@@ -1,0 +1,174 @@
+//! A fixture's checked arguments, and typed access to them for the builders.
+
+use crate::dsl::ast::{Role, Span};
+use crate::dsl::value::Val;
+use crate::fixture::Softness;
+use crate::state::{FrameId, JointsId, SensorId};
+use nalgebra::{Unit, Vector3};
+
+/// One argument: its value, where it was written, and the runtime parameter it
+/// comes from (if any), so that setting the parameter can rebuild the fixture.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arg {
+    /// The value, in SI.
+    pub val: Val,
+    /// Where it was written (the kind clause for a default).
+    pub span: Span,
+    /// Index of the runtime parameter it comes from.
+    pub param: Option<usize>,
+}
+
+/// An argument a builder needs is missing or not bound to the registry. The
+/// checker and the binder make this impossible for compiled files; it guards
+/// against hand-made [`Args`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("argument `{0}` is missing, of the wrong type, or not bound to the registry")]
+pub struct Unbound(pub &'static str);
+
+/// A fixture's arguments by parameter name, defaults filled in.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Args {
+    /// Whether the fixture is an objective or a constraint.
+    pub role: Role,
+    /// `(parameter, argument)` pairs.
+    pub items: Vec<(&'static str, Arg)>,
+}
+
+impl Args {
+    /// The argument for `name`.
+    pub fn get(&self, name: &str) -> Option<&Arg> {
+        self.items.iter().find(|(n, _)| *n == name).map(|(_, a)| a)
+    }
+
+    /// The argument for `name`, mutably.
+    pub fn get_mut(&mut self, name: &str) -> Option<&mut Arg> {
+        self.items
+            .iter_mut()
+            .find(|(n, _)| *n == name)
+            .map(|(_, a)| a)
+    }
+
+    /// Sets (or adds) the argument for `name`.
+    pub fn set(&mut self, name: &'static str, arg: Arg) {
+        match self.get_mut(name) {
+            Some(a) => *a = arg,
+            None => self.items.push((name, arg)),
+        }
+    }
+
+    /// Whether `name` was given or defaulted.
+    pub fn has(&self, name: &str) -> bool {
+        self.get(name).is_some()
+    }
+
+    fn val(&self, name: &'static str) -> Result<&Val, Unbound> {
+        self.get(name).map(|a| &a.val).ok_or(Unbound(name))
+    }
+
+    /// A number.
+    pub fn number(&self, name: &'static str) -> Result<f64, Unbound> {
+        self.val(name)?.as_number().ok_or(Unbound(name))
+    }
+
+    /// A number, or `otherwise` when absent.
+    pub fn number_or(&self, name: &'static str, otherwise: f64) -> Result<f64, Unbound> {
+        if self.has(name) {
+            self.number(name)
+        } else {
+            Ok(otherwise)
+        }
+    }
+
+    /// A vector's components.
+    pub fn vector(&self, name: &'static str) -> Result<&[f64], Unbound> {
+        self.val(name)?.as_vector().ok_or(Unbound(name))
+    }
+
+    /// A 3-vector.
+    pub fn vec3(&self, name: &'static str) -> Result<Vector3<f64>, Unbound> {
+        match self.vector(name)? {
+            &[x, y, z] => Ok(Vector3::new(x, y, z)),
+            _ => Err(Unbound(name)),
+        }
+    }
+
+    /// A 3-vector made unit (the checker rejects zero vectors).
+    pub fn direction(&self, name: &'static str) -> Result<Unit<Vector3<f64>>, Unbound> {
+        Unit::try_new(self.vec3(name)?, 0.0).ok_or(Unbound(name))
+    }
+
+    /// Rows of numbers.
+    pub fn rows(&self, name: &'static str) -> Result<&[Vec<f64>], Unbound> {
+        match self.val(name)? {
+            Val::Matrix { rows, .. } => Ok(rows),
+            _ => Err(Unbound(name)),
+        }
+    }
+
+    /// A word.
+    pub fn word(&self, name: &'static str) -> Result<&str, Unbound> {
+        match self.val(name)? {
+            Val::Word(w) => Ok(w),
+            _ => Err(Unbound(name)),
+        }
+    }
+
+    /// Words.
+    pub fn words(&self, name: &'static str) -> Result<&[String], Unbound> {
+        match self.val(name)? {
+            Val::Words(w) => Ok(w),
+            _ => Err(Unbound(name)),
+        }
+    }
+
+    /// A bound frame.
+    pub fn frame(&self, name: &'static str) -> Result<FrameId, Unbound> {
+        match self.val(name)? {
+            Val::Frame(_, Some(id)) => Ok(*id),
+            _ => Err(Unbound(name)),
+        }
+    }
+
+    /// A bound frame, or `None` when absent.
+    pub fn frame_or_none(&self, name: &'static str) -> Result<Option<FrameId>, Unbound> {
+        self.has(name).then(|| self.frame(name)).transpose()
+    }
+
+    /// A bound sensor.
+    pub fn sensor(&self, name: &'static str) -> Result<SensorId, Unbound> {
+        match self.val(name)? {
+            Val::Sensor(_, _, Some(id)) => Ok(*id),
+            _ => Err(Unbound(name)),
+        }
+    }
+
+    /// The bound joint set and the selected indices.
+    pub fn joints(&self, name: &'static str) -> Result<(JointsId, &[usize]), Unbound> {
+        match self.val(name)? {
+            Val::Joints(_, Some(id), indices) => Ok((*id, indices)),
+            _ => Err(Unbound(name)),
+        }
+    }
+
+    /// The joint selection as the library takes it: `None` for every joint.
+    pub fn joint_subset(&self, name: &'static str) -> Result<Option<Vec<usize>>, Unbound> {
+        match self.val(name)? {
+            Val::Joints(crate::dsl::value::JointSelection::All, Some(_), _) => Ok(None),
+            Val::Joints(_, Some(_), indices) => Ok(Some(indices.clone())),
+            _ => Err(Unbound(name)),
+        }
+    }
+
+    /// The softness given by `soft` (hard when absent).
+    pub fn softness(&self) -> Result<Softness, Unbound> {
+        match self.get("soft").map(|a| &a.val) {
+            None => Ok(Softness::Hard),
+            Some(Val::OwnSlacks { cost, limit }) => Ok(Softness::Own {
+                cost: *cost,
+                limit: *limit,
+            }),
+            Some(Val::Group(_, _, Some(id))) => Ok(Softness::Group(*id)),
+            Some(_) => Err(Unbound("soft")),
+        }
+    }
+}
