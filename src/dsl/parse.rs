@@ -371,6 +371,13 @@ fn syntax_error(e: &pest::error::Error<Rule>, text: &str, file: FileId) -> Box<D
         [init @ .., last] => format!("{} or {last}", init.join(", ")),
     };
     let (found, len) = token_at(text, at);
+    // A missing `;` belongs after the previous token, as rustc shows it.
+    let (at, len) =
+        if words.as_slice() == ["`;`"] || (words.contains(&"`;`") && found.starts_with("`}`")) {
+            (text[..at.min(text.len())].trim_end().len(), 1)
+        } else {
+            (at, len)
+        };
     let top_level = words.contains(&"`objective` or `constraint`");
     let help = if wanted.contains("`;`") {
         "every declaration and every clause ends with `;`"

@@ -28,6 +28,9 @@ pub enum Command {
     Update(FixtureId, Box<dyn Fixture>),
     /// Replaces the whole set, in the given order.
     Replace(Vec<(String, Box<dyn Fixture>, bool)>),
+    /// Several commands applied together, before the same cycle (a runtime
+    /// parameter change that rebuilds several fixtures).
+    Batch(Vec<Command>),
 }
 
 /// The sending side of a controller's command queue; cheap to clone and `Send`.

@@ -12,6 +12,7 @@
 //! command `dq = 0`.
 
 use super::command::{Command, CommandQueue, CommandSender};
+use super::parameters::Parameters;
 use super::report::FixtureReport;
 use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
 use crate::optimizer::clarabel::ClarabelSolver;
@@ -63,20 +64,24 @@ pub enum ControllerError {
 }
 
 #[derive(Debug)]
-struct Slot {
-    id: FixtureId,
-    name: String,
-    fixture: Box<dyn Fixture>,
-    active: bool,
-    offsets: PieceOffsets,
+pub(super) struct Slot {
+    pub(super) id: FixtureId,
+    pub(super) name: String,
+    pub(super) fixture: Box<dyn Fixture>,
+    pub(super) active: bool,
+    pub(super) offsets: PieceOffsets,
 }
 
 /// Owns the fixture set, the slack groups, the command queue and the optimizer.
 #[derive(Debug)]
 pub struct Controller {
     optimizer: ControlOptimizer,
-    fixtures: Vec<Slot>,
-    groups: Vec<SlackGroup>,
+    pub(super) fixtures: Vec<Slot>,
+    pub(super) groups: Vec<SlackGroup>,
+    /// Names of the slack groups (empty for unnamed ones).
+    pub(super) group_names: Vec<String>,
+    /// Runtime parameters of loaded files.
+    pub(super) parameters: Parameters,
     group_first: Vec<usize>,
     group_sizes: Vec<usize>,
     group_used: Vec<bool>,
@@ -103,6 +108,8 @@ impl Controller {
             optimizer: ControlOptimizer::new(n, backend),
             fixtures: Vec::new(),
             groups: Vec::new(),
+            group_names: Vec::new(),
+            parameters: Parameters::new(CommandSender(tx.clone())),
             group_first: Vec::new(),
             group_sizes: Vec::new(),
             group_used: Vec::new(),
@@ -123,11 +130,43 @@ impl Controller {
 
     /// Registers a slack group that fixtures may share.
     pub fn add_slack_group(&mut self, group: SlackGroup) -> SlackGroupId {
+        self.group_names.push(String::new());
         self.group_sizes.push(group.size);
         self.groups.push(group);
         self.group_first.push(0);
         self.group_used.push(false);
         SlackGroupId(self.groups.len() - 1)
+    }
+
+    /// Registers the slack group `name`, or updates its size, cost and limits
+    /// when it exists.
+    pub fn set_slack_group(&mut self, name: &str, group: SlackGroup) -> SlackGroupId {
+        match self.slack_group_id(name) {
+            Some(id) => {
+                self.group_sizes[id.0] = group.size;
+                self.groups[id.0] = group;
+                id
+            }
+            None => {
+                let id = self.add_slack_group(group);
+                self.group_names[id.0] = name.to_string();
+                id
+            }
+        }
+    }
+
+    /// The handle of the slack group called `name`.
+    pub fn slack_group_id(&self, name: &str) -> Option<SlackGroupId> {
+        (!name.is_empty())
+            .then(|| self.group_names.iter().position(|n| n == name))
+            .flatten()
+            .map(SlackGroupId)
+    }
+
+    /// The runtime parameters of the loaded files: set them by name from any
+    /// thread; the change reaches the fixtures at the start of the next cycle.
+    pub fn parameters(&self) -> Parameters {
+        self.parameters.clone()
     }
 
     /// Adds a fixture at the end of the order (outside the cycle; from another
@@ -159,7 +198,7 @@ impl Controller {
         self.fixtures.iter().position(|s| s.id == id)
     }
 
-    fn apply(&mut self, command: Command) {
+    pub(super) fn apply(&mut self, command: Command) {
         match command {
             Command::Add {
                 name,
@@ -190,6 +229,7 @@ impl Controller {
                     self.add(&name, fixture, active);
                 }
             }
+            Command::Batch(commands) => commands.into_iter().for_each(|c| self.apply(c)),
         }
     }
 

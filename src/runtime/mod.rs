@@ -2,8 +2,12 @@
 
 mod command;
 mod controller;
+mod load;
+mod parameters;
 mod report;
 
 pub use command::{Command, CommandSender};
 pub use controller::{Controller, ControllerError, FixtureId, Mode, OnInfeasible};
+pub use load::{LoadError, Loaded};
+pub use parameters::{ParameterError, Parameters};
 pub use report::FixtureReport;

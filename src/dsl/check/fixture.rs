@@ -19,6 +19,8 @@ struct Body<'s> {
     /// Parameters given (even with a wrong value), and where.
     given: Vec<(&'static str, Span)>,
     active: Option<Arg>,
+    /// An unknown parameter was met: a missing one may be it, misspelt.
+    confused: bool,
     out: Vec<Diagnostic>,
 }
 
@@ -39,6 +41,7 @@ impl Scope {
             return None;
         };
         let Some(kind) = kinds::find(&first.name.text) else {
+            f.clauses.iter().for_each(|c| self.touch(&c.args));
             let names = kinds::all().map(|k| k.name);
             let help = match suggest(&first.name.text, names) {
                 Some(s) => format!("did you mean `{s}`?"),
@@ -101,6 +104,7 @@ impl Scope {
             },
             given: Vec::new(),
             active: None,
+            confused: false,
             out: Vec::new(),
         };
         body.kind_clause(first);
@@ -215,6 +219,7 @@ impl Body<'_> {
                 args = rest;
             } else {
                 self.unknown_parameter(word, first.span);
+                self.scope.touch(rest);
                 return;
             }
         }
@@ -251,6 +256,29 @@ impl Body<'_> {
     }
 
     fn unknown_parameter(&mut self, word: &str, span: Span) {
+        self.confused = true;
+        let words = self
+            .kind
+            .params
+            .iter()
+            .flat_map(|p| word_set(p).iter().map(move |w| (p, *w)));
+        let close = suggest(word, words.clone().map(|(_, w)| w));
+        let param = suggest(word, self.kind.params.iter().map(|p| p.name));
+        if let (Some(w), None) = (close, param) {
+            let p = words
+                .clone()
+                .find(|(_, x)| *x == w)
+                .map_or("", |(p, _)| p.name);
+            let all: Vec<_> = words.filter(|(q, _)| q.name == p).map(|(_, w)| w).collect();
+            self.error(
+                Code::UnknownName,
+                span,
+                format!("`{word}` is not a value of `{p}`"),
+                "unknown word",
+                format!("did you mean `{w}`? (`{p}` is one of {})", all.join(", ")),
+            );
+            return;
+        }
         let help = match suggest(word, self.kind.params.iter().map(|p| p.name)) {
             Some(s) => format!("did you mean `{s}`? {}", self.param_list()),
             None => self.param_list(),
@@ -310,6 +338,7 @@ impl Body<'_> {
             return;
         }
         self.unknown_parameter(word, c.name.span);
+        self.scope.touch(&c.args);
     }
 
     fn active_clause(&mut self, c: &Clause) {
@@ -530,6 +559,7 @@ impl Body<'_> {
                 continue;
             }
             let val = match p.default {
+                Default::Required if self.confused => continue,
                 Default::Required => {
                     let example = self
                         .kind

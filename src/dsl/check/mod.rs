@@ -9,8 +9,10 @@ mod scope;
 use super::ast::{File, Item, Span};
 use super::codes::Code;
 use super::diagnostic::{self, Diagnostic, FileId, Severity, Sources};
+use super::kinds::Param;
 use super::parse;
 use super::program::Program;
+use super::value::Val;
 use crate::state::Schema;
 use std::path::{Path, PathBuf};
 
@@ -83,6 +85,48 @@ impl Checked {
             Ok(self.program)
         }
     }
+}
+
+/// Evaluates one value written in the language (`5 cm`, `(0, 0, 1)`, `false`),
+/// without any declarations in scope.
+pub fn eval_value(text: &str) -> Result<Val, Box<Diagnostic>> {
+    let v = parse::parse_value(text)?;
+    let mut out = Vec::new();
+    match scope::Scope::new(None).eval(&v, FileId(0), &mut out) {
+        Some(e) => Ok(e.val),
+        None => Err(Box::new(first_or_syntax(out, text))),
+    }
+}
+
+/// Checks `value` against `param`'s type and check, as the checker does for a
+/// written value (used when a runtime parameter is set).
+pub fn recheck(
+    value: &Val,
+    param: &Param,
+    name: &str,
+    span: Span,
+    file: FileId,
+) -> Result<(), Box<Diagnostic>> {
+    let mut out = Vec::new();
+    let e = eval::Evaluated {
+        val: value.clone(),
+        param: None,
+    };
+    match scope::Scope::new(None).coerce(e, param.ty, param.check, name, span, file, &mut out) {
+        Some(_) => Ok(()),
+        None => Err(Box::new(first_or_syntax(out, name))),
+    }
+}
+
+fn first_or_syntax(out: Vec<Diagnostic>, text: &str) -> Diagnostic {
+    out.into_iter().next().unwrap_or_else(|| {
+        Diagnostic::new(
+            Code::Syntax,
+            FileId(0),
+            Span::default(),
+            format!("`{text}` is not a value here"),
+        )
+    })
 }
 
 /// Checks the file at `path`.
@@ -238,12 +282,25 @@ fn robot(
             _ => None,
         })
         .collect();
-    if let Some((f, _, span)) = named.get(1) {
+    let resolved = |(f, path, _): &(FileId, &String, Span)| {
+        canonical(
+            &sources
+                .path(*f)
+                .parent()
+                .unwrap_or(Path::new(""))
+                .join(path),
+        )
+    };
+    let other = named
+        .iter()
+        .skip(1)
+        .find(|n| resolved(n) != resolved(&named[0]));
+    if let Some((f, _, span)) = other {
         diagnostics.push(
-            Diagnostic::new(Code::Duplicate, *f, *span, "a second `robot`")
+            Diagnostic::new(Code::Duplicate, *f, *span, "a second, different `robot`")
                 .label("second robot")
                 .also(named[0].0, named[0].2, "first named here")
-                .help("a set of files checks against one robot; keep one `robot` item"),
+                .help("a set of files checks against one robot; name the same robot, or remove one `robot` item"),
         );
     }
     if options.robot.is_some() {

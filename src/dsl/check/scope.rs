@@ -56,6 +56,20 @@ impl Scope {
         }
     }
 
+    /// Marks every name in `values` used (after an error that stops reading them).
+    pub fn touch(&self, values: &[super::super::ast::Value]) {
+        use super::super::ast::ValueKind;
+        for v in values {
+            match &v.kind {
+                ValueKind::Ref(n) => {
+                    self.lookup(n);
+                }
+                ValueKind::Vector { items, .. } | ValueKind::List(items) => self.touch(items),
+                _ => {}
+            }
+        }
+    }
+
     /// Looks a name up and marks it used.
     pub fn lookup(&self, name: &str) -> Option<&Symbol> {
         let e = self.names.get(name)?;
