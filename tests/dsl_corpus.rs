@@ -1,0 +1,187 @@
+//! The `.vf` corpus under `fixtures/`: every valid file checks clean with
+//! `vfc check FILE`; every file in `fixtures/invalid/` fails with exit 1 and
+//! exactly the code its name starts with. Snapshots pin the human and JSON
+//! output of each invalid file.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn vf_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() && p.file_name().is_some_and(|n| n != "invalid") {
+            vf_files(&p, out);
+        } else if p.extension().is_some_and(|e| e == "vf") {
+            out.push(p);
+        }
+    }
+}
+
+fn vfc(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vfc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
+    (out.status.code().unwrap_or(-1), text(out.stdout), text(out.stderr))
+}
+
+fn relative(p: &Path) -> String {
+    p.strip_prefix(env!("CARGO_MANIFEST_DIR")).unwrap().display().to_string()
+}
+
+#[test]
+fn every_valid_file_checks_clean() {
+    let mut files = Vec::new();
+    vf_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures"), &mut files);
+    vf_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"), &mut files);
+    assert!(files.len() >= 7, "{files:?}");
+    for f in files {
+        let (code, _, err) = vfc(&["check", "--deny", "warnings", &relative(&f)]);
+        assert_eq!(code, 0, "{}:\n{err}", f.display());
+    }
+}
+
+fn invalid_files() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/invalid");
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "vf"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn every_code_has_an_invalid_file_that_gives_exactly_it() {
+    let files = invalid_files();
+    for code in vfc::dsl::codes::Code::ALL {
+        let file = files
+            .iter()
+            .find(|f| f.file_name().unwrap().to_str().unwrap().starts_with(code.as_str()))
+            .unwrap_or_else(|| panic!("no fixtures/invalid file for {code}"));
+        let (exit, out, _) = vfc(&["check", "--deny", "warnings", "--format", "json", &relative(file)]);
+        assert_eq!(exit, 1, "{}", file.display());
+        let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let codes: Vec<&str> = json["diagnostics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|d| d["code"].as_str().unwrap())
+            .collect();
+        assert_eq!(codes, [code.as_str()], "{}: one mistake, one diagnostic", file.display());
+    }
+}
+
+#[test]
+fn warnings_pass_without_deny() {
+    for f in invalid_files() {
+        let name = f.file_name().unwrap().to_str().unwrap().to_string();
+        if name.starts_with('W') {
+            let (exit, _, err) = vfc(&["check", &relative(&f)]);
+            assert_eq!(exit, 0, "{name}: {err}");
+        }
+    }
+}
+
+#[test]
+fn human_output_snapshots() {
+    for f in invalid_files() {
+        let (_, _, err) = vfc(&["check", &relative(&f)]);
+        let name = f.file_stem().unwrap().to_str().unwrap().to_string();
+        insta::assert_snapshot!(format!("human-{name}"), err);
+    }
+}
+
+#[test]
+fn json_output_snapshots() {
+    for f in invalid_files() {
+        let (_, out, _) = vfc(&["check", "--format", "json", &relative(&f)]);
+        let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let name = f.file_stem().unwrap().to_str().unwrap().to_string();
+        insta::assert_json_snapshot!(format!("json-{name}"), json);
+    }
+}
+
+#[test]
+fn json_diagnostics_carry_every_field() {
+    let (_, out, _) = vfc(&["check", "--format", "json", "fixtures/invalid/E0406-group-size.vf"]);
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let d = &json["diagnostics"][0];
+    for key in ["code", "severity", "message", "file", "line", "column", "end_line", "end_column", "help", "labels"] {
+        assert!(d.get(key).is_some(), "missing {key} in {d}");
+    }
+    assert_eq!(d["code"], "E0406");
+    assert_eq!(d["severity"], "error");
+    assert_eq!((d["line"].as_u64(), d["column"].as_u64()), (Some(6), Some(10)));
+    assert_eq!((d["end_line"].as_u64(), d["end_column"].as_u64()), (Some(6), Some(16)));
+    assert_eq!(d["labels"].as_array().unwrap().len(), 2, "the coupling and the group's declaration");
+}
+
+#[test]
+fn several_mistakes_are_all_reported_in_source_order() {
+    let text = "robot \"../fixtures/robots/arm7.toml\";\nuses frame tip;\n\
+                constraint a { sphere tip center (0, 0, 0) radius -1 cm; }\n\
+                constraint b { plane tip normal (0, 0) through (0, 0, 0); }\n\
+                constraint c { cone tip axis (0, 0, 1) angle 2 mm; }\n";
+    let dir = std::env::temp_dir().join("vfc-corpus-several");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("several.vf");
+    std::fs::write(&file, text.replace("../fixtures", &format!("{}/fixtures", env!("CARGO_MANIFEST_DIR")))).unwrap();
+    let (exit, out, _) = vfc(&["check", "--format", "json", file.to_str().unwrap()]);
+    assert_eq!(exit, 1);
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let got: Vec<(String, u64)> = json["diagnostics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| (d["code"].as_str().unwrap().to_string(), d["line"].as_u64().unwrap()))
+        .collect();
+    let want = [("E0404", 3), ("E0302", 4), ("E0305", 5)].map(|(c, l)| (c.to_string(), l));
+    assert_eq!(got, want);
+}
+
+#[test]
+fn usage_and_io_errors_exit_2() {
+    assert_eq!(vfc(&["check", "no/such/file.vf"]).0, 2);
+    assert_eq!(vfc(&["check", "fixtures/vf/teleop.vf", "--robot", "no/such/robot.toml"]).0, 2);
+    assert_eq!(vfc(&["check", "--format", "yaml", "fixtures/vf/teleop.vf"]).0, 2);
+    assert_eq!(vfc(&["check"]).0, 2);
+}
+
+#[test]
+fn a_urdf_robot_gives_the_joints() {
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/robots/panda.urdf");
+    let dir = std::env::temp_dir().join("vfc-corpus-urdf");
+    std::fs::create_dir_all(&dir).unwrap();
+    let ok = dir.join("ok.vf");
+    std::fs::write(&ok, "constraint limits { joint_limits [panda_joint1, panda_joint7] absolute; }\n").unwrap();
+    let bad = dir.join("bad.vf");
+    std::fs::write(&bad, "constraint limits { joint_limits [panda_joint1, panda_joint9] absolute; }\n").unwrap();
+    let urdf = urdf.to_str().unwrap();
+    assert_eq!(vfc(&["check", ok.to_str().unwrap(), "--robot", urdf]).0, 0);
+    let (exit, out, _) = vfc(&["check", "--format", "json", bad.to_str().unwrap(), "--robot", urdf]);
+    assert_eq!(exit, 1);
+    assert!(out.contains("E0107"), "{out}");
+    // Without a robot the joint names cannot be checked, and nothing else is wrong.
+    assert_eq!(vfc(&["check", bad.to_str().unwrap()]).0, 0);
+}
+
+#[test]
+fn explain_prints_every_code_with_an_example_and_its_fix() {
+    for code in vfc::dsl::codes::Code::ALL {
+        let (exit, out, _) = vfc(&["explain", code.as_str()]);
+        assert_eq!(exit, 0);
+        assert!(out.starts_with(&format!("# {}", code.as_str())), "{out}");
+        assert!(out.contains("## Example") && out.contains("## Fix"), "{out}");
+    }
+    assert_eq!(vfc(&["explain", "e101"]).1, vfc(&["explain", "E0101"]).1);
+    assert_eq!(vfc(&["explain", "E9999"]).0, 2);
+    let (exit, list, _) = vfc(&["explain"]);
+    assert_eq!(exit, 0);
+    assert_eq!(list.lines().count(), vfc::dsl::codes::Code::ALL.len());
+}
