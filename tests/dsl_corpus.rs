@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn vf_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     entries.sort();
     for p in entries {
         if p.is_dir() && p.file_name().is_some_and(|n| n != "invalid") {
@@ -26,18 +29,31 @@ fn vfc(args: &[&str]) -> (i32, String, String) {
         .output()
         .unwrap();
     let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
-    (out.status.code().unwrap_or(-1), text(out.stdout), text(out.stderr))
+    (
+        out.status.code().unwrap_or(-1),
+        text(out.stdout),
+        text(out.stderr),
+    )
 }
 
 fn relative(p: &Path) -> String {
-    p.strip_prefix(env!("CARGO_MANIFEST_DIR")).unwrap().display().to_string()
+    p.strip_prefix(env!("CARGO_MANIFEST_DIR"))
+        .unwrap()
+        .display()
+        .to_string()
 }
 
 #[test]
 fn every_valid_file_checks_clean() {
     let mut files = Vec::new();
-    vf_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures"), &mut files);
-    vf_files(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"), &mut files);
+    vf_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures"),
+        &mut files,
+    );
+    vf_files(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"),
+        &mut files,
+    );
     assert!(files.len() >= 7, "{files:?}");
     for f in files {
         let (code, _, err) = vfc(&["check", "--deny", "warnings", &relative(&f)]);
@@ -62,9 +78,22 @@ fn every_code_has_an_invalid_file_that_gives_exactly_it() {
     for code in vfc::dsl::codes::Code::ALL {
         let file = files
             .iter()
-            .find(|f| f.file_name().unwrap().to_str().unwrap().starts_with(code.as_str()))
+            .find(|f| {
+                f.file_name()
+                    .unwrap()
+                    .to_str()
+                    .unwrap()
+                    .starts_with(code.as_str())
+            })
             .unwrap_or_else(|| panic!("no fixtures/invalid file for {code}"));
-        let (exit, out, _) = vfc(&["check", "--deny", "warnings", "--format", "json", &relative(file)]);
+        let (exit, out, _) = vfc(&[
+            "check",
+            "--deny",
+            "warnings",
+            "--format",
+            "json",
+            &relative(file),
+        ]);
         assert_eq!(exit, 1, "{}", file.display());
         let json: serde_json::Value = serde_json::from_str(&out).unwrap();
         let codes: Vec<&str> = json["diagnostics"]
@@ -73,7 +102,12 @@ fn every_code_has_an_invalid_file_that_gives_exactly_it() {
             .iter()
             .map(|d| d["code"].as_str().unwrap())
             .collect();
-        assert_eq!(codes, [code.as_str()], "{}: one mistake, one diagnostic", file.display());
+        assert_eq!(
+            codes,
+            [code.as_str()],
+            "{}: one mistake, one diagnostic",
+            file.display()
+        );
     }
 }
 
@@ -109,17 +143,43 @@ fn json_output_snapshots() {
 
 #[test]
 fn json_diagnostics_carry_every_field() {
-    let (_, out, _) = vfc(&["check", "--format", "json", "fixtures/invalid/E0406-group-size.vf"]);
+    let (_, out, _) = vfc(&[
+        "check",
+        "--format",
+        "json",
+        "fixtures/invalid/E0406-group-size.vf",
+    ]);
     let json: serde_json::Value = serde_json::from_str(&out).unwrap();
     let d = &json["diagnostics"][0];
-    for key in ["code", "severity", "message", "file", "line", "column", "end_line", "end_column", "help", "labels"] {
+    for key in [
+        "code",
+        "severity",
+        "message",
+        "file",
+        "line",
+        "column",
+        "end_line",
+        "end_column",
+        "help",
+        "labels",
+    ] {
         assert!(d.get(key).is_some(), "missing {key} in {d}");
     }
     assert_eq!(d["code"], "E0406");
     assert_eq!(d["severity"], "error");
-    assert_eq!((d["line"].as_u64(), d["column"].as_u64()), (Some(6), Some(10)));
-    assert_eq!((d["end_line"].as_u64(), d["end_column"].as_u64()), (Some(6), Some(16)));
-    assert_eq!(d["labels"].as_array().unwrap().len(), 2, "the coupling and the group's declaration");
+    assert_eq!(
+        (d["line"].as_u64(), d["column"].as_u64()),
+        (Some(6), Some(10))
+    );
+    assert_eq!(
+        (d["end_line"].as_u64(), d["end_column"].as_u64()),
+        (Some(6), Some(16))
+    );
+    assert_eq!(
+        d["labels"].as_array().unwrap().len(),
+        2,
+        "the coupling and the group's declaration"
+    );
 }
 
 #[test]
@@ -131,7 +191,14 @@ fn several_mistakes_are_all_reported_in_source_order() {
     let dir = std::env::temp_dir().join("vfc-corpus-several");
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("several.vf");
-    std::fs::write(&file, text.replace("../fixtures", &format!("{}/fixtures", env!("CARGO_MANIFEST_DIR")))).unwrap();
+    std::fs::write(
+        &file,
+        text.replace(
+            "../fixtures",
+            &format!("{}/fixtures", env!("CARGO_MANIFEST_DIR")),
+        ),
+    )
+    .unwrap();
     let (exit, out, _) = vfc(&["check", "--format", "json", file.to_str().unwrap()]);
     assert_eq!(exit, 1);
     let json: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -139,7 +206,12 @@ fn several_mistakes_are_all_reported_in_source_order() {
         .as_array()
         .unwrap()
         .iter()
-        .map(|d| (d["code"].as_str().unwrap().to_string(), d["line"].as_u64().unwrap()))
+        .map(|d| {
+            (
+                d["code"].as_str().unwrap().to_string(),
+                d["line"].as_u64().unwrap(),
+            )
+        })
         .collect();
     let want = [("E0404", 3), ("E0302", 4), ("E0305", 5)].map(|(c, l)| (c.to_string(), l));
     assert_eq!(got, want);
@@ -148,8 +220,20 @@ fn several_mistakes_are_all_reported_in_source_order() {
 #[test]
 fn usage_and_io_errors_exit_2() {
     assert_eq!(vfc(&["check", "no/such/file.vf"]).0, 2);
-    assert_eq!(vfc(&["check", "fixtures/vf/teleop.vf", "--robot", "no/such/robot.toml"]).0, 2);
-    assert_eq!(vfc(&["check", "--format", "yaml", "fixtures/vf/teleop.vf"]).0, 2);
+    assert_eq!(
+        vfc(&[
+            "check",
+            "fixtures/vf/teleop.vf",
+            "--robot",
+            "no/such/robot.toml"
+        ])
+        .0,
+        2
+    );
+    assert_eq!(
+        vfc(&["check", "--format", "yaml", "fixtures/vf/teleop.vf"]).0,
+        2
+    );
     assert_eq!(vfc(&["check"]).0, 2);
 }
 
@@ -159,12 +243,27 @@ fn a_urdf_robot_gives_the_joints() {
     let dir = std::env::temp_dir().join("vfc-corpus-urdf");
     std::fs::create_dir_all(&dir).unwrap();
     let ok = dir.join("ok.vf");
-    std::fs::write(&ok, "constraint limits { joint_limits [panda_joint1, panda_joint7] absolute; }\n").unwrap();
+    std::fs::write(
+        &ok,
+        "constraint limits { joint_limits [panda_joint1, panda_joint7] absolute; }\n",
+    )
+    .unwrap();
     let bad = dir.join("bad.vf");
-    std::fs::write(&bad, "constraint limits { joint_limits [panda_joint1, panda_joint9] absolute; }\n").unwrap();
+    std::fs::write(
+        &bad,
+        "constraint limits { joint_limits [panda_joint1, panda_joint9] absolute; }\n",
+    )
+    .unwrap();
     let urdf = urdf.to_str().unwrap();
     assert_eq!(vfc(&["check", ok.to_str().unwrap(), "--robot", urdf]).0, 0);
-    let (exit, out, _) = vfc(&["check", "--format", "json", bad.to_str().unwrap(), "--robot", urdf]);
+    let (exit, out, _) = vfc(&[
+        "check",
+        "--format",
+        "json",
+        bad.to_str().unwrap(),
+        "--robot",
+        urdf,
+    ]);
     assert_eq!(exit, 1);
     assert!(out.contains("E0107"), "{out}");
     // Without a robot the joint names cannot be checked, and nothing else is wrong.
@@ -177,7 +276,10 @@ fn explain_prints_every_code_with_an_example_and_its_fix() {
         let (exit, out, _) = vfc(&["explain", code.as_str()]);
         assert_eq!(exit, 0);
         assert!(out.starts_with(&format!("# {}", code.as_str())), "{out}");
-        assert!(out.contains("## Example") && out.contains("## Fix"), "{out}");
+        assert!(
+            out.contains("## Example") && out.contains("## Fix"),
+            "{out}"
+        );
     }
     assert_eq!(vfc(&["explain", "e101"]).1, vfc(&["explain", "E0101"]).1);
     assert_eq!(vfc(&["explain", "E9999"]).0, 2);

@@ -57,11 +57,30 @@ constraint cart { cartesian_limits tip linear 2 cm angular 5 deg; }
 
 fn by_hand(reg: &Registry, reach: f64) -> Controller {
     let deg = std::f64::consts::PI / 180.0;
-    let (arm, tip, goal) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap(), reg.frame_id("goal").unwrap());
+    let (arm, tip, goal) = (
+        reg.joints_id("arm").unwrap(),
+        reg.frame_id("tip").unwrap(),
+        reg.frame_id("goal").unwrap(),
+    );
     let ws = reg.frame_id("workspace").unwrap();
     let mut c = Controller::new(N, BackendKind::Dense);
-    let margin = c.add_slack_group(SlackGroup { size: 1, cost: 100.0, lower: 0.0, upper: 0.002 });
-    c.add("follow_goal", Box::new(Follow { current: tip, goal, rows: FollowRows::Both, gain: 0.8, weight: 10.0 }), true);
+    let margin = c.add_slack_group(SlackGroup {
+        size: 1,
+        cost: 100.0,
+        lower: 0.0,
+        upper: 0.002,
+    });
+    c.add(
+        "follow_goal",
+        Box::new(Follow {
+            current: tip,
+            goal,
+            rows: FollowRows::Both,
+            gain: 0.8,
+            weight: 10.0,
+        }),
+        true,
+    );
     let comply = Compliance {
         frame: tip,
         sensor: reg.sensor_id("wrench").unwrap(),
@@ -71,27 +90,102 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
         weight: 1.0,
     };
     c.add("comply", Box::new(comply), true);
-    let home = Posture { joints: arm, only: Some(vec![0, 2]), reference: DVector::from_vec(vec![10.0 * deg, -5.0 * deg]), gain: 0.2, weight: 0.01 };
+    let home = Posture {
+        joints: arm,
+        only: Some(vec![0, 2]),
+        reference: DVector::from_vec(vec![10.0 * deg, -5.0 * deg]),
+        gain: 0.2,
+        weight: 0.01,
+    };
     c.add("home", Box::new(home), true);
-    c.add("limits", Box::new(JointLimits { joints: arm, only: None, mode: LimitMode::Absolute, softness: Softness::Hard }), true);
+    c.add(
+        "limits",
+        Box::new(JointLimits {
+            joints: arm,
+            only: None,
+            mode: LimitMode::Absolute,
+            softness: Softness::Hard,
+        }),
+        true,
+    );
     let steps = JointLimits {
         joints: arm,
         only: Some(vec![0, 1]),
-        mode: LimitMode::Step { lower: -deg, upper: 2.0 * deg },
-        softness: Softness::Own { cost: 10.0, limit: deg },
+        mode: LimitMode::Step {
+            lower: -deg,
+            upper: 2.0 * deg,
+        },
+        softness: Softness::Own {
+            cost: 10.0,
+            limit: deg,
+        },
     };
     c.add("steps", Box::new(steps), true);
-    let floor = Plane { frame: tip, normal: Unit::new_normalize(Vector3::z()), point: Vector3::new(0.0, 0.0, 0.02), softness: Softness::Group(margin) };
-    c.add("floor", Box::new(Approach { inner: Box::new(floor), gain: 0.5 }), true);
-    let ball = Sphere { frame: tip, center: Vector3::new(0.4, 0.0, 0.4), radius: reach, side: Side::Inside, softness: Softness::Hard };
+    let floor = Plane {
+        frame: tip,
+        normal: Unit::new_normalize(Vector3::z()),
+        point: Vector3::new(0.0, 0.0, 0.02),
+        softness: Softness::Group(margin),
+    };
+    c.add(
+        "floor",
+        Box::new(Approach {
+            inner: Box::new(floor),
+            gain: 0.5,
+        }),
+        true,
+    );
+    let ball = Sphere {
+        frame: tip,
+        center: Vector3::new(0.4, 0.0, 0.4),
+        radius: reach,
+        side: Side::Inside,
+        softness: Softness::Hard,
+    };
     c.add("ball", Box::new(ball), true);
-    let pillar = Cylinder { frame: tip, point: Vector3::new(0.9, 0.0, 0.0), axis: Unit::new_normalize(Vector3::z()), radius: 0.05, side: Side::Outside, softness: Softness::Hard };
+    let pillar = Cylinder {
+        frame: tip,
+        point: Vector3::new(0.9, 0.0, 0.0),
+        axis: Unit::new_normalize(Vector3::z()),
+        radius: 0.05,
+        side: Side::Outside,
+        softness: Softness::Hard,
+    };
     c.add("pillar", Box::new(pillar), true);
-    let cone = Cone { frame: tip, tool_axis: Unit::new_normalize(Vector3::z()), direction: Unit::new_normalize(Vector3::z()), angle: 170.0 * deg, softness: Softness::Hard };
+    let cone = Cone {
+        frame: tip,
+        tool_axis: Unit::new_normalize(Vector3::z()),
+        direction: Unit::new_normalize(Vector3::z()),
+        angle: 170.0 * deg,
+        softness: Softness::Hard,
+    };
     c.add("cone", Box::new(cone), true);
-    c.add("box", Box::new(BoxRegion { frame: tip, box_frame: ws, half_extents: Vector3::new(0.5, 0.5, 0.5), softness: Softness::Hard }), true);
-    c.add("port", Box::new(Rcm { frame: tip, point: Vector3::new(0.45, 0.0, 0.35), tolerance: 0.5, sides: 6, softness: Softness::Hard }), true);
-    c.add("cart", Box::new(CartesianLimits::cap(tip, 0.02, 5.0 * deg)), true);
+    c.add(
+        "box",
+        Box::new(BoxRegion {
+            frame: tip,
+            box_frame: ws,
+            half_extents: Vector3::new(0.5, 0.5, 0.5),
+            softness: Softness::Hard,
+        }),
+        true,
+    );
+    c.add(
+        "port",
+        Box::new(Rcm {
+            frame: tip,
+            point: Vector3::new(0.45, 0.0, 0.35),
+            tolerance: 0.5,
+            sides: 6,
+            softness: Softness::Hard,
+        }),
+        true,
+    );
+    c.add(
+        "cart",
+        Box::new(CartesianLimits::cap(tip, 0.02, 5.0 * deg)),
+        true,
+    );
     c
 }
 
@@ -106,8 +200,12 @@ fn close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
             let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
             (x - y).abs() <= 1e-15 * x.abs().max(y.abs()).max(1.0)
         }
-        (serde_json::Value::Array(x), serde_json::Value::Array(y)) => x.len() == y.len() && x.iter().zip(y).all(|(x, y)| close(x, y)),
-        (serde_json::Value::Object(x), serde_json::Value::Object(y)) => x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| close(v, w))),
+        (serde_json::Value::Array(x), serde_json::Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| close(x, y))
+        }
+        (serde_json::Value::Object(x), serde_json::Value::Object(y)) => {
+            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| close(v, w)))
+        }
         _ => a == b,
     }
 }
@@ -116,22 +214,35 @@ fn close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
 fn a_loaded_file_gives_the_tableau_of_the_same_fixtures_built_by_hand() {
     let reg = registry();
     let mut loaded = Controller::new(N, BackendKind::Dense);
-    let report = loaded.load_str("equivalence.vf", FILE, &reg).unwrap_or_else(|e| panic!("{e}"));
+    let report = loaded
+        .load_str("equivalence.vf", FILE, &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(report.added.len(), 12);
     assert!(report.warnings.is_empty(), "{:?}", report.warnings);
     let mut hand = by_hand(&reg, 0.4);
-    let (a, b) = (tableau_after_cycle(&mut loaded, &reg), tableau_after_cycle(&mut hand, &reg));
+    let (a, b) = (
+        tableau_after_cycle(&mut loaded, &reg),
+        tableau_after_cycle(&mut hand, &reg),
+    );
     // Units convert through one multiplication (1 deg = pi/180 rad), as by hand;
     // the only difference allowed is the last bit of such products.
     assert!(close(&a, &b), "loaded:\n{a}\nby hand:\n{b}");
-    assert_eq!(loaded.optimizer().solution().x, hand.optimizer().solution().x);
+    assert_eq!(
+        loaded.optimizer().solution().x,
+        hand.optimizer().solution().x
+    );
 }
 
 #[test]
 fn a_file_with_errors_changes_nothing_and_says_where() {
     let reg = registry();
     let mut c = Controller::new(N, BackendKind::Dense);
-    c.load_str("good.vf", "uses frame tip;\nconstraint floor { plane tip normal (0, 0, 1) through (0, 0, 0); }\n", &reg).unwrap();
+    c.load_str(
+        "good.vf",
+        "uses frame tip;\nconstraint floor { plane tip normal (0, 0, 1) through (0, 0, 0); }\n",
+        &reg,
+    )
+    .unwrap();
     let before = tableau_after_cycle(&mut c, &reg);
     let bad = "uses frame tip, nowhere;\n\
                constraint floor { plane tip normal (0, 0, 1) through (0, 0, 1 m); }\n\
@@ -139,8 +250,17 @@ fn a_file_with_errors_changes_nothing_and_says_where() {
     let err = c.load_str("bad.vf", bad, &reg).unwrap_err();
     let codes: Vec<_> = err.diagnostics.iter().map(|d| d.code.as_str()).collect();
     assert_eq!(codes, ["E0101"], "{err}");
-    assert_eq!(err.sources.line_column(err.diagnostics[0].primary.file, err.diagnostics[0].primary.span.start), (1, 17));
-    assert!(err.to_string().contains("the robot has no frame `nowhere`"), "{err}");
+    assert_eq!(
+        err.sources.line_column(
+            err.diagnostics[0].primary.file,
+            err.diagnostics[0].primary.span.start
+        ),
+        (1, 17)
+    );
+    assert!(
+        err.to_string().contains("the robot has no frame `nowhere`"),
+        "{err}"
+    );
     assert_eq!(tableau_after_cycle(&mut c, &reg), before);
     assert!(c.id("extra").is_none());
 }
@@ -169,7 +289,11 @@ fn binding_rechecks_the_live_registry() {
         .unwrap_err();
     assert_eq!(err.diagnostics[0].code.as_str(), "E0304", "{err}");
     let err = c
-        .load_str("j.vf", "constraint l { joint_limits [j1, j9] absolute; }\n", &reg)
+        .load_str(
+            "j.vf",
+            "constraint l { joint_limits [j1, j9] absolute; }\n",
+            &reg,
+        )
         .unwrap_err();
     assert_eq!(err.diagnostics[0].code.as_str(), "E0107", "{err}");
 }
@@ -182,20 +306,44 @@ fn runtime_parameters_are_checked_and_reach_the_next_cycle() {
     let params = loaded.parameters();
     assert_eq!(params.names(), ["reach", "comply_on"]);
     params.set("reach", "25 cm").unwrap();
-    assert_eq!(params.get("reach"), Some(Val::Number { value: 0.25, dim: vfc::dsl::units::Dimension::LENGTH }));
+    assert_eq!(
+        params.get("reach"),
+        Some(Val::Number {
+            value: 0.25,
+            dim: vfc::dsl::units::Dimension::LENGTH
+        })
+    );
     let a = tableau_after_cycle(&mut loaded, &reg);
     let b = tableau_after_cycle(&mut by_hand(&reg, 0.25), &reg);
     assert!(close(&a, &b), "the sphere was rebuilt with the new radius");
 
-    assert!(matches!(params.set("reach", "5 deg"), Err(ParameterError::Type { .. })));
-    assert!(matches!(params.set("reach", "(1, 2, 3) m"), Err(ParameterError::Type { .. })));
+    assert!(matches!(
+        params.set("reach", "5 deg"),
+        Err(ParameterError::Type { .. })
+    ));
+    assert!(matches!(
+        params.set("reach", "(1, 2, 3) m"),
+        Err(ParameterError::Type { .. })
+    ));
     match params.set("reach", "-3 cm") {
-        Err(ParameterError::Rejected { fixture, code, .. }) => assert_eq!((fixture.as_str(), code.as_str()), ("ball", "E0404")),
+        Err(ParameterError::Rejected { fixture, code, .. }) => {
+            assert_eq!((fixture.as_str(), code.as_str()), ("ball", "E0404"))
+        }
         other => panic!("{other:?}"),
     }
-    assert!(matches!(params.set("raech", "1 m"), Err(ParameterError::Unknown { .. })));
-    assert!(matches!(params.set("reach", "1 m ;"), Err(ParameterError::Syntax { .. })));
-    assert_eq!(params.get("reach").and_then(|v| v.as_number()), Some(0.25), "failed sets change nothing");
+    assert!(matches!(
+        params.set("raech", "1 m"),
+        Err(ParameterError::Unknown { .. })
+    ));
+    assert!(matches!(
+        params.set("reach", "1 m ;"),
+        Err(ParameterError::Syntax { .. })
+    ));
+    assert_eq!(
+        params.get("reach").and_then(|v| v.as_number()),
+        Some(0.25),
+        "failed sets change nothing"
+    );
 
     let comply = loaded.id("comply").unwrap();
     params.set("comply_on", "false").unwrap();
@@ -203,7 +351,9 @@ fn runtime_parameters_are_checked_and_reach_the_next_cycle() {
     assert_eq!(loaded.is_active(comply), Some(false));
     // From another thread, as a teleoperation UI would.
     let p = params.clone();
-    std::thread::spawn(move || p.set("comply_on", "true").unwrap()).join().unwrap();
+    std::thread::spawn(move || p.set("comply_on", "true").unwrap())
+        .join()
+        .unwrap();
     loaded.cycle(&reg).unwrap();
     assert_eq!(loaded.is_active(comply), Some(true));
 }
@@ -224,9 +374,18 @@ fn a_loaded_plane_keeps_the_tip_above_it_while_following_a_goal_below() {
         floor * 1e3
     );
     let mut c = Controller::new(N, BackendKind::Dense);
-    c.load_str("teleop.vf", &text, &reg).unwrap_or_else(|e| panic!("{e}"));
+    c.load_str("teleop.vf", &text, &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
     let mut lowest = f64::INFINITY;
-    chain::run(&mut c, &mut reg, 200, |r| lowest = lowest.min(r.frame(tip).pose.translation.z));
-    assert!(lowest >= floor - 1e-4, "tip went to {lowest}, floor at {floor}");
-    assert!(lowest <= floor + 1e-3, "the tip reached the floor: {lowest} vs {floor}");
+    chain::run(&mut c, &mut reg, 200, |r| {
+        lowest = lowest.min(r.frame(tip).pose.translation.z)
+    });
+    assert!(
+        lowest >= floor - 1e-4,
+        "tip went to {lowest}, floor at {floor}"
+    );
+    assert!(
+        lowest <= floor + 1e-3,
+        "the tip reached the floor: {lowest} vs {floor}"
+    );
 }

@@ -163,3 +163,40 @@ pub fn explain(code: Option<&str>) -> ExitCode {
         }
     }
 }
+
+/// `vfc fmt FILES [--check]`.
+pub fn fmt(files: &[std::path::PathBuf], check_only: bool) -> ExitCode {
+    let mut code = 0u8;
+    for file in files {
+        let text = match std::fs::read_to_string(file) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("error: cannot read `{}`: {e}", file.display());
+                code = 2;
+                continue;
+            }
+        };
+        match crate::dsl::format::format(&text) {
+            Ok(formatted) if formatted == text => {}
+            Ok(_) if check_only => {
+                eprintln!("{}: not formatted", file.display());
+                code = code.max(1);
+            }
+            Ok(formatted) => {
+                if let Err(e) = std::fs::write(file, formatted) {
+                    eprintln!("error: cannot write `{}`: {e}", file.display());
+                    code = 2;
+                } else {
+                    eprintln!("{}: formatted", file.display());
+                }
+            }
+            Err(d) => {
+                let mut sources = Sources::default();
+                sources.add(file, text);
+                eprint!("{}", render::human(&[*d], &sources, false, 100));
+                code = code.max(1);
+            }
+        }
+    }
+    ExitCode::from(code)
+}

@@ -81,6 +81,19 @@ pub enum Command {
         #[arg(long, value_parser = ["warnings"])]
         deny: Option<String>,
     },
+    /// Rewrite .vf files in the canonical layout (comments kept).
+    ///
+    /// Exit code 0 when done (or, with --check, when every file is formatted),
+    /// 1 for a syntax error or, with --check, a file that would change, 2 for an
+    /// I/O error.
+    Fmt {
+        /// The files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Only report files that are not formatted; change nothing.
+        #[arg(long)]
+        check: bool,
+    },
     /// Print the long explanation of a diagnostic code (all codes without one).
     Explain {
         /// The code, such as E0101.
@@ -129,6 +142,7 @@ pub fn main() -> ExitCode {
             deny,
         } => check::run(&files, robot.as_deref(), format, deny.is_some()),
         Command::Explain { code } => check::explain(code.as_deref()),
+        Command::Fmt { files, check } => check::fmt(&files, check),
         Command::Bench {
             json,
             instances,

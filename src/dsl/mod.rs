@@ -15,6 +15,7 @@ pub mod ast;
 pub mod check;
 pub mod codes;
 pub mod diagnostic;
+pub mod format;
 pub mod kinds;
 pub mod manifest;
 pub mod parse;

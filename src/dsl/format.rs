@@ -1,0 +1,137 @@
+//! `vfc fmt`: the canonical layout of a `.vf` file.
+//!
+//! The formatter works on the token stream, comments included, so it never
+//! loses anything: one item or clause per line, fixture bodies indented by four
+//! spaces, single spaces between tokens except around `/` in units, after `(`
+//! and `[` and before `,`, `;`, `:`, `)` and `]`. Blank lines between items are
+//! kept (at most one), and so are line breaks inside a long clause, as
+//! continuation lines. Formatting a formatted file changes nothing.
+
+use super::diagnostic::{Diagnostic, FileId};
+use super::parse::{Rule, VfParser, parse};
+use pest::Parser as _;
+
+struct Token<'a> {
+    rule: Rule,
+    text: &'a str,
+    start: usize,
+    end: usize,
+}
+
+/// The canonical layout of `text`; a file with a syntax error is refused with
+/// its diagnostic.
+pub fn format(text: &str) -> Result<String, Box<Diagnostic>> {
+    parse(text, FileId(0))?;
+    let tokens: Vec<Token<'_>> = match VfParser::parse(Rule::tokens, text) {
+        Ok(mut pairs) => pairs
+            .next()
+            .map(|p| p.into_inner())
+            .into_iter()
+            .flatten()
+            .filter(|p| p.as_rule() != Rule::EOI)
+            .map(|p| Token {
+                rule: p.as_rule(),
+                text: p.as_str(),
+                start: p.as_span().start(),
+                end: p.as_span().end(),
+            })
+            .collect(),
+        // Every valid file is a token sequence; this only guards the grammar.
+        Err(_) => return Ok(text.to_string()),
+    };
+    let mut out = String::new();
+    let mut depth = 0usize;
+    let mut line_start = true;
+    let mut in_clause = false;
+    for (i, t) in tokens.iter().enumerate() {
+        let prev = i.checked_sub(1).map(|p| &tokens[p]);
+        let gap = prev.map_or("", |p| &text[p.end..t.start]);
+        let breaks = gap.matches('\n').count();
+        if t.text == "}" {
+            depth = depth.saturating_sub(1);
+            if !line_start && prev.is_none_or(|p| p.text != "{") {
+                out.push('\n');
+                line_start = true;
+            }
+        }
+        // A comment after a clause on the same line stays there.
+        let trailing = t.rule == Rule::line_comment && breaks == 0 && prev.is_some();
+        if trailing && line_start && out.ends_with('\n') {
+            out.pop();
+            line_start = false;
+        }
+        if trailing {
+            out.push(' ');
+        } else if line_start {
+            if breaks >= 2
+                && !out.is_empty()
+                && !(t.text == "}" && prev.is_some_and(|p| p.text == "{"))
+            {
+                out.push('\n');
+            }
+            indent(&mut out, depth + usize::from(in_clause));
+        } else if breaks >= 1 && in_clause && !tight_before(t.text) {
+            out.push('\n');
+            indent(&mut out, depth + 1);
+        } else if !tight(prev, t, gap) {
+            out.push(' ');
+        }
+        out.push_str(if t.rule == Rule::line_comment {
+            t.text.trim_end()
+        } else {
+            t.text
+        });
+        line_start = false;
+        match t.text {
+            ";" | "}" => {
+                in_clause = false;
+                newline(&mut out, &mut line_start);
+            }
+            "{" => {
+                depth += 1;
+                in_clause = false;
+                if tokens.get(i + 1).is_none_or(|n| n.text != "}") {
+                    newline(&mut out, &mut line_start);
+                }
+            }
+            _ if t.rule == Rule::line_comment => newline(&mut out, &mut line_start),
+            _ if t.rule == Rule::block_comment => {
+                let next_gap = tokens.get(i + 1).map_or("", |n| &text[t.end..n.start]);
+                if next_gap.contains('\n') {
+                    newline(&mut out, &mut line_start);
+                }
+            }
+            _ => in_clause = true,
+        }
+    }
+    if !line_start {
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+fn newline(out: &mut String, line_start: &mut bool) {
+    out.push('\n');
+    *line_start = true;
+}
+
+fn indent(out: &mut String, depth: usize) {
+    out.extend(std::iter::repeat_n("    ", depth));
+}
+
+/// Tokens that never take a space before them.
+fn tight_before(t: &str) -> bool {
+    matches!(t, "," | ";" | ")" | "]" | ":")
+}
+
+fn tight(prev: Option<&Token<'_>>, t: &Token<'_>, gap: &str) -> bool {
+    let Some(p) = prev else { return true };
+    if p.text == "{" && t.text == "}" {
+        return false;
+    }
+    tight_before(t.text)
+        || matches!(p.text, "(" | "[")
+        || t.text == "/"
+        || p.text == "/"
+        || (t.text == "[" && gap.is_empty())
+}
