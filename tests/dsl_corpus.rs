@@ -287,3 +287,61 @@ fn explain_prints_every_code_with_an_example_and_its_fix() {
     assert_eq!(exit, 0);
     assert_eq!(list.lines().count(), vfc::dsl::codes::Code::ALL.len());
 }
+
+#[test]
+fn the_benchmark_file_of_1000_fixtures_checks_clean() {
+    let text = vfc::cli::bench::check::generated_file(1000);
+    let dir = std::env::temp_dir().join("vfc-corpus-generated");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("generated.vf");
+    std::fs::write(&file, &text).unwrap();
+    let robot = format!("{}/fixtures/robots/arm7.toml", env!("CARGO_MANIFEST_DIR"));
+    let (exit, _, err) = vfc(&[
+        "check",
+        "--deny",
+        "warnings",
+        file.to_str().unwrap(),
+        "--robot",
+        &robot,
+    ]);
+    assert_eq!(exit, 0, "{err}");
+    let row = vfc::cli::bench::check::run(50, 2);
+    assert_eq!(row.optimal_rate, 1.0, "every timed check was clean");
+}
+
+#[test]
+fn the_language_reference_documents_every_kind_and_parameter_and_its_examples_parse() {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/language.md"))
+            .unwrap();
+    for kind in vfc::dsl::kinds::all() {
+        let head = format!("### `{}`", kind.name);
+        let start = doc
+            .find(&head)
+            .unwrap_or_else(|| panic!("no section for {}", kind.name));
+        let section = &doc[start..];
+        let section = &section[..section[4..].find("### ").map_or(section.len(), |e| e + 4)];
+        for p in kind.params {
+            assert!(
+                section.contains(&format!("`{}`", p.name)),
+                "{}: parameter {} undocumented",
+                kind.name,
+                p.name
+            );
+        }
+    }
+    for code in vfc::dsl::codes::Code::ALL {
+        assert!(
+            doc.contains(&format!("`{}`", code.as_str())),
+            "{code} missing from the table"
+        );
+    }
+    let mut blocks = 0;
+    for block in doc.split("```vf\n").skip(1) {
+        let text = &block[..block.find("```").unwrap()];
+        vfc::dsl::parse::parse(text, vfc::dsl::diagnostic::FileId(0))
+            .unwrap_or_else(|d| panic!("{}\n{text}", d.message));
+        blocks += 1;
+    }
+    assert!(blocks > 20);
+}

@@ -154,11 +154,15 @@ pub fn main() -> ExitCode {
                 dense_cycles: cycles,
                 clarabel_passes: 1,
             };
-            let rows: Vec<_> = bench::suite(options.instances)
+            let selected = |name: &str| only.as_deref().is_none_or(|o| name.contains(o));
+            let mut rows: Vec<_> = bench::suite(options.instances)
                 .iter()
-                .filter(|s| only.as_deref().is_none_or(|o| s.name().contains(o)))
+                .filter(|s| selected(s.name()))
                 .flat_map(|s| bench::run_scenario(s.as_ref(), options))
                 .collect();
+            if selected("check-1000") {
+                rows.push(bench::check::run(1000, 50));
+            }
             if json {
                 match serde_json::to_string_pretty(&rows) {
                     Ok(text) => say!("{text}"),

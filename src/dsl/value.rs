@@ -184,14 +184,20 @@ impl Ty {
     /// How the type is called in messages.
     pub fn describe(&self) -> String {
         let dims = |d: &[Dimension]| {
+            if d == [Dimension::NONE] {
+                return "plain numbers".to_string();
+            }
             d.iter()
                 .map(|d| d.to_string())
                 .collect::<Vec<_>>()
                 .join(" or ")
         };
         match self {
+            Ty::Scalar([Dimension::NONE]) => "a number".into(),
             Ty::Scalar(d) => format!("a number in {}", dims(d)),
+            Ty::Vec3([Dimension::NONE]) => "a 3-vector".into(),
             Ty::Vec3(d) => format!("a 3-vector in {}", dims(d)),
+            Ty::Vector([Dimension::NONE]) => "a vector".into(),
             Ty::Vector(d) => format!("a vector in {}", dims(d)),
             Ty::Matrix => "rows of numbers, such as ((1, 0), (0, 1))".into(),
             Ty::Points(d) => format!("a list of 3-D points in {}", dims(d)),

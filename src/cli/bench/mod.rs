@@ -5,6 +5,7 @@
 //! allocations are counted by
 //! [`crate::alloc_counter`] over the timed cycles when the binary installs it.
 
+pub mod check;
 pub mod rng;
 pub mod scenarios;
 pub mod teleop;
@@ -47,7 +48,7 @@ pub struct BenchRow {
     pub median_us: f64,
     /// 99th percentile microseconds per cycle.
     pub p99_us: f64,
-    /// Fraction of cycles solved optimal.
+    /// Fraction of cycles solved optimal (for `check-*`: of checks that were clean).
     pub optimal_rate: f64,
     /// Largest `|f - f_other| / max(||d||^2, |f|, |f_other|, 1e-6)` over the instances.
     pub max_objective_gap: f64,

@@ -336,7 +336,7 @@ pub(super) const KINDS: &[Kind] = &[
     Kind {
         name: "mesh",
         roles: CONSTRAINT,
-        summary: "keep clear of a triangle mesh: `mesh tip vertices (..) m faces ((0, 1, 2)) influence 5 cm;`",
+        summary: "keep clear of a triangle mesh: `mesh tip vertices ((1, -1, 0), (1, 1, 0), (1, 0, 1)) m faces ((0, 1, 2)) influence 5 cm;`",
         positional: &["frame"],
         params: &[
             FRAME,
