@@ -66,3 +66,50 @@ fn controller_cycles_allocate_nothing_after_the_first() {
         "registry update + controller cycle allocated"
     );
 }
+
+mod common;
+
+#[test]
+fn cycles_of_fixtures_loaded_from_vf_files_allocate_nothing() {
+    use common::chain;
+    use vfc::runtime::Controller;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/vf");
+    for file in [
+        "teleop.vf",
+        "cooperative.vf",
+        "rcm.vf",
+        "workspace.vf",
+        "shared_slack.vf",
+    ] {
+        let (mut reg, arm, tip, goal) = chain::registry();
+        reg.add_frame("table", arm).unwrap();
+        reg.add_frame("workspace", arm).unwrap();
+        reg.add_sensor("wrench", vfc::state::SensorKind::Wrench)
+            .unwrap();
+        let mut q = vec![0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
+        chain::set_q(&mut reg, arm, tip, &q);
+        let mut goal_pose = reg.frame(tip).pose;
+        goal_pose.translation.vector += nalgebra::Vector3::new(0.03, 0.01, -0.02);
+        reg.frame_mut(goal).pose = goal_pose;
+        let mut ctl = Controller::new(chain::N, BackendKind::Dense);
+        ctl.load_file(dir.join(file), &reg)
+            .unwrap_or_else(|e| panic!("{e}"));
+        // The test's own kinematics allocate; only the cycle is counted.
+        let mut in_cycles = 0;
+        for k in 0..53 {
+            let before = allocations();
+            let sol = ctl
+                .cycle(&reg)
+                .unwrap_or_else(|e| panic!("{file}, cycle {k}: {e}"));
+            let after = allocations();
+            if k >= 3 {
+                in_cycles += after - before;
+            }
+            for (qi, dq) in q.iter_mut().zip(sol.x.iter()) {
+                *qi += dq;
+            }
+            chain::set_q(&mut reg, arm, tip, &q);
+        }
+        assert_eq!(in_cycles, 0, "{file}: a cycle allocated");
+    }
+}

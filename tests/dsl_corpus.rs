@@ -345,3 +345,20 @@ fn the_language_reference_documents_every_kind_and_parameter_and_its_examples_pa
     }
     assert!(blocks > 20);
 }
+
+#[test]
+fn the_readme_example_checks_clean_and_its_check_output_is_current() {
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let start = readme.find("```vf\n").unwrap() + 6;
+    let text = &readme[start..start + readme[start..].find("```").unwrap()];
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/vf/readme.vf");
+    let checked =
+        vfc::dsl::check::check_source(&path, text, &vfc::dsl::check::CheckOptions::default());
+    assert!(checked.diagnostics.is_empty(), "{:?}", checked.diagnostics);
+    let (_, _, err) = vfc(&["check", "fixtures/invalid/E0406-group-size.vf"]);
+    assert!(
+        readme.contains(err.trim_end()),
+        "README shows stale output; now:\n{err}"
+    );
+}

@@ -624,6 +624,10 @@ impl Body<'_> {
         }
         let (name, size, span) = (name.clone(), *size, arg.span);
         let message = match rows {
+            Some(1) => format!(
+                "slack group `{name}` has {size} slacks, and `{}` has one row",
+                self.kind.name
+            ),
             Some(r) => format!(
                 "slack group `{name}` has {size} slacks, and `{}` has {r} rows",
                 self.kind.name
@@ -634,6 +638,7 @@ impl Body<'_> {
             ),
         };
         let help = match rows {
+            Some(1) => "size the group 1".into(),
             Some(r) => {
                 format!("size the group 1 (one slack shared by every row) or {r} (one per row)")
             }
