@@ -362,3 +362,38 @@ fn the_readme_example_checks_clean_and_its_check_output_is_current() {
         "README shows stale output; now:\n{err}"
     );
 }
+
+#[test]
+fn the_sketch_of_the_language_issue_checks_as_written() {
+    let sketch = "uses frame tip, goal; uses sensor wrench: wrench;\n\
+        slack table_margin[1] cost 100 limits 0 .. 2 mm;\n\
+        objective follow_goal { follow tip -> goal; rows translation, rotation; gain 0.8; }\n\
+        constraint table { plane tip normal (0,0,1) through (0,0,2 cm); soft table_margin; }\n\
+        constraint limits { joint_limits all absolute; }\n\
+        objective comply { admittance tip wrench gain 1 mm/N; inactive; }\n";
+    let checked = vfc::dsl::check::check_source(
+        "sketch.vf",
+        sketch,
+        &vfc::dsl::check::CheckOptions::default(),
+    );
+    assert!(checked.diagnostics.is_empty(), "{:?}", checked.diagnostics);
+    let p = &checked.program;
+    assert_eq!(p.fixtures.len(), 4);
+    assert_eq!(
+        p.groups[0].group,
+        vfc::fixture::SlackGroup {
+            size: 1,
+            cost: 100.0,
+            lower: 0.0,
+            upper: 0.002
+        }
+    );
+    let table = &p.fixtures[1].args;
+    assert_eq!(
+        table.get("through").unwrap().val.as_vector(),
+        Some(&[0.0, 0.0, 0.02][..])
+    );
+    let comply = &p.fixtures[3];
+    assert!(!comply.is_active());
+    assert_eq!(comply.args.get("gain").unwrap().val.as_number(), Some(1e-3));
+}

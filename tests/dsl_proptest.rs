@@ -144,6 +144,22 @@ fn exercise(text: &str, reg: &Registry) {
     assert!(checked.diagnostics.is_empty() || !human.is_empty());
     assert!(json["diagnostics"].is_array());
     for d in &checked.diagnostics {
+        for internal in [
+            "kw_",
+            "semi",
+            "lbrace",
+            "rbrace",
+            "EOI",
+            "unit_name",
+            "Rule::",
+            "quantity",
+        ] {
+            assert!(
+                !d.message.contains(internal),
+                "pest rule name in {:?}",
+                d.message
+            );
+        }
         let len = checked
             .program
             .sources

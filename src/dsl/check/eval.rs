@@ -332,20 +332,26 @@ impl Scope {
             ));
             false
         };
+        let finite = match &val {
+            Val::Number { value, .. } => value.is_finite(),
+            Val::Vector { values, .. } => values.iter().all(|v| v.is_finite()),
+            Val::Matrix { rows, .. } => rows.iter().flatten().all(|v| v.is_finite()),
+            _ => true,
+        };
+        if !finite {
+            out.push(error(
+                Code::Range,
+                file,
+                span,
+                format!("`{param}` must be finite"),
+                "not finite",
+                "use finite numbers",
+            ));
+            return None;
+        }
         match (ty, &val) {
-            (Ty::Scalar(dims), Val::Number { value, dim }) => {
+            (Ty::Scalar(dims), Val::Number { dim, .. }) => {
                 if !dims_ok(*dim, dims, out) {
-                    return None;
-                }
-                if !value.is_finite() {
-                    out.push(error(
-                        Code::Range,
-                        file,
-                        span,
-                        format!("`{param}` must be finite"),
-                        "not finite",
-                        "use a finite number",
-                    ));
                     return None;
                 }
                 Some(val)
@@ -368,37 +374,13 @@ impl Scope {
                 if !dims_ok(*dim, dims, out) {
                     return None;
                 }
-                if values.iter().any(|v| !v.is_finite()) {
-                    out.push(error(
-                        Code::Range,
-                        file,
-                        span,
-                        format!("`{param}` must be finite"),
-                        "not finite",
-                        "use finite numbers",
-                    ));
-                    return None;
-                }
                 Some(val)
             }
             (Ty::Vector(_), Val::Number { value, dim }) => Some(Val::Vector {
                 values: vec![*value],
                 dim: *dim,
             }),
-            (Ty::Matrix, Val::Matrix { rows, .. }) => {
-                if rows.iter().flatten().any(|v| !v.is_finite()) {
-                    out.push(error(
-                        Code::Range,
-                        file,
-                        span,
-                        format!("`{param}` must be finite"),
-                        "not finite",
-                        "use finite numbers",
-                    ));
-                    return None;
-                }
-                Some(val)
-            }
+            (Ty::Matrix, Val::Matrix { .. }) => Some(val),
             (Ty::Points(dims), Val::Matrix { rows, dim }) => {
                 if let Some(r) = rows.iter().find(|r| r.len() != 3) {
                     out.push(error(
