@@ -46,9 +46,23 @@ pub fn robot_schema(path: &Path) -> Result<Schema, String> {
             .map_err(|e| e.to_string());
     }
     let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-    Manifest::parse(&text)
-        .map(|m| m.schema())
-        .map_err(|e| e.to_string())
+    let mut m = Manifest::parse(&text).map_err(|e| e.to_string())?;
+    if let Some(urdf) = &m.urdf {
+        let file = path.parent().unwrap_or(Path::new("")).join(urdf);
+        let chain =
+            Chain::from_urdf_file(&file, None, m.tip.as_deref()).map_err(|e| e.to_string())?;
+        m.joints = chain
+            .joints
+            .iter()
+            .map(|j| crate::dsl::manifest::JointSpec {
+                name: j.name.clone(),
+                lower: Some(j.lower),
+                upper: Some(j.upper),
+                velocity: Some(j.velocity),
+            })
+            .collect();
+    }
+    Ok(m.schema())
 }
 
 /// Checks every file; exit 0 clean, 1 on errors (or warnings under `deny`), 2

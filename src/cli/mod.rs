@@ -13,6 +13,7 @@ macro_rules! say {
 pub mod bench;
 pub mod check;
 pub mod robot;
+pub mod run;
 pub mod solve;
 
 use crate::optimizer::BackendKind;
@@ -62,6 +63,25 @@ pub enum Command {
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
+    },
+    /// Run a scenario: a controller loaded from .vf files against a simulated robot.
+    ///
+    /// Prints a summary, writes a CSV log (next to the scenario unless --csv) and
+    /// with --plot an SVG. Exit code 0 when every cycle was optimal, 1 when some
+    /// were not or a .vf file did not load, 2 for a usage or I/O error.
+    Run {
+        /// The TOML scenario.
+        scenario: PathBuf,
+        /// Write an SVG plot (next to the scenario, or to the path given).
+        #[arg(long)]
+        #[allow(clippy::option_option)]
+        plot: Option<Option<PathBuf>>,
+        /// Where to write the CSV log.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// The solver backend.
+        #[arg(long, default_value = "dense")]
+        backend: BackendKind,
     },
     /// Check .vf files: names, types, units, dimensions, constants.
     ///
@@ -135,6 +155,12 @@ pub fn main() -> ExitCode {
             q,
             json,
         } => robot::run(&urdf, base.as_deref(), tip.as_deref(), q.as_deref(), json),
+        Command::Run {
+            scenario,
+            plot,
+            csv,
+            backend,
+        } => run::run(&scenario, backend, csv.as_deref(), plot),
         Command::Check {
             files,
             robot,

@@ -1,6 +1,9 @@
 //! Robot manifests: a TOML file naming a robot's joints (with limits), frames and
 //! sensors, which `vfc check` checks `.vf` files against.
 //!
+//! The joints may instead come from a URDF's chain: `urdf = "arm.urdf"` (relative
+//! to the manifest) and optionally `tip = "link"`; the command line reads it.
+//!
 //! ```toml
 //! name = "arm7"                  # the joint set's registry name
 //! frames = ["tip", "goal"]
@@ -25,6 +28,11 @@ use serde::Deserialize;
 pub struct Manifest {
     /// The joint set's registry name.
     pub name: String,
+    /// A URDF (relative to the manifest) whose chain gives the joints, instead
+    /// of `joints`.
+    pub urdf: Option<String>,
+    /// The chain's tip link in that URDF (default: as `vfc robot` chooses).
+    pub tip: Option<String>,
     /// The joints in order.
     #[serde(default)]
     pub joints: Vec<JointSpec>,
@@ -119,6 +127,11 @@ impl Manifest {
                 return Err(ManifestError::Duplicate(n.clone()));
             }
             names.push(n);
+        }
+        if m.urdf.is_some() && !m.joints.is_empty() {
+            return Err(ManifestError::Toml(
+                "give either `urdf` or `joints`, not both".into(),
+            ));
         }
         for s in &m.sensors {
             if sensor_kind(&s.kind).is_none() {

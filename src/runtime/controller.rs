@@ -318,6 +318,19 @@ impl Controller {
             .map(move |s| FixtureReport::new(&s.name, s.offsets, t, sol))
     }
 
+    /// The named slack groups that took part in the last cycle, with their slack
+    /// values in the last solution.
+    pub fn slack_group_values(&self) -> impl Iterator<Item = (&str, &[f64])> {
+        let s = self.optimizer.solution().s.as_slice();
+        (0..self.groups.len())
+            .filter(move |&g| self.group_used[g] && !self.group_names[g].is_empty())
+            .filter_map(move |g| {
+                let first = self.group_first[g];
+                let values = s.get(first..first + self.group_sizes[g])?;
+                Some((self.group_names[g].as_str(), values))
+            })
+    }
+
     /// The last cycle's tableau in the JSON form `vfc solve` reads.
     pub fn dump(&self) -> serde_json::Value {
         problem::to_json(self.optimizer.tableau())

@@ -36,9 +36,13 @@ impl Loader for FsLoader {
 
     fn robot(&self, path: &Path) -> Result<Schema, String> {
         let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-        super::manifest::Manifest::parse(&text)
-            .map_err(|e| e.to_string())
-            .map(|m| m.schema())
+        let m = super::manifest::Manifest::parse(&text).map_err(|e| e.to_string())?;
+        match m.urdf {
+            Some(_) => {
+                Err("this manifest takes its joints from a URDF, which `vfc check` reads".into())
+            }
+            None => Ok(m.schema()),
+        }
     }
 }
 
