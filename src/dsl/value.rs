@@ -79,7 +79,10 @@ impl Val {
         match self {
             Val::Number { dim, .. } if *dim == Dimension::NONE => "a number".into(),
             Val::Number { dim, .. } => format!("a number in {dim}"),
-            Val::Vector { values, .. } => format!("a {}-vector", values.len()),
+            Val::Vector { values, dim } if *dim == Dimension::NONE => {
+                format!("a {}-vector", values.len())
+            }
+            Val::Vector { values, dim } => format!("a {}-vector in {dim}", values.len()),
             Val::Matrix { rows, .. } => format!("a list of {} rows", rows.len()),
             Val::Flag(_) => "true or false".into(),
             Val::Word(w) => format!("the word `{w}`"),

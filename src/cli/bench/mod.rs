@@ -6,6 +6,7 @@
 //! [`crate::alloc_counter`] over the timed cycles when the binary installs it.
 
 pub mod check;
+pub mod panda;
 pub mod rng;
 pub mod scenarios;
 pub mod teleop;
@@ -242,6 +243,11 @@ pub fn suite(instances: usize) -> Vec<Box<dyn Workload>> {
         .map(|s| Box::new(s) as Box<dyn Workload>)
         .collect();
     all.push(Box::new(teleop::Teleop::new(instances, 13)));
+    let panda =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/robots/panda.urdf");
+    if let Some(p) = panda::PandaTeleop::new(&panda, instances, 17) {
+        all.push(Box::new(p));
+    }
     all
 }
 

@@ -81,7 +81,7 @@ pub fn simulate(
     let chain = Chain::from_urdf_file(&s.urdf, s.base.as_deref(), s.tip.as_deref())
         .map_err(setup("robot"))?;
     let dt = 1.0 / s.rate;
-    let mut robot = SimRobot::new(chain, &s.q0, dt).map_err(setup("initial state"))?;
+    let mut robot = SimRobot::new(chain, &s.q0, dt).map_err(setup("`q0` (joint positions, SI)"))?;
     let mut registry = Registry::new();
     let (joints, tip) = robot
         .register(&mut registry, Chain::JOINT_SET, "tip")

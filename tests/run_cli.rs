@@ -1,0 +1,193 @@
+//! `vfc run`: outputs (summary, CSV, SVG), and clear errors, never panics, for
+//! malformed scenarios, URDFs and `.vf` files.
+
+use proptest::prelude::*;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn vfc(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vfc"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        text(out.stdout),
+        text(out.stderr),
+    )
+}
+
+const GOOD: &str = r#"
+name = "probe"
+urdf = "ROBOTS/lbr7.urdf"
+tip = "tool"
+fixtures = ["probe.vf"]
+q0 = "(0, 40, 0, -80, 0, 60, 0) deg"
+rate = 500
+cycles = 50
+
+[goal]
+waypoints = ["(0.6, 0, 0.22) m", "(0.6, 0.05, 0.1) m"]
+duration = "0.1 s"
+"#;
+
+const VF: &str = "uses frame tip, goal;\n\
+    objective f { follow tip -> goal; gain 0.2; }\n\
+    constraint table { plane tip normal (0, 0, 1) through (0, 0, 15 cm); }\n\
+    constraint limits { joint_limits all absolute; }\n";
+
+/// A scenario folder with `scenario` and `vf` written into it.
+fn folder(name: &str, scenario: &str, vf: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vfc-run-{name}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots");
+    std::fs::write(
+        dir.join("scenario.toml"),
+        scenario.replace("ROBOTS", robots.to_str().unwrap()),
+    )
+    .unwrap();
+    std::fs::write(dir.join("probe.vf"), vf).unwrap();
+    dir
+}
+
+#[test]
+fn a_run_prints_its_summary_and_writes_the_log_and_the_plot() {
+    let dir = folder("good", GOOD, VF);
+    let scenario = dir.join("scenario.toml");
+    let (code, out, err) = vfc(&["run", scenario.to_str().unwrap(), "--plot"]);
+    assert_eq!(code, 0, "{out}{err}");
+    for line in [
+        "cycles              50",
+        "optimal             50",
+        "refused             0",
+        "worst violation",
+        "cycle time          median",
+    ] {
+        assert!(out.contains(line), "missing `{line}` in\n{out}");
+    }
+    let csv = std::fs::read_to_string(dir.join("scenario.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("t_s,status,cycle_us,q_a1,"), "{header}");
+    assert!(header.ends_with("room_table,room_limits"), "{header}");
+    assert_eq!(csv.lines().count(), 51);
+    let lowest = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3 + 7 + 2).unwrap().parse::<f64>().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        lowest >= 0.15 - 1e-4,
+        "the logged tip stays above the plane: {lowest}"
+    );
+    let svg = std::fs::read_to_string(dir.join("scenario.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("joints within their limits"));
+    let (code, _, _) = vfc(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--csv",
+        dir.join("other.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0);
+    assert!(dir.join("other.csv").exists());
+}
+
+fn error_of(name: &str, scenario: &str, vf: &str) -> (i32, String) {
+    let dir = folder(name, scenario, vf);
+    let (code, out, err) = vfc(&["run", dir.join("scenario.toml").to_str().unwrap()]);
+    (code, format!("{out}{err}"))
+}
+
+#[test]
+fn malformed_scenarios_say_which_field_is_wrong() {
+    let cases: [(&str, String, &str); 10] = [
+        ("syntax", GOOD.replace("rate = 500", "rate = "), "rate"),
+        (
+            "unknown-key",
+            GOOD.replace("rate = 500", "rate = 500\nspeed = 3"),
+            "speed",
+        ),
+        (
+            "q0-length",
+            GOOD.replace("(0, 40, 0, -80, 0, 60, 0) deg", "(0, 40) deg"),
+            "initial q has 2 values",
+        ),
+        (
+            "q0-range",
+            GOOD.replace(
+                "(0, 40, 0, -80, 0, 60, 0) deg",
+                "(0, 400, 0, -80, 0, 60, 0) deg",
+            ),
+            "a2",
+        ),
+        ("rate", GOOD.replace("rate = 500", "rate = 0"), "rate"),
+        (
+            "cycles",
+            GOOD.replace("cycles = 50", "cycles = 0"),
+            "cycles",
+        ),
+        (
+            "unit",
+            GOOD.replace("\"(0.6, 0, 0.22) m\"", "\"(0.6, 0, 0.22) deg\""),
+            "goal.waypoints[0]",
+        ),
+        (
+            "duration",
+            GOOD.replace("\"0.1 s\"", "\"-1 s\""),
+            "goal.duration",
+        ),
+        (
+            "urdf",
+            GOOD.replace("lbr7.urdf", "nothing.urdf"),
+            "nothing.urdf",
+        ),
+        (
+            "tip",
+            GOOD.replace("tip = \"tool\"", "tip = \"hand\""),
+            "hand",
+        ),
+    ];
+    for (name, scenario, expect) in cases {
+        let (code, text) = error_of(name, &scenario, VF);
+        assert_eq!(code, 2, "{name}: {text}");
+        assert!(text.contains(expect), "{name}: `{expect}` not in {text}");
+        assert!(!text.contains("panicked"), "{name}: {text}");
+    }
+}
+
+#[test]
+fn a_vf_file_with_errors_stops_the_run_with_its_diagnostics() {
+    let (code, text) = error_of("bad-vf", GOOD, &VF.replace("15 cm", "15 deg"));
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("E0305"), "{text}");
+    let (code, text) = error_of("no-vf", &GOOD.replace("probe.vf", "none.vf"), VF);
+    assert_eq!(code, 1, "{text}");
+    assert!(text.contains("E0002") && text.contains("none.vf"), "{text}");
+}
+
+#[test]
+fn a_missing_scenario_is_an_io_error() {
+    let (code, _, err) = vfc(&["run", "no/such/scenario.toml"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("cannot read"), "{err}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_scenarios_never_panic(pos in any::<usize>(), cut in 0usize..12, insert in "[-0-9a-z.,()\\[\\]\" =]{0,6}") {
+        let mut text = GOOD.to_string();
+        let at = pos % text.len();
+        let at = (0..=at).rev().find(|&i| text.is_char_boundary(i)).unwrap_or(0);
+        let end = (at + cut).min(text.len());
+        let end = (end..=text.len()).find(|&i| text.is_char_boundary(i)).unwrap_or(text.len());
+        text.replace_range(at..end, &insert);
+        let dir = folder("mutated", &text.replace("cycles = 50", "cycles = 5"), VF);
+        if let Ok(mut s) = vfc::cli::run::scenario::Scenario::read(&dir.join("scenario.toml")) {
+            s.cycles = s.cycles.min(5);
+            let _ = vfc::cli::run::simulate::simulate(&s, vfc::optimizer::BackendKind::Dense, &mut |_, _| {});
+        }
+    }
+}
