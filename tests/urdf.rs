@@ -154,3 +154,38 @@ fn updating_the_frame_allocates_nothing() {
     let twist = &frame.jacobian * nalgebra::DVector::from_element(7, 0.1);
     assert!((frame.linear_velocity - Vector3::new(twist[0], twist[1], twist[2])).norm() < 1e-12);
 }
+
+#[test]
+fn the_examples_robot_matches_its_published_parameters_and_finite_differences() {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.urdf");
+    let mut chain = Chain::from_urdf_file(&file, None, None).unwrap();
+    assert_eq!(
+        (chain.base.as_str(), chain.tip.as_str(), chain.dofs()),
+        ("base", "tool", 7)
+    );
+    // Straight up: 0.340 + 0.400 + 0.400 + 0.126 m to the flange, plus the 10 cm tool.
+    let zero = chain.pose(&[0.0; 7]);
+    assert!((zero.translation.vector - Vector3::new(0.0, 0.0, 1.366)).norm() < 1e-12);
+    // The examples' start: shoulder 40 deg, elbow -80 deg (about -y), wrist 60 deg, so
+    // the upper arm leans 40 deg, the forearm 120 deg and the tool 180 deg from vertical.
+    let d = std::f64::consts::PI / 180.0;
+    let q0 = [0.0, 40.0 * d, 0.0, -80.0 * d, 0.0, 60.0 * d, 0.0];
+    let p = chain.pose(&q0);
+    let lean = |a: f64| Vector3::new((a * d).sin(), 0.0, (a * d).cos());
+    let want =
+        Vector3::new(0.0, 0.0, 0.34) + lean(40.0) * 0.4 + lean(120.0) * 0.4 + lean(180.0) * 0.226;
+    assert!(
+        (p.translation.vector - want).norm() < 1e-9,
+        "{:?} vs {want:?}",
+        p.translation.vector
+    );
+    assert!(
+        (p.rotation * Vector3::z() + Vector3::z()).norm() < 1e-9,
+        "the tool points down"
+    );
+    let limits: Vec<f64> = chain.joints.iter().map(|j| (j.upper / d).round()).collect();
+    assert_eq!(limits, [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0]);
+    let mut frame = Frame::new(7);
+    chain.update(&q0, &[], &mut frame);
+    assert!((&frame.jacobian - fd_jacobian(&mut chain, &q0)).amax() < 1e-6);
+}
