@@ -189,3 +189,49 @@ fn the_examples_robot_matches_its_published_parameters_and_finite_differences() 
     chain.update(&q0, &[], &mut frame);
     assert!((&frame.jacobian - fd_jacobian(&mut chain, &q0)).amax() < 1e-6);
 }
+
+#[test]
+fn the_simulated_robot_steps_within_its_limits_and_writes_the_registry_without_allocating() {
+    use vfc::model::{SimError, SimRobot};
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.urdf");
+    let chain = Chain::from_urdf_file(&file, None, None).unwrap();
+    assert!(matches!(
+        SimRobot::new(chain.clone(), &[0.0; 3], 0.002),
+        Err(SimError::Size {
+            expected: 7,
+            found: 3
+        })
+    ));
+    assert!(matches!(
+        SimRobot::new(chain.clone(), &[0.0; 7], 0.0),
+        Err(SimError::Rate(_))
+    ));
+    assert!(matches!(
+        SimRobot::new(chain.clone(), &[f64::NAN; 7], 0.002),
+        Err(SimError::OutOfRange { .. })
+    ));
+    let mut robot =
+        SimRobot::new(chain.clone(), &[0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.002).unwrap();
+    let mut reg = vfc::state::Registry::new();
+    let (joints, tip) = robot.register(&mut reg, "joints", "tip").unwrap();
+    let dq = nalgebra::DVector::from_vec(vec![0.01, 0.2, f64::NAN, 0.0, 0.0, 0.0, -0.01]);
+    let before = allocations();
+    let clamped = robot.step(&dq);
+    robot.write(&mut reg);
+    assert_eq!(allocations() - before, 0);
+    assert_eq!(clamped, 1, "a2 stops at its upper limit");
+    let upper = chain.joints[1].upper;
+    assert_eq!(reg.joints(joints).position[1], upper);
+    assert_eq!(
+        reg.joints(joints).position[2],
+        0.0,
+        "a NaN increment is not applied"
+    );
+    assert!(
+        (reg.joints(joints).velocity[0] - 5.0).abs() < 1e-9,
+        "0.01 rad in 2 ms"
+    );
+    let mut chain = chain;
+    let pose = chain.pose(robot.q.as_slice());
+    assert!((reg.frame(tip).pose.translation.vector - pose.translation.vector).norm() < 1e-15);
+}
