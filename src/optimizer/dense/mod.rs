@@ -67,10 +67,6 @@ const DEPENDENT: f64 = 1e-10;
 /// active ones (see `enter`).
 const DEGENERATE: f64 = 1e-9;
 
-/// Below this many entries in the dense rows, recomputing every slack with one
-/// vectorised sweep is cheaper than screening rows one by one.
-const SWEEP: usize = 1024;
-
 /// The dense dual active-set backend.
 #[derive(Debug, Clone, Default)]
 pub struct DenseSolver {
@@ -86,8 +82,8 @@ pub struct DenseSolver {
     rows_t: Vec<f64>,
     /// Slack `n_k'z - b_k` of every row when last computed, and the path length
     /// `moved` had then. Since `|n_k| = 1`, a row's slack changes by at most the
-    /// distance `z` travelled, so rows with `slack > moved - moved_at` are skipped
-    /// without a product (safe screening).
+    /// distance `z` travelled, so a row with `slack + (moved - moved_at) < 0` is
+    /// violated for certain and may enter without a sweep.
     viol: Vec<f64>,
     moved_at: Vec<f64>,
     moved: f64,

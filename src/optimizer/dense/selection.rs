@@ -1,9 +1,9 @@
-//! Choosing the next row to enter: slacks of all rows in one sweep (small
-//! problems), screening by the distance travelled (large ones), and rows that are
-//! certainly violated without any refresh.
+//! Choosing the next row to enter: rows that are certainly violated without any
+//! refresh (their slack when last computed plus the distance travelled since is
+//! still negative), else the slacks of all rows in one sweep.
 
+use super::DenseSolver;
 use super::factor::gemv_cols;
-use super::{DenseSolver, SWEEP};
 
 impl DenseSolver {
     /// Slacks `n_k'z - b_k` of every row at the current iterate, in one sweep.
@@ -19,56 +19,20 @@ impl DenseSolver {
         self.moved_at.fill(0.0);
     }
 
-    /// The slack of row `k` if it may be violated, refreshed; `None` when the
-    /// screening bound or the refreshed value shows it holds.
-    pub(super) fn violation(&mut self, k: usize) -> Option<f64> {
-        if self.in_set[k] || self.deferred[k] || self.scale[k] == 0.0 {
-            return None;
-        }
-        let tol = self.tolerance(k);
-        let drift = self.moved - self.moved_at[k];
-        if self.viol[k] - drift >= -tol {
-            return None;
-        }
-        if drift == 0.0 {
-            return Some(self.viol[k]);
-        }
-        let s = self.normal_dot(k) - self.rhs[k];
-        self.viol[k] = s;
-        self.moved_at[k] = self.moved;
-        (s < -tol).then_some(s)
-    }
-
     /// The constraint to add next: a warm-start member if one is violated, else the
     /// most violated inequality.
     pub(super) fn pick(&mut self, warm: bool) -> Option<usize> {
         if let Some(k) = self.pick_certain() {
             return Some(k);
         }
-        if self.dense_rows() * self.dims.variables() <= SWEEP {
-            // `moved` is 0 exactly when the iterate has not moved since the last sweep.
-            if self.moved != 0.0 {
-                self.all_slacks();
-            }
-            return self.pick_fresh(warm);
+        // A full sweep is one blocked product over all rows, which measured
+        // faster than refreshing rows one at a time even when most could be
+        // screened out (large: 155 against 215 µs). `moved` is 0 exactly when
+        // the iterate has not moved since the last sweep.
+        if self.moved != 0.0 {
+            self.all_slacks();
         }
-        if warm {
-            for i in 0..self.warm.len() {
-                let k = self.warm[i];
-                if self.violation(k).is_some() {
-                    return Some(k);
-                }
-            }
-        }
-        let mut best: Option<(usize, f64)> = None;
-        for k in self.me()..self.rows() {
-            if let Some(s) = self.violation(k) {
-                if best.is_none_or(|(_, b)| s < b) {
-                    best = Some((k, s));
-                }
-            }
-        }
-        best.map(|(k, _)| k)
+        self.pick_fresh(warm)
     }
 
     /// A row that is violated for certain without computing anything: its slack
