@@ -17,8 +17,12 @@ pub fn gram_into(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize, k:
 /// In-place Cholesky `H = R'R` of a symmetric positive definite matrix given by its
 /// upper triangle; on success the upper triangle holds `R` (so `L = R'`).
 /// Column-major storage keeps every inner product on contiguous columns.
-/// Returns `false` when a pivot is not positive.
-pub fn cholesky(h: &mut [f64], n: usize) -> bool {
+/// `inv_diag` receives `1 / R[i][i]`: multiplying by it instead of dividing keeps
+/// the long division latency out of the dependent chain (measured: the
+/// divisions were the hottest instructions of a `large` solve). Returns `false`
+/// when a pivot is not positive.
+pub fn cholesky(h: &mut [f64], n: usize, inv_diag: &mut [f64]) -> bool {
+    let inv_diag = &mut inv_diag[..n];
     for j in 0..n {
         let (done, rest) = h.split_at_mut(j * n);
         let col_j = &mut rest[..n];
@@ -26,27 +30,29 @@ pub fn cholesky(h: &mut [f64], n: usize) -> bool {
             // R[i][j] = (H[i][j] - sum_{k<i} R[k][i] R[k][j]) / R[i][i]
             let col_i = &done[i * n..i * n + n];
             let v = col_j[i] - dot(&col_i[..i], &col_j[..i]);
-            col_j[i] = v / col_i[i];
+            col_j[i] = v * inv_diag[i];
         }
         let pivot = col_j[j] - dot(&col_j[..j], &col_j[..j]);
         if !pivot.is_finite() || pivot <= 0.0 {
             return false;
         }
         col_j[j] = pivot.sqrt();
+        inv_diag[j] = 1.0 / col_j[j];
     }
     true
 }
 
 /// Writes `J = R^{-1}` (upper triangular; `J = L^{-T}` for `L = R'`) for the
-/// upper-triangular `R` in `r`.
-pub fn inverse_upper(r: &[f64], j: &mut [f64], n: usize) {
+/// upper-triangular `R` in `r`, given `inv_diag[k] = 1 / R[k][k]` (from
+/// [`cholesky`]).
+pub fn inverse_upper(r: &[f64], inv_diag: &[f64], j: &mut [f64], n: usize) {
     j.fill(0.0);
     for c in 0..n {
         // Column c of R^{-1} solves R y = e_c; y vanishes below row c.
         let y = &mut j[c * n..c * n + c + 1];
         y[c] = 1.0;
         for k in (0..=c).rev() {
-            let yk = y[k] / r[k * n + k];
+            let yk = y[k] * inv_diag[k];
             y[k] = yk;
             let rk = &r[k * n..k * n + k];
             for (yi, ri) in y[..k].iter_mut().zip(rk) {
@@ -183,9 +189,10 @@ mod tests {
                 h[col.max(row) * n + col.min(row)]
             })
             .collect();
-        assert!(cholesky(&mut h, n));
+        let mut inv = vec![0.0; n];
+        assert!(cholesky(&mut h, n, &mut inv));
         let mut j = vec![0.0; n * n];
-        inverse_upper(&h, &mut j, n);
+        inverse_upper(&h, &inv, &mut j, n);
         // J' H J = I
         for a in 0..n {
             for b in 0..n {

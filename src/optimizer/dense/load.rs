@@ -19,10 +19,10 @@ impl DenseSolver {
         for i in 0..nv {
             self.h[i * nv + i] += lambda;
         }
-        if !cholesky(&mut self.h, nv) {
+        if !cholesky(&mut self.h, nv, &mut self.inv_diag) {
             return false;
         }
-        inverse_upper(&self.h, &mut self.active.j, nv);
+        inverse_upper(&self.h, &self.inv_diag, &mut self.active.j, nv);
 
         // z0 = H^{-1} C'd = J (J' C'd); C'd has no slack part.
         let (cx, d) = (t.cx.as_slice(), t.d.as_slice());

@@ -74,6 +74,8 @@ pub struct DenseSolver {
     dims: Dims,
     /// `H` then, in place, its Cholesky factor `L`.
     h: Vec<f64>,
+    /// `1 / R[i][i]` of the Cholesky factor.
+    inv_diag: Vec<f64>,
     /// Normals of the equality and inequality rows, one column each, normalised;
     /// filled per row on first use in a solve (`normal_ready`).
     normals: Vec<f64>,
@@ -277,6 +279,7 @@ impl Backend for DenseSolver {
         let nv = dims.variables();
         let rows = self.rows();
         self.h = vec![0.0; nv * nv];
+        self.inv_diag = vec![0.0; nv];
         self.normals = vec![0.0; self.dense_rows() * nv];
         self.rows_t = vec![0.0; self.dense_rows() * nv];
         self.normal_ready = vec![false; self.dense_rows()];
