@@ -40,42 +40,45 @@ impl DenseSolver {
     /// `-tol`. The one with the most negative such bound is taken; `None` when no
     /// row is certainly violated and the slacks must be refreshed.
     pub(super) fn pick_certain(&self) -> Option<usize> {
+        let (lo, hi) = (self.me(), self.rows());
+        let moved = self.moved;
         let mut best = None;
         let mut worst = 0.0;
-        for k in self.me()..self.rows() {
-            let bound = self.viol[k] + (self.moved - self.moved_at[k]);
-            if bound < -self.tol[k]
-                && bound < worst
-                && !self.in_set[k]
-                && !self.deferred[k]
-                && self.scale[k] != 0.0
-            {
+        let rows = self.viol[lo..hi].iter().zip(&self.moved_at[lo..hi]).zip(&self.tol[lo..hi]);
+        for (i, ((&v, &at), &tol)) in rows.enumerate() {
+            let bound = v + (moved - at);
+            // The cheap test first: most rows are not violated at all.
+            if bound < -tol && bound < worst && self.open(lo + i) {
                 worst = bound;
-                best = Some(k);
+                best = Some(lo + i);
             }
         }
         best
     }
 
+    /// Whether row `k` may enter: not in the working set, not deferred, not void.
+    fn open(&self, k: usize) -> bool {
+        !self.in_set[k] && !self.deferred[k] && self.scale[k] != 0.0
+    }
+
     /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
     pub(super) fn pick_fresh(&self, warm: bool) -> Option<usize> {
-        let open = |k: usize| !self.in_set[k] && !self.deferred[k] && self.scale[k] != 0.0;
         if warm {
             if let Some(&k) = self
                 .warm
                 .iter()
-                .find(|&&k| open(k) && self.viol[k] < -self.tol[k])
+                .find(|&&k| self.viol[k] < -self.tol[k] && self.open(k))
             {
                 return Some(k);
             }
         }
+        let (lo, hi) = (self.me(), self.rows());
         let mut best = None;
         let mut worst = 0.0;
-        for k in self.me()..self.rows() {
-            let v = self.viol[k];
-            if v < -self.tol[k] && v < worst && open(k) {
+        for (i, (&v, &tol)) in self.viol[lo..hi].iter().zip(&self.tol[lo..hi]).enumerate() {
+            if v < -tol && v < worst && self.open(lo + i) {
                 worst = v;
-                best = Some(k);
+                best = Some(lo + i);
             }
         }
         best
