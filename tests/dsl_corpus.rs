@@ -3,8 +3,11 @@
 //! exactly the code its name starts with. Snapshots pin the human and JSON
 //! output of each invalid file.
 
+mod common;
+
+use common::cli::vfc;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn vf_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
@@ -19,21 +22,6 @@ fn vf_files(dir: &Path, out: &mut Vec<PathBuf>) {
             out.push(p);
         }
     }
-}
-
-fn vfc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vfc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env("NO_COLOR", "1")
-        .output()
-        .unwrap();
-    let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        text(out.stdout),
-        text(out.stderr),
-    )
 }
 
 fn relative(p: &Path) -> String {

@@ -1,23 +1,12 @@
 //! `vfc run`: outputs (summary, CSV, SVG), and clear errors, never panics, for
 //! malformed scenarios, URDFs and `.vf` files.
 
+mod common;
+
+use common::cli::vfc;
+
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn vfc(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vfc"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        text(out.stdout),
-        text(out.stderr),
-    )
-}
 
 const GOOD: &str = r#"
 name = "probe"

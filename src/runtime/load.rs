@@ -3,8 +3,9 @@
 //! between two cycles. A file with errors changes nothing.
 
 use super::controller::Controller;
-use crate::dsl::check::{CheckOptions, Checked, FsLoader, check_source};
+use crate::dsl::check::{CheckOptions, Checked, FsLoader, check_file, check_source};
 use crate::dsl::diagnostic::{Diagnostic, Severity, Sources};
+use crate::dsl::program::CompiledFixture;
 use crate::dsl::render;
 use crate::state::Registry;
 use std::fmt;
@@ -38,6 +39,8 @@ pub struct Loaded {
     pub warnings: Vec<Diagnostic>,
     /// The files read, to render the warnings.
     pub sources: Sources,
+    /// The fixtures as compiled and bound, in the file's order.
+    pub fixtures: Vec<CompiledFixture>,
 }
 
 impl Controller {
@@ -47,25 +50,8 @@ impl Controller {
         path: impl AsRef<Path>,
         registry: &Registry,
     ) -> Result<Loaded, LoadError> {
-        let path = path.as_ref();
-        match std::fs::read_to_string(path) {
-            Ok(text) => self.load_str(path, &text, registry),
-            Err(e) => {
-                let mut sources = Sources::default();
-                let file = sources.add(path, "");
-                let d = Diagnostic::new(
-                    crate::dsl::codes::Code::Io,
-                    file,
-                    Default::default(),
-                    format!("cannot read `{}`: {e}", path.display()),
-                )
-                .help("check the path");
-                Err(LoadError {
-                    sources,
-                    diagnostics: vec![d],
-                })
-            }
-        }
+        let checked = check_file(path.as_ref(), &Self::options(registry));
+        self.load_checked(checked, registry)
     }
 
     /// Checks `text` (as the file at `path`, for includes) against `registry`,
@@ -77,14 +63,23 @@ impl Controller {
         text: &str,
         registry: &Registry,
     ) -> Result<Loaded, LoadError> {
-        let options = CheckOptions {
+        let checked = check_source(path, text, &Self::options(registry));
+        self.load_checked(checked, registry)
+    }
+
+    /// The live registry is the robot a loaded file is checked against.
+    fn options(registry: &Registry) -> CheckOptions<'static> {
+        CheckOptions {
             robot: Some(registry.schema()),
             loader: &FsLoader,
-        };
+        }
+    }
+
+    fn load_checked(&mut self, checked: Checked, registry: &Registry) -> Result<Loaded, LoadError> {
         let Checked {
             program,
             diagnostics,
-        } = check_source(path, text, &options);
+        } = checked;
         let fail = |diagnostics, sources: &Sources| {
             Err(LoadError {
                 sources: sources.clone(),
@@ -151,6 +146,7 @@ impl Controller {
                     self.add(&spec.name, fixture, active)
                 }
             };
+            loaded.fixtures.push(spec.clone());
             registered.push((id, spec));
         }
         self.parameters.register(program.params, registered);

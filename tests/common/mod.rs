@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod chain;
+pub mod cli;
 
 use nalgebra::{DMatrix, DVector};
 use vfc::cli::bench::rng::Rng;

@@ -89,6 +89,24 @@ impl Outcome {
     }
 }
 
+impl Outcome {
+    /// The outcome of a controller's whole cycle on `registry` (a refused cycle
+    /// is not optimal).
+    pub fn of_controller(
+        controller: &mut crate::runtime::Controller,
+        registry: &crate::state::Registry,
+    ) -> Self {
+        match controller.cycle(registry) {
+            Ok(_) => Self::of(controller.optimizer()),
+            Err(_) => Self {
+                optimal: false,
+                objective: f64::NAN,
+                scale: 0.0,
+            },
+        }
+    }
+}
+
 /// Something that runs one benchmark cycle on instance `i`.
 pub trait Runner {
     /// Runs the cycle.

@@ -81,14 +81,7 @@ impl Runner for TeleopRunner<'_> {
         tip.jacobian.copy_from(&inst.jacobian);
         self.registry.frame_mut(self.goal).pose = inst.goal;
         self.registry.update_derived();
-        match self.controller.cycle(&self.registry) {
-            Ok(_) => Outcome::of(self.controller.optimizer()),
-            Err(_) => Outcome {
-                optimal: false,
-                objective: f64::NAN,
-                scale: 0.0,
-            },
-        }
+        Outcome::of_controller(&mut self.controller, &self.registry)
     }
 }
 

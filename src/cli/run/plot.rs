@@ -5,6 +5,7 @@
 use super::simulate::RunLog;
 use crate::dsl::program::CompiledFixture;
 use nalgebra::Vector3;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::error::Error;
 use std::ops::Range;
@@ -218,9 +219,7 @@ fn draw_view(
         chart
             .draw_series(LineSeries::new(series, color.stroke_width(2)))?
             .label(name.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+            .legend(swatch(color.stroke_width(2)));
     }
     let goal: Vec<(f64, f64)> = log
         .records
@@ -232,13 +231,25 @@ fn draw_view(
         chart
             .draw_series(LineSeries::new(goal, BLACK.mix(0.35).stroke_width(1)))?
             .label("goal")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.35)));
+            .legend(swatch(BLACK.mix(0.35)));
     }
     let tip: Vec<(f64, f64)> = log.records.iter().map(|r| (r.tip[h], r.tip[v])).collect();
     chart
         .draw_series(LineSeries::new(tip, PALETTE[0].stroke_width(2)))?
         .label("tip")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PALETTE[0].stroke_width(2)));
+        .legend(swatch(PALETTE[0].stroke_width(2)));
+    legend(&mut chart)
+}
+
+/// A legend entry: a short line in `style`.
+fn swatch<S: Into<ShapeStyle> + Copy>(style: S) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+}
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The series' legend, in the upper right corner.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Drawn {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -290,17 +301,9 @@ fn draw_joints(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, log: 
         chart
             .draw_series(LineSeries::new(series, color.stroke_width(1)))?
             .label(name.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+            .legend(swatch(color.stroke_width(2)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
-    Ok(())
+    legend(&mut chart)
 }
 
 fn draw_rooms(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, log: &RunLog) -> Drawn {
@@ -343,9 +346,7 @@ fn draw_rooms(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, log: &
         chart
             .draw_series(LineSeries::new(series, color.stroke_width(2)))?
             .label(name.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+            .legend(swatch(color.stroke_width(2)));
     }
     for (c, name) in log.slack_columns.iter().enumerate() {
         let color = PALETTE[(c + log.room_columns.len()) % PALETTE.len()];
@@ -353,17 +354,9 @@ fn draw_rooms(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, log: &
         chart
             .draw_series(DashedLineSeries::new(points, 6, 4, color.stroke_width(2)))?
             .label(format!("slack {name}"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(1))
-            });
+            .legend(swatch(color.stroke_width(1)));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
-    Ok(())
+    legend(&mut chart)
 }
 
 /// Writes the run's SVG to `path`.

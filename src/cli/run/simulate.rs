@@ -3,7 +3,6 @@
 
 use super::scenario::Scenario;
 use crate::dsl::ast::Role;
-use crate::dsl::check::{CheckOptions, FsLoader, check_file};
 use crate::dsl::program::CompiledFixture;
 use crate::model::{Chain, Goal, SimRobot};
 use crate::optimizer::BackendKind;
@@ -116,12 +115,7 @@ pub fn simulate(
     let mut controller = Controller::new(robot.chain.dofs(), backend);
     let mut fixtures = Vec::new();
     for file in &s.fixtures {
-        controller.load_file(file, &registry)?;
-        let options = CheckOptions {
-            robot: Some(registry.schema()),
-            loader: &FsLoader,
-        };
-        fixtures.extend(check_file(file, &options).program.fixtures);
+        fixtures.extend(controller.load_file(file, &registry)?.fixtures);
     }
     let room_columns: Vec<String> = fixtures
         .iter()

@@ -44,7 +44,10 @@ impl DenseSolver {
         let moved = self.moved;
         let mut best = None;
         let mut worst = 0.0;
-        let rows = self.viol[lo..hi].iter().zip(&self.moved_at[lo..hi]).zip(&self.tol[lo..hi]);
+        let rows = self.viol[lo..hi]
+            .iter()
+            .zip(&self.moved_at[lo..hi])
+            .zip(&self.tol[lo..hi]);
         for (i, ((&v, &at), &tol)) in rows.enumerate() {
             let bound = v + (moved - at);
             // The cheap test first: most rows are not violated at all.
