@@ -385,3 +385,35 @@ fn the_sketch_of_the_language_issue_checks_as_written() {
     assert!(!comply.is_active());
     assert_eq!(comply.args.get("gain").unwrap().val.as_number(), Some(1e-3));
 }
+
+#[test]
+fn fmt_rewrites_in_place_checks_and_refuses_broken_files() {
+    let dir = std::env::temp_dir().join("vfc-corpus-fmt");
+    std::fs::create_dir_all(&dir).unwrap();
+    let messy = dir.join("messy.vf");
+    std::fs::write(
+        &messy,
+        "uses frame tip;constraint t{plane tip normal(0,0,1)through(0,0,0);} // end\n",
+    )
+    .unwrap();
+    let path = messy.to_str().unwrap();
+    assert_eq!(vfc(&["fmt", "--check", path]).0, 1, "not formatted yet");
+    assert_eq!(vfc(&["fmt", path]).0, 0);
+    let once = std::fs::read_to_string(&messy).unwrap();
+    assert_eq!(
+        once,
+        "uses frame tip;\nconstraint t {\n    plane tip normal (0, 0, 1) through (0, 0, 0);\n} // end\n"
+    );
+    assert_eq!(vfc(&["fmt", "--check", path]).0, 0, "formatted");
+    let broken = dir.join("broken.vf");
+    std::fs::write(&broken, "constraint t { plane tip normal (0, 0, 1) }\n").unwrap();
+    let (code, _, err) = vfc(&["fmt", broken.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("E0001"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&broken).unwrap(),
+        "constraint t { plane tip normal (0, 0, 1) }\n",
+        "left alone"
+    );
+    assert_eq!(vfc(&["fmt", "no/such.vf"]).0, 2);
+}
