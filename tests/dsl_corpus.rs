@@ -417,3 +417,23 @@ fn fmt_rewrites_in_place_checks_and_refuses_broken_files() {
     );
     assert_eq!(vfc(&["fmt", "no/such.vf"]).0, 2);
 }
+
+#[test]
+fn deeply_nested_values_are_a_syntax_error_not_a_crash() {
+    let dir = std::env::temp_dir().join("vfc-corpus-deep");
+    std::fs::create_dir_all(&dir).unwrap();
+    for n in [65, 100_000] {
+        let file = dir.join(format!("deep{n}.vf"));
+        std::fs::write(
+            &file,
+            format!("const a = {}1{};\n", "(".repeat(n), ")".repeat(n)),
+        )
+        .unwrap();
+        let (code, out, _) = vfc(&["check", "--format", "json", file.to_str().unwrap()]);
+        assert_eq!(code, 1);
+        assert!(
+            out.contains("E0001") && out.contains("nested deeper than 64"),
+            "{out}"
+        );
+    }
+}

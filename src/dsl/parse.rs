@@ -24,6 +24,18 @@ pub use grammar::{Rule, VfParser};
 /// Parses a whole file. A syntax error is one diagnostic (the parser cannot
 /// know what was meant after it).
 pub fn parse(text: &str, file: FileId) -> Result<File, Box<Diagnostic>> {
+    if let Some(at) = too_deep(text) {
+        return Err(Box::new(
+            Diagnostic::new(
+                Code::Syntax,
+                file,
+                Span::new(at, at + 1),
+                format!("values nested deeper than {MAX_NESTING} levels"),
+            )
+            .label("too deep")
+            .help("no fixture needs more than a list of vectors; check the brackets"),
+        ));
+    }
     let mut pairs = VfParser::parse(Rule::file, text).map_err(|e| syntax_error(&e, text, file))?;
     let root = pairs.next().map(Pair::into_inner);
     let items = root
@@ -33,6 +45,48 @@ pub fn parse(text: &str, file: FileId) -> Result<File, Box<Diagnostic>> {
         .map(item)
         .collect();
     Ok(File { items })
+}
+
+/// Deepest nesting of `(` and `[` accepted: deeper input would only exhaust the
+/// parser's stack, and no fixture needs more than a list of vectors.
+pub const MAX_NESTING: usize = 64;
+
+/// Where brackets (outside comments and strings) first nest too deeply.
+fn too_deep(text: &str) -> Option<usize> {
+    let b = text.as_bytes();
+    let (mut i, mut depth) = (0, 0usize);
+    while i < b.len() {
+        match b[i] {
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                i += 2;
+                while i + 1 < b.len() && !(b[i] == b'*' && b[i + 1] == b'/') {
+                    i += 1;
+                }
+                i += 1;
+            }
+            b'"' => {
+                i += 1;
+                while i < b.len() && b[i] != b'"' && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'(' | b'[' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Some(i);
+                }
+            }
+            b')' | b']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        i += 1;
+    }
+    None
 }
 
 /// Parses one value (as given to a runtime parameter: `5 cm`, `(0, 0, 1)`).
@@ -386,15 +440,21 @@ fn syntax_error(e: &pest::error::Error<Rule>, text: &str, file: FileId) -> Box<D
     } else {
         "see docs/language.md for the syntax of each construct"
     };
-    Box::new(
-        Diagnostic::new(
-            Code::Syntax,
-            file,
-            Span::new(at, at + len),
-            format!("expected {wanted}, found {found}"),
+    let (message, label) = if words.is_empty() {
+        (
+            format!("unexpected {found}"),
+            "not expected here".to_string(),
         )
-        .label(format!("expected {wanted} here"))
-        .help(help),
+    } else {
+        (
+            format!("expected {wanted}, found {found}"),
+            format!("expected {wanted} here"),
+        )
+    };
+    Box::new(
+        Diagnostic::new(Code::Syntax, file, Span::new(at, at + len), message)
+            .label(label)
+            .help(help),
     )
 }
 

@@ -218,9 +218,9 @@ impl Scenario {
                 raw.rate
             ));
         }
-        if raw.cycles == 0 || raw.cycles > 10_000_000 {
+        if raw.cycles == 0 || raw.cycles > 1_000_000 {
             return r.fail(format!(
-                "`cycles` must be in 1..=10000000, not {}",
+                "`cycles` must be in 1..=1000000, not {}",
                 raw.cycles
             ));
         }

@@ -149,7 +149,7 @@ pub fn simulate(
             .collect(),
         fixtures,
         frames: s.frames.clone(),
-        records: Vec::with_capacity(s.cycles),
+        records: Vec::with_capacity(s.cycles.min(100_000)),
         worst: (0.0, String::new()),
     };
     for k in 0..s.cycles {
