@@ -82,12 +82,11 @@ pub struct DenseSolver {
     normal_ready: Vec<bool>,
     /// The same rows as a `rows x N` column-major matrix, for violations `N'z`.
     rows_t: Vec<f64>,
-    /// Slack `n_k'z - b_k` of every row when last computed, and the path length
-    /// `moved` had then. Since `|n_k| = 1`, a row's slack changes by at most the
-    /// distance `z` travelled, so a row with `slack + (moved - moved_at) < 0` is
-    /// violated for certain and may enter without a sweep.
+    /// Slack `n_k'z - b_k` of every row at the last sweep, and the distance `z`
+    /// has travelled since. Since `|n_k| = 1`, a row's slack has changed by at
+    /// most `moved`, so a row with `slack + moved < 0` is violated for certain
+    /// and may enter without a sweep.
     viol: Vec<f64>,
-    moved_at: Vec<f64>,
     moved: f64,
     /// Whether some row is deferred (so that clearing is needed).
     any_deferred: bool,
@@ -284,7 +283,6 @@ impl Backend for DenseSolver {
         self.rows_t = vec![0.0; self.dense_rows() * nv];
         self.normal_ready = vec![false; self.dense_rows()];
         self.viol = vec![0.0; rows];
-        self.moved_at = vec![0.0; rows];
         self.rhs = vec![0.0; rows];
         self.scale = vec![0.0; rows];
         self.tol = vec![0.0; rows];

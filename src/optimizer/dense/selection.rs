@@ -16,7 +16,6 @@ impl DenseSolver {
             self.viol[k] = self.normal_dot(k) - self.rhs[k];
         }
         self.moved = 0.0;
-        self.moved_at.fill(0.0);
     }
 
     /// The constraint to add next: a warm-start member if one is violated, else the
@@ -40,16 +39,17 @@ impl DenseSolver {
     /// `-tol`. The one with the most negative such bound is taken; `None` when no
     /// row is certainly violated and the slacks must be refreshed.
     pub(super) fn pick_certain(&self) -> Option<usize> {
+        self.most_violated(self.moved)
+    }
+
+    /// The open inequality with the most negative `slack + drift` below `-tol`.
+    fn most_violated(&self, drift: f64) -> Option<usize> {
         let (lo, hi) = (self.me(), self.rows());
-        let moved = self.moved;
         let mut best = None;
         let mut worst = 0.0;
-        let rows = self.viol[lo..hi]
-            .iter()
-            .zip(&self.moved_at[lo..hi])
-            .zip(&self.tol[lo..hi]);
-        for (i, ((&v, &at), &tol)) in rows.enumerate() {
-            let bound = v + (moved - at);
+        let rows = self.viol[lo..hi].iter().zip(&self.tol[lo..hi]);
+        for (i, (&v, &tol)) in rows.enumerate() {
+            let bound = v + drift;
             // The cheap test first: most rows are not violated at all.
             if bound < -tol && bound < worst && self.open(lo + i) {
                 worst = bound;
@@ -75,15 +75,6 @@ impl DenseSolver {
                 return Some(k);
             }
         }
-        let (lo, hi) = (self.me(), self.rows());
-        let mut best = None;
-        let mut worst = 0.0;
-        for (i, (&v, &tol)) in self.viol[lo..hi].iter().zip(&self.tol[lo..hi]).enumerate() {
-            if v < -tol && v < worst && self.open(lo + i) {
-                worst = v;
-                best = Some(lo + i);
-            }
-        }
-        best
+        self.most_violated(0.0)
     }
 }
