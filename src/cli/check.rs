@@ -1,7 +1,7 @@
 //! `vfc check FILES... [--robot ROBOT] [--format human|json] [--deny warnings]`
 //! and `vfc explain CODE`.
 
-use crate::dsl::check::{CheckOptions, Checked, Loader, check_file};
+use crate::dsl::check::{CheckOptions, Checked, FsLoader, Loader, check_file};
 use crate::dsl::codes::Code;
 use crate::dsl::diagnostic::{Diagnostic, Severity, Sources};
 use crate::dsl::manifest::Manifest;
@@ -27,7 +27,7 @@ pub struct FileLoader;
 
 impl Loader for FileLoader {
     fn read(&self, path: &Path) -> std::io::Result<String> {
-        std::fs::read_to_string(path)
+        FsLoader.read(path)
     }
 
     fn robot(&self, path: &Path) -> Result<Schema, String> {
@@ -118,7 +118,7 @@ pub fn run(
             }
         }
         if format == Format::Human {
-            summary(file, &diagnostics, &program.sources);
+            summary(file, &diagnostics);
         }
     }
     if format == Format::Json {
@@ -139,7 +139,7 @@ fn fails(diagnostics: &[Diagnostic], deny_warnings: bool) -> bool {
         .any(|d| d.severity == Severity::Error || deny_warnings)
 }
 
-fn summary(file: &Path, diagnostics: &[Diagnostic], _sources: &Sources) {
+fn summary(file: &Path, diagnostics: &[Diagnostic]) {
     let errors = diagnostics
         .iter()
         .filter(|d| d.severity == Severity::Error)
