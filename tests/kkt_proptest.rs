@@ -85,6 +85,38 @@ proptest! {
     }
 }
 
+/// Shapes up to the `large` benchmark's, where a violation sweep is expensive and
+/// the solver prices a short candidate list between sweeps.
+fn large_shapes() -> impl Strategy<Value = Shape> {
+    (16usize..48, 0usize..7, 10usize..48, 40usize..140, 0usize..8).prop_map(
+        |(n, ns, objective, inequality, equality)| Shape {
+            n,
+            ns,
+            objective,
+            inequality,
+            equality,
+        },
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 40, .. ProptestConfig::default() })]
+
+    #[test]
+    fn large_problems_satisfy_kkt_and_match_clarabel(shape in large_shapes(), seed in any::<u64>()) {
+        let t = random_feasible(shape, seed);
+        let dense = solve(&t, BackendKind::Dense);
+        prop_assert!(dense.status.is_optimal(), "dense {:?} on {:?}", dense.status, shape);
+        let k = kkt(&t, &dense);
+        prop_assert!(k.worst() < 1e-8, "{:?} on {:?}", k, shape);
+        let clarabel = solve(&t, BackendKind::Clarabel);
+        if clarabel.status.is_optimal() {
+            let gap = relative_gap(&t, dense.objective, clarabel.objective);
+            prop_assert!(gap < 1e-6, "gap {gap:e}: dense {} clarabel {} on {:?}", dense.objective, clarabel.objective, shape);
+        }
+    }
+}
+
 #[test]
 fn rank_deficient_seven_joint_problems_are_never_called_infeasible() {
     // The anchor reports about 12% of these as "inequalities contradictory".

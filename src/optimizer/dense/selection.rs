@@ -1,9 +1,29 @@
-//! Choosing the next row to enter: rows that are certainly violated without any
-//! refresh (their slack when last computed plus the distance travelled since is
-//! still negative), else the slacks of all rows in one sweep.
+//! Choosing the next row to enter. A sweep computes the slacks of all rows
+//! (`rows x N` multiply-adds) and the most violated one enters. Until the next
+//! sweep the solver tries, in order:
+//!
+//! 1. *partial pricing* (large problems only): the `CANDIDATES` rows that were
+//!    most violated at the sweep, refreshed exactly (`N` each); the most violated
+//!    of them enters;
+//! 2. rows violated for certain without any refresh: since `|n_k| = 1`, a row's
+//!    slack has changed by at most the distance `z` travelled, so a row with
+//!    `slack + moved < -tol` is still violated.
+//!
+//! Any violated row is a valid choice for the dual method; only the iteration
+//! count depends on the choice. The optimum is declared only after a sweep finds
+//! no violated row. On `large` partial pricing cut the median from 148 to 128 µs
+//! (and the iterations from 73 to 67); on problems of fewer than `PRICING_MIN`
+//! multiply-adds per sweep it measured slower, so it is off there.
 
 use super::DenseSolver;
 use super::factor::gemv_cols;
+
+/// How many of a sweep's most violated rows are kept as candidates.
+pub(super) const CANDIDATES: usize = 8;
+
+/// Sweeps of fewer multiply-adds than this (rows x variables) are cheaper than
+/// keeping candidates.
+pub(super) const PRICING_MIN: usize = 1024;
 
 impl DenseSolver {
     /// Slacks `n_k'z - b_k` of every row at the current iterate, in one sweep.
@@ -16,22 +36,71 @@ impl DenseSolver {
             self.viol[k] = self.normal_dot(k) - self.rhs[k];
         }
         self.moved = 0.0;
+        self.candidates.clear();
     }
 
-    /// The constraint to add next: a warm-start member if one is violated, else the
-    /// most violated inequality.
+    /// The constraint to add next: a candidate or a certainly violated row while
+    /// the slacks are stale, else, after a sweep, a violated warm-start member or
+    /// the most violated row. `None` means that no row is violated.
     pub(super) fn pick(&mut self, warm: bool) -> Option<usize> {
-        if let Some(k) = self.pick_certain() {
-            return Some(k);
-        }
-        // A full sweep is one blocked product over all rows, which measured
-        // faster than refreshing rows one at a time even when most could be
-        // screened out (large: 155 against 215 µs). `moved` is 0 exactly when
-        // the iterate has not moved since the last sweep.
         if self.moved != 0.0 {
+            if let Some(k) = self.pick_candidate() {
+                return Some(k);
+            }
+            if let Some(k) = self.pick_certain() {
+                return Some(k);
+            }
             self.all_slacks();
         }
-        self.pick_fresh(warm)
+        let k = self.pick_fresh(warm);
+        if self.partial_pricing {
+            self.collect_candidates();
+        }
+        k
+    }
+
+    /// The most violated of the rows that were most violated at the last sweep,
+    /// each refreshed exactly with one dot product.
+    fn pick_candidate(&mut self) -> Option<usize> {
+        let mut best = None;
+        let mut worst = 0.0;
+        for i in 0..self.candidates.len() {
+            let k = self.candidates[i];
+            if !self.open(k) {
+                continue;
+            }
+            let v = self.normal_dot(k) - self.rhs[k];
+            self.viol[k] = v;
+            if v < -self.tol[k] && v < worst {
+                worst = v;
+                best = Some(k);
+            }
+        }
+        best
+    }
+
+    /// Keeps the `CANDIDATES` most violated open rows of a fresh sweep.
+    fn collect_candidates(&mut self) {
+        let (lo, hi) = (self.me(), self.rows());
+        self.candidates.clear();
+        self.candidate_viol.clear();
+        for k in lo..hi {
+            let v = self.viol[k];
+            if v >= -self.tol[k] || !self.open(k) {
+                continue;
+            }
+            let full = self.candidates.len() == CANDIDATES;
+            if full && v >= self.candidate_viol[CANDIDATES - 1] {
+                continue;
+            }
+            let at = self.candidate_viol.partition_point(|&w| w <= v);
+            if full {
+                self.candidates.pop();
+                self.candidate_viol.pop();
+            }
+            self.candidates.insert(at, k);
+            self.candidate_viol.insert(at, v);
+        }
     }
 
     /// A row that is violated for certain without computing anything: its slack
