@@ -17,7 +17,7 @@
 //! [`Tableau::reset_indices`] again and one [`Tableau::piece`] per fixture, in the
 //! same order, each handing out that fixture's rows.
 
-use nalgebra::{DMatrix, DMatrixViewMut, DVector, DVectorViewMut};
+use nalgebra::{DMatrix, DMatrixViewMut, DVector, DVectorViewMut, Dim, Dyn, MatrixViewMut, U1};
 use std::ops::Range;
 
 /// The rows and slacks one fixture asks for in a cycle.
@@ -351,19 +351,50 @@ impl Piece<'_> {
     /// Copies another tableau's rows `[offsets, offsets + size)` into this piece.
     pub fn copy_rows_from(&mut self, src: &Tableau) {
         let o = self.offsets;
-        let r = o.size;
-        self.cx.copy_from(&src.cx.rows(o.objective, r.objective));
-        self.d.copy_from(&src.d.rows(o.objective, r.objective));
-        self.cs.copy_from(&src.cs.rows(o.slack_cost, r.slack_cost));
-        self.ax.copy_from(&src.ax.rows(o.inequality, r.inequality));
-        self.as_
-            .copy_from(&src.as_.rows(o.inequality, r.inequality));
-        self.b.copy_from(&src.b.rows(o.inequality, r.inequality));
-        self.ex.copy_from(&src.ex.rows(o.equality, r.equality));
-        self.es.copy_from(&src.es.rows(o.equality, r.equality));
-        self.f.copy_from(&src.f.rows(o.equality, r.equality));
-        self.ls.copy_from(&src.ls.rows(o.slacks, r.slacks));
-        self.us.copy_from(&src.us.rows(o.slacks, r.slacks));
+        copy_rows(&mut self.cx, src.cx.as_slice(), src.cx.nrows(), o.objective);
+        copy_rows(&mut self.d, src.d.as_slice(), src.d.nrows(), o.objective);
+        copy_rows(
+            &mut self.cs,
+            src.cs.as_slice(),
+            src.cs.nrows(),
+            o.slack_cost,
+        );
+        copy_rows(
+            &mut self.ax,
+            src.ax.as_slice(),
+            src.ax.nrows(),
+            o.inequality,
+        );
+        copy_rows(
+            &mut self.as_,
+            src.as_.as_slice(),
+            src.as_.nrows(),
+            o.inequality,
+        );
+        copy_rows(&mut self.b, src.b.as_slice(), src.b.nrows(), o.inequality);
+        copy_rows(&mut self.ex, src.ex.as_slice(), src.ex.nrows(), o.equality);
+        copy_rows(&mut self.es, src.es.as_slice(), src.es.nrows(), o.equality);
+        copy_rows(&mut self.f, src.f.as_slice(), src.f.nrows(), o.equality);
+        copy_rows(&mut self.ls, src.ls.as_slice(), src.ls.nrows(), o.slacks);
+        copy_rows(&mut self.us, src.us.as_slice(), src.us.nrows(), o.slacks);
+    }
+}
+
+/// Copies `dst.nrows()` rows of `src` from row `first` on, one contiguous column
+/// segment at a time (element-wise view copies were a twentieth of a `large`
+/// cycle).
+fn copy_rows<C: Dim>(
+    dst: &mut MatrixViewMut<'_, f64, Dyn, C, U1, Dyn>,
+    src: &[f64],
+    src_rows: usize,
+    first: usize,
+) {
+    let rows = dst.nrows();
+    for c in 0..dst.ncols() {
+        let at = c * src_rows + first;
+        dst.column_mut(c)
+            .as_mut_slice()
+            .copy_from_slice(&src[at..at + rows]);
     }
 }
 
@@ -423,5 +454,54 @@ mod tests {
         let p = t.piece(r).unwrap();
         assert_eq!(p.ax[(0, 1)], 0.0);
         assert_eq!(p.ls[0], f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn a_piece_copies_exactly_its_rows_of_another_tableau() {
+        let (a, b) = (Reservation::new(1, 2, 1, 1), Reservation::new(2, 1, 1, 1));
+        let layout = |t: &mut Tableau| {
+            t.reset_indices();
+            t.reserve(a);
+            t.reserve(b);
+            t.allocate();
+            t.reset_indices();
+        };
+        let mut src = Tableau::new(3);
+        layout(&mut src);
+        let mut value = 0.0;
+        let mut next = || {
+            value += 1.0;
+            value
+        };
+        for m in [
+            &mut src.cx,
+            &mut src.cs,
+            &mut src.ax,
+            &mut src.as_,
+            &mut src.ex,
+            &mut src.es,
+        ] {
+            m.iter_mut().for_each(|v| *v = next());
+        }
+        for v in [&mut src.d, &mut src.b, &mut src.f, &mut src.ls, &mut src.us] {
+            v.iter_mut().for_each(|x| *x = next());
+        }
+        let mut dst = Tableau::new(3);
+        layout(&mut dst);
+        dst.piece(a).unwrap();
+        dst.piece(b).unwrap().copy_rows_from(&src);
+        // Rows of `a` stay as handed out; rows of `b` are `src`'s.
+        assert_eq!(dst.cx.row(0).iter().sum::<f64>(), 0.0);
+        assert_eq!(dst.cx.rows(1, 2), src.cx.rows(1, 2));
+        assert_eq!(dst.ax.rows(2, 1), src.ax.rows(2, 1));
+        assert_eq!(dst.as_.rows(2, 1), src.as_.rows(2, 1));
+        assert_eq!(dst.as_.row(0).iter().sum::<f64>(), 0.0);
+        assert_eq!(dst.es.row(1), src.es.row(1));
+        assert_eq!(dst.cs.row(1), src.cs.row(1));
+        assert_eq!(dst.d.rows(1, 2), src.d.rows(1, 2));
+        assert_eq!(dst.b[2], src.b[2]);
+        assert_eq!(dst.f[1], src.f[1]);
+        assert_eq!((dst.ls[1], dst.us[1]), (src.ls[1], src.us[1]));
+        assert_eq!(dst.ls[0], f64::NEG_INFINITY);
     }
 }

@@ -87,8 +87,18 @@ fn matrix(block: Block, m: &DMatrix<f64>) -> Result<(), Malformed> {
 /// One branch-free pass for the common case: the sum of squares is at most
 /// `MAX_ENTRY^2` only if every entry is a number of at most `MAX_ENTRY` (a NaN
 /// or an overflow fails the comparison). When it fails, the caller searches.
+/// Four independent sums keep the additions from waiting on each other (a single
+/// running sum was a tenth of a `large` cycle).
 fn quick_ok(values: &[f64]) -> bool {
-    values.iter().map(|v| v * v).sum::<f64>() <= MAX_ENTRY * MAX_ENTRY
+    let chunks = values.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().map(|v| v * v).sum();
+    let mut acc = [0.0; 4];
+    for c in chunks {
+        for l in 0..4 {
+            acc[l] += c[l] * c[l];
+        }
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail <= MAX_ENTRY * MAX_ENTRY
 }
 
 fn vector(block: Block, v: &DVector<f64>) -> Result<(), Malformed> {

@@ -5,11 +5,32 @@
 /// Writes the upper triangle of `H = C'C` for a column-major `m x k` block `c`
 /// into the square `N x N` matrix `h` at diagonal offset `at`.
 pub fn gram_into(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize, k: usize) {
+    // Short columns (a 6-row task) are quicker one product at a time.
+    if m >= 16 {
+        return gram_into_by_four(h, big_n, at, c, m, k);
+    }
     for j in 0..k {
         let cj = &c[j * m..(j + 1) * m];
         for i in 0..=j {
             let ci = &c[i * m..(i + 1) * m];
             h[(at + j) * big_n + at + i] = dot(ci, cj);
+        }
+    }
+}
+
+/// [`gram_into`] with four products per pass sharing the loads of a column.
+fn gram_into_by_four(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize, k: usize) {
+    let col = |i: usize| &c[i * m..(i + 1) * m];
+    for j in 0..k {
+        let out = &mut h[(at + j) * big_n + at..(at + j) * big_n + at + j + 1];
+        let mut blocks = out.chunks_exact_mut(4);
+        for (b, o) in (&mut blocks).enumerate() {
+            let i = 4 * b;
+            o.copy_from_slice(&dot4([col(i), col(i + 1), col(i + 2), col(i + 3)], col(j)));
+        }
+        let done = (j + 1) - (j + 1) % 4;
+        for (i, o) in blocks.into_remainder().iter_mut().enumerate() {
+            *o = dot(col(done + i), col(j));
         }
     }
 }
@@ -110,6 +131,39 @@ pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
         let col = &j[(c + k) * n..(c + k + 1) * n];
         *o = dot(col, x);
     }
+}
+
+/// The four dot products `cols[i]' x` of slices as long as `x`, four lanes each.
+#[inline]
+fn dot4(cols: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
+    let n = x.len();
+    let split = n - n % 4;
+    let [c0, c1, c2, c3] = cols.map(|c| &c[..n]);
+    let mut acc = [[0.0; 4]; 4];
+    for (r, xv) in x[..split].chunks_exact(4).enumerate() {
+        let at = 4 * r;
+        let rows = [
+            &c0[at..at + 4],
+            &c1[at..at + 4],
+            &c2[at..at + 4],
+            &c3[at..at + 4],
+        ];
+        for (a, cv) in acc.iter_mut().zip(rows) {
+            for l in 0..4 {
+                a[l] += cv[l] * xv[l];
+            }
+        }
+    }
+    let mut out = [0.0; 4];
+    for ((o, a), col) in out.iter_mut().zip(&acc).zip([c0, c1, c2, c3]) {
+        let tail: f64 = col[split..]
+            .iter()
+            .zip(&x[split..])
+            .map(|(p, q)| p * q)
+            .sum();
+        *o = ((a[0] + a[2]) + (a[1] + a[3])) + tail;
+    }
+    out
 }
 
 /// `out += sum_{c in cols} coef[c] m[:, c]` for a column-major `rows`-row matrix
