@@ -92,8 +92,6 @@ pub struct DenseSolver {
     /// their slacks then.
     candidates: Vec<usize>,
     candidate_viol: Vec<f64>,
-    /// Whether a sweep costs enough for candidates to pay (see `selection`).
-    partial_pricing: bool,
     /// Whether some row is deferred (so that clearing is needed).
     any_deferred: bool,
     /// Right-hand side of every constraint in normalised `>=` form.
@@ -296,7 +294,6 @@ impl Backend for DenseSolver {
         self.in_set = vec![false; rows];
         self.candidates = Vec::with_capacity(selection::CANDIDATES);
         self.candidate_viol = Vec::with_capacity(selection::CANDIDATES);
-        self.partial_pricing = self.dense_rows() * nv >= selection::PRICING_MIN;
         self.deferred = vec![false; rows];
         self.warm = Vec::with_capacity(nv);
         self.warm_generation = None;

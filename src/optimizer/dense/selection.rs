@@ -23,7 +23,7 @@ pub(super) const CANDIDATES: usize = 8;
 
 /// Sweeps of fewer multiply-adds than this (rows x variables) are cheaper than
 /// keeping candidates.
-pub(super) const PRICING_MIN: usize = 1024;
+const PRICING_MIN: usize = 1024;
 
 impl DenseSolver {
     /// Slacks `n_k'z - b_k` of every row at the current iterate, in one sweep.
@@ -53,7 +53,7 @@ impl DenseSolver {
             self.all_slacks();
         }
         let k = self.pick_fresh(warm);
-        if self.partial_pricing {
+        if self.dense_rows() * self.dims.variables() >= PRICING_MIN {
             self.collect_candidates();
         }
         k
