@@ -7,16 +7,29 @@ use common::{Shape, kkt, random_feasible, relative_gap, solve};
 use proptest::prelude::*;
 use vfc::optimizer::BackendKind;
 
-fn shapes() -> impl Strategy<Value = Shape> {
-    (1usize..9, 0usize..4, 0usize..12, 0usize..20, 0usize..4).prop_map(
-        |(n, ns, objective, inequality, equality)| Shape {
+use std::ops::Range;
+
+/// Shapes with sizes drawn from the given ranges (at most `n + ns` equalities).
+fn shapes_within(
+    n: Range<usize>,
+    ns: Range<usize>,
+    objective: Range<usize>,
+    inequality: Range<usize>,
+    equality: Range<usize>,
+) -> impl Strategy<Value = Shape> {
+    (n, ns, objective, inequality, equality).prop_map(|(n, ns, objective, inequality, equality)| {
+        Shape {
             n,
             ns,
             objective,
             inequality,
             equality: equality.min(n + ns),
-        },
-    )
+        }
+    })
+}
+
+fn shapes() -> impl Strategy<Value = Shape> {
+    shapes_within(1..9, 0..4, 0..12, 0..20, 0..4)
 }
 
 proptest! {
@@ -88,15 +101,7 @@ proptest! {
 /// Shapes up to the `large` benchmark's, where a violation sweep is expensive and
 /// the solver prices a short candidate list between sweeps.
 fn large_shapes() -> impl Strategy<Value = Shape> {
-    (16usize..48, 0usize..7, 10usize..48, 40usize..140, 0usize..8).prop_map(
-        |(n, ns, objective, inequality, equality)| Shape {
-            n,
-            ns,
-            objective,
-            inequality,
-            equality,
-        },
-    )
+    shapes_within(16..48, 0..7, 10..48, 40..140, 0..8)
 }
 
 proptest! {
