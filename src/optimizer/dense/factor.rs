@@ -1,6 +1,6 @@
-//! Dense kernels on column-major `N x N` slices: the damped normal matrix,
-//! its Cholesky factor and the inverse `J = R^{-1} = L^{-T}` that the dual
-//! active-set method starts from. None of them allocates.
+//! Dense kernels on column-major `N x N` slices and their diagonal blocks: the
+//! damped normal matrix, its Cholesky factor and the inverse `J = R^{-1} = L^{-T}`
+//! that the dual active-set method starts from. None of them allocates.
 
 /// Writes the upper triangle of `H = C'C` for a column-major `m x k` block `c`
 /// into the square `N x N` matrix `h` at diagonal offset `at`.
@@ -35,22 +35,43 @@ fn gram_into_by_four(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize
     }
 }
 
-/// In-place Cholesky `H = R'R` of a symmetric positive definite matrix given by its
-/// upper triangle; on success the upper triangle holds `R` (so `L = R'`).
+/// A square diagonal block of a column-major `ld x ld` matrix: rows and columns
+/// `at..at + size`. `H` is block diagonal (joints, slacks), so each block is
+/// factorised on its own.
+#[derive(Debug, Clone, Copy)]
+pub struct Block {
+    /// Leading dimension (rows) of the whole matrix.
+    pub ld: usize,
+    /// First row and column of the block.
+    pub at: usize,
+    /// Rows and columns of the block.
+    pub size: usize,
+}
+
+impl Block {
+    /// Index of the block's element `(0, j)`: local column `j` starts here.
+    fn col(self, j: usize) -> usize {
+        (self.at + j) * self.ld + self.at
+    }
+}
+
+/// In-place Cholesky `H = R'R` of a symmetric positive definite block given by
+/// its upper triangle; on success the upper triangle holds `R` (so `L = R'`).
 /// Column-major storage keeps every inner product on contiguous columns.
-/// `inv_diag` receives `1 / R[i][i]`: multiplying by it instead of dividing keeps
-/// the long division latency out of the dependent chain (measured: the
-/// divisions were the hottest instructions of a `large` solve). Returns `false`
-/// when a pivot is not positive.
-pub fn cholesky(h: &mut [f64], n: usize, inv_diag: &mut [f64]) -> bool {
-    let inv_diag = &mut inv_diag[..n];
-    for j in 0..n {
-        let (done, rest) = h.split_at_mut(j * n);
-        let col_j = &mut rest[..n];
+/// `inv_diag[at + i]` receives `1 / R[i][i]`: multiplying by it instead of
+/// dividing keeps the long division latency out of the dependent chain
+/// (measured: the divisions were the hottest instructions of a `large` solve).
+/// A right-looking form with rank-4 updates measured no faster on a 40 x 40
+/// block and 5% slower on 7 x 7. Returns `false` when a pivot is not positive.
+pub fn cholesky(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
+    let inv_diag = &mut inv_diag[b.at..b.at + b.size];
+    for j in 0..b.size {
+        let (done, rest) = h.split_at_mut(b.col(j));
+        let col_j = &mut rest[..=j];
         for i in 0..j {
             // R[i][j] = (H[i][j] - sum_{k<i} R[k][i] R[k][j]) / R[i][i]
-            let col_i = &done[i * n..i * n + n];
-            let v = col_j[i] - dot(&col_i[..i], &col_j[..i]);
+            let col_i = &done[b.col(i)..b.col(i) + i];
+            let v = col_j[i] - dot(col_i, &col_j[..i]);
             col_j[i] = v * inv_diag[i];
         }
         let pivot = col_j[j] - dot(&col_j[..j], &col_j[..j]);
@@ -63,19 +84,57 @@ pub fn cholesky(h: &mut [f64], n: usize, inv_diag: &mut [f64]) -> bool {
     true
 }
 
-/// Writes `J = R^{-1}` (upper triangular; `J = L^{-T}` for `L = R'`) for the
-/// upper-triangular `R` in `r`, given `inv_diag[k] = 1 / R[k][k]` (from
-/// [`cholesky`]).
-pub fn inverse_upper(r: &[f64], inv_diag: &[f64], j: &mut [f64], n: usize) {
-    j.fill(0.0);
-    for c in 0..n {
+/// Writes `J = R^{-1}` (upper triangular; `J = L^{-T}` for `L = R'`) into the
+/// block of `j`, for the upper-triangular `R` in the same block of `r`, given
+/// `inv_diag` from [`cholesky`]. The block of `j` must be zero.
+///
+/// Column by column: `J[c][c] = 1 / R[c][c]` and
+/// `J[..c, c] = -J[c][c] J[..c, ..c] R[..c, c]`, the product taken as a sum of
+/// the finished columns of `J`, four at a time over the rows they share
+/// (independent sums instead of back substitution's chain of dependent steps).
+pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
+    // Below 16 columns the sums are too short to pay for their set-up (7 x 7:
+    // 5% more instructions per cisst7 cycle).
+    if b.size < 16 {
+        return inverse_by_substitution(r, b, inv_diag, j);
+    }
+    for c in 0..b.size {
+        let base = b.col(c);
+        let (done, rest) = j.split_at_mut(base);
+        let out = &mut rest[..=c];
+        let rc = &r[base..base + c];
+        let col = |l: usize| &done[b.col(l)..=b.col(l) + l];
+        let mut l = 0;
+        while l + 4 <= c {
+            // Columns l..l+4 of J are nonzero in rows ..=l+t; rows ..=l are common.
+            let a = [rc[l], rc[l + 1], rc[l + 2], rc[l + 3]];
+            let x = [0, 1, 2, 3].map(|t| &col(l + t)[..=l]);
+            axpy4(a, x, &mut out[..=l]);
+            for t in 1..4 {
+                let tail = &col(l + t)[l + 1..];
+                axpy(a[t], tail, &mut out[l + 1..=l + t]);
+            }
+            l += 4;
+        }
+        for (l, &coef) in rc.iter().enumerate().skip(l) {
+            axpy(coef, col(l), &mut out[..=l]);
+        }
+        let d = inv_diag[b.at + c];
+        out[..c].iter_mut().for_each(|v| *v *= -d);
+        out[c] = d;
+    }
+}
+
+/// [`inverse_upper`] by back substitution, one column of `J` at a time.
+fn inverse_by_substitution(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
+    for c in 0..b.size {
         // Column c of R^{-1} solves R y = e_c; y vanishes below row c.
-        let y = &mut j[c * n..c * n + c + 1];
+        let y = &mut j[b.col(c)..=b.col(c) + c];
         y[c] = 1.0;
         for k in (0..=c).rev() {
-            let yk = y[k] * inv_diag[k];
+            let yk = y[k] * inv_diag[b.at + k];
             y[k] = yk;
-            let rk = &r[k * n..k * n + k];
+            let rk = &r[b.col(k)..b.col(k) + k];
             for (yi, ri) in y[..k].iter_mut().zip(rk) {
                 *yi -= yk * ri;
             }
@@ -180,13 +239,12 @@ pub fn gemv_cols(
     let mut c = cols.start;
     while c + 4 <= cols.end {
         let (a0, a1, a2, a3) = (coef[c], coef[c + 1], coef[c + 2], coef[c + 3]);
-        let block = &m[c * rows..(c + 4) * rows];
-        let (m0, rest) = block.split_at(rows);
-        let (m1, rest) = rest.split_at(rows);
-        let (m2, m3) = rest.split_at(rows);
-        for ((((o, x0), x1), x2), x3) in out.iter_mut().zip(m0).zip(m1).zip(m2).zip(m3) {
-            *o += (a0 * x0 + a1 * x1) + (a2 * x2 + a3 * x3);
-        }
+        let col = |k: usize| &m[k * rows..(k + 1) * rows];
+        axpy4(
+            [a0, a1, a2, a3],
+            [col(c), col(c + 1), col(c + 2), col(c + 3)],
+            out,
+        );
         c += 4;
     }
     for c in c..cols.end {
@@ -216,6 +274,18 @@ pub fn gemv_cols_set(
     gemv_cols(m, rows, first + 1..cols.end, coef, out);
 }
 
+/// `y += a[0] x[0] + a[1] x[1] + a[2] x[2] + a[3] x[3]`: `y` is loaded and stored
+/// once for four products.
+#[inline]
+pub fn axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
+    let [a0, a1, a2, a3] = a;
+    let n = y.len();
+    let [x0, x1, x2, x3] = x.map(|v| &v[..n]);
+    for ((((o, p0), p1), p2), p3) in y.iter_mut().zip(x0).zip(x1).zip(x2).zip(x3) {
+        *o += (a0 * p0 + a1 * p1) + (a2 * p2 + a3 * p3);
+    }
+}
+
 /// `y += alpha x`.
 #[inline]
 pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
@@ -228,12 +298,30 @@ pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
 mod tests {
     use super::*;
 
-    #[test]
-    fn inverse_factor_whitens_the_matrix() {
-        let n = 4;
-        let c: Vec<f64> = (0..5 * n).map(|k| ((k * 37 % 11) as f64) - 5.0).collect();
+    /// Factors the block-diagonal `H = diag(C1'C1, C2'C2) + 1e-3 I` block by
+    /// block and checks `J' H J = I` entry by entry, zero blocks included.
+    fn whitens(sizes: [usize; 2]) {
+        let n = sizes[0] + sizes[1];
+        let blocks = [
+            Block {
+                ld: n,
+                at: 0,
+                size: sizes[0],
+            },
+            Block {
+                ld: n,
+                at: sizes[0],
+                size: sizes[1],
+            },
+        ];
         let mut h = vec![0.0; n * n];
-        gram_into(&mut h, n, 0, &c, 5, n);
+        for (bi, b) in blocks.iter().enumerate() {
+            let m = b.size + 3 + bi;
+            let c: Vec<f64> = (0..m * b.size)
+                .map(|k| (((k + 5 * bi) * 37 % 11) as f64) - 5.0)
+                .collect();
+            gram_into(&mut h, n, b.at, &c, m, b.size);
+        }
         for i in 0..n {
             h[i * n + i] += 1e-3;
         }
@@ -244,10 +332,13 @@ mod tests {
             })
             .collect();
         let mut inv = vec![0.0; n];
-        assert!(cholesky(&mut h, n, &mut inv));
         let mut j = vec![0.0; n * n];
-        inverse_upper(&h, &inv, &mut j, n);
-        // J' H J = I
+        for b in blocks {
+            assert!(cholesky(&mut h, b, &mut inv));
+        }
+        for b in blocks {
+            inverse_upper(&h, b, &inv, &mut j);
+        }
         for a in 0..n {
             for b in 0..n {
                 let mut v = 0.0;
@@ -257,8 +348,30 @@ mod tests {
                     }
                 }
                 let want = if a == b { 1.0 } else { 0.0 };
-                assert!((v - want).abs() < 1e-9, "({a},{b}) = {v}");
+                assert!((v - want).abs() < 1e-9, "{sizes:?} ({a},{b}) = {v}");
             }
         }
+    }
+
+    #[test]
+    fn inverse_factor_whitens_a_small_matrix() {
+        whitens([4, 0]);
+    }
+
+    #[test]
+    fn inverse_factor_whitens_each_block_of_a_large_matrix() {
+        // 21 columns take the four-column sums with a remainder; 3 substitute.
+        whitens([21, 3]);
+    }
+
+    #[test]
+    fn cholesky_refuses_an_indefinite_block() {
+        let mut h = vec![1.0, 0.0, 2.0, 1.0];
+        let b = Block {
+            ld: 2,
+            at: 0,
+            size: 2,
+        };
+        assert!(!cholesky(&mut h, b, &mut [0.0; 2]));
     }
 }

@@ -2,7 +2,7 @@
 //! factors, the unconstrained minimiser and the rows in normalised `>=` form.
 
 use super::DenseSolver;
-use super::factor::{axpy, cholesky, dot, gram_into, inverse_upper};
+use super::factor::{Block, axpy, cholesky, dot, gram_into, inverse_upper};
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
 
@@ -19,10 +19,18 @@ impl DenseSolver {
         for i in 0..nv {
             self.h[i * nv + i] += lambda;
         }
-        if !cholesky(&mut self.h, nv, &mut self.inv_diag) {
-            return false;
+        // H = diag(Cx'Cx, Cs'Cs) + lambda I: joints and slacks factorise apart,
+        // and J starts block diagonal too.
+        let blocks = [(0, n), (n, ns)].map(|(at, size)| Block { ld: nv, at, size });
+        for b in blocks {
+            if !cholesky(&mut self.h, b, &mut self.inv_diag) {
+                return false;
+            }
         }
-        inverse_upper(&self.h, &self.inv_diag, &mut self.active.j, nv);
+        self.active.j.fill(0.0);
+        for b in blocks {
+            inverse_upper(&self.h, b, &self.inv_diag, &mut self.active.j);
+        }
 
         // z0 = H^{-1} C'd = J (J' C'd); C'd has no slack part.
         let (cx, d) = (t.cx.as_slice(), t.d.as_slice());

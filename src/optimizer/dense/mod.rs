@@ -20,8 +20,8 @@
 //!
 //! Equalities enter first and never leave. When the tableau's structure is that of
 //! the previous solve, the previous optimal working set is entered in one step
-//! (see `warm.rs`) and kept when it is dual feasible; it is also offered first to
-//! the selection of violated rows.
+//! (see `warm.rs`) and kept when it is dual feasible; while such warm starts keep
+//! succeeding, it is also offered first to the selection of violated rows.
 
 mod active_set;
 mod entry;
@@ -350,8 +350,10 @@ impl Backend for DenseSolver {
         }
         let warm = self.settings.warm_start && self.warm_generation == Some(t.generation());
         // Random, unrelated cycles rarely share a working set; after two misses in
-        // a row the direct warm start is only retried every 16th cycle, and the
-        // old set is then just offered first to `pick`.
+        // a row the direct warm start is only retried every 16th cycle. Offering
+        // the old rows first to `pick` also stops then: on unrelated cycles they
+        // are poor choices that must be dropped again (measured: 20% more
+        // working-set changes on `medium`, 10% on `large`).
         self.solves = self.solves.wrapping_add(1);
         if warm && (self.warm_misses < 2 || self.solves % 16 == 0) {
             let entered = self.warm_start();
@@ -362,10 +364,11 @@ impl Backend for DenseSolver {
                 self.warm_misses.saturating_add(1)
             };
         }
+        let offer = warm && self.warm_misses < 2;
         self.all_slacks();
         let mut polished = false;
         loop {
-            while let Some(k) = self.pick(warm) {
+            while let Some(k) = self.pick(offer) {
                 match self.enter(k, false, &mut iterations, cap) {
                     Entry::Added | Entry::Redundant => {}
                     Entry::Infeasible => return self.fail_infeasible(k, iterations, out),
