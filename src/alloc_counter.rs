@@ -1,7 +1,8 @@
 //! A counting global allocator, so that tests and `vfc bench` can prove that a
 //! control cycle allocates nothing.
 //!
-//! This is the crate's one use of `unsafe`: implementing [`GlobalAlloc`] is an
+//! One of the crate's two uses of `unsafe` (the other is the dense solver's
+//! 256-bit kernels, `optimizer/dense/simd.rs`): implementing [`GlobalAlloc`] is an
 //! unsafe trait by definition. Each method forwards unchanged to [`System`] and only
 //! bumps a per-thread counter, so it adds no invariant of its own.
 //!

@@ -13,7 +13,8 @@
 //! one Householder reflection of the null-space columns, dropping one a sequence
 //! of Givens rotations; both are `O(N^2)`, never a refactorisation.
 
-use super::factor::axpy;
+use super::factor::{axpy, axpy_long};
+use super::simd;
 
 /// The working set: members, their multipliers and the `J`, `R` factors.
 #[derive(Debug, Clone, Default)]
@@ -87,10 +88,13 @@ impl ActiveSet {
             let beta = null2 - mu * d0;
             if beta > 0.0 {
                 let tail = &mut self.j[q * n..];
-                axpy(-mu, &tail[..n], step);
+                axpy_long(-mu, &tail[..n], step);
+                let wide = simd::worth(n);
                 for (c, col) in tail.chunks_exact_mut(n).enumerate() {
                     let vc = if c == 0 { d0 - mu } else { d[q + c] };
-                    axpy(-vc / beta, step, col);
+                    if !(wide && simd::axpy(-vc / beta, step, col)) {
+                        axpy(-vc / beta, step, col);
+                    }
                 }
                 d[q] = mu;
                 d[q + 1..].fill(0.0);
@@ -157,8 +161,8 @@ impl ActiveSet {
             let col = &self.r[i * n..i * n + i];
             let v = out[i] * self.rinv[i];
             out[i] = v;
-            for (o, r) in out[..i].iter_mut().zip(col) {
-                *o -= v * r;
+            if !simd::axpy(-v, col, &mut out[..i]) {
+                axpy(-v, col, &mut out[..i]);
             }
         }
     }

@@ -2,7 +2,7 @@
 //! steps, with drops of rows whose multiplier reaches zero, and the certificate
 //! when no step exists.
 
-use super::factor::{axpy, dot, gemv_cols_set};
+use super::factor::{axpy_long as axpy, dot_long as dot, gemv_cols_set};
 use super::{DEGENERATE, DEPENDENT, DenseSolver, Entry};
 use crate::optimizer::status::Solution;
 

@@ -2,6 +2,8 @@
 //! damped normal matrix, its Cholesky factor and the inverse `J = R^{-1} = L^{-T}`
 //! that the dual active-set method starts from. None of them allocates.
 
+use super::simd;
+
 /// Writes the upper triangle of `H = C'C` for a column-major `m x k` block `c`
 /// into the square `N x N` matrix `h` at diagonal offset `at`.
 pub fn gram_into(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize, k: usize) {
@@ -109,7 +111,9 @@ pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
             // Columns l..l+4 of J are nonzero in rows ..=l+t; rows ..=l are common.
             let a = [rc[l], rc[l + 1], rc[l + 2], rc[l + 3]];
             let x = [0, 1, 2, 3].map(|t| &col(l + t)[..=l]);
-            axpy4(a, x, &mut out[..=l]);
+            if !simd::axpy4(a, x, &mut out[..=l]) {
+                axpy4(a, x, &mut out[..=l]);
+            }
             for t in 1..4 {
                 let tail = &col(l + t)[l + 1..];
                 axpy(a[t], tail, &mut out[l + 1..=l + t]);
@@ -168,6 +172,9 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// each load of `x` serves four products.
 #[inline]
 pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
+    if simd::gemv_t(j, n, x, out) {
+        return;
+    }
     let x = &x[..n];
     let mut blocks = out[..n].chunks_exact_mut(4);
     let mut c = 0;
@@ -195,6 +202,9 @@ pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
 /// The four dot products `cols[i]' x` of slices as long as `x`, four lanes each.
 #[inline]
 fn dot4(cols: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
+    if let Some(v) = simd::dot4(cols, x) {
+        return v;
+    }
     let n = x.len();
     let split = n - n % 4;
     let [c0, c1, c2, c3] = cols.map(|c| &c[..n]);
@@ -236,19 +246,21 @@ pub fn gemv_cols(
     out: &mut [f64],
 ) {
     let out = &mut out[..rows];
+    let wide = simd::worth(rows);
+    let col = |k: usize| &m[k * rows..(k + 1) * rows];
     let mut c = cols.start;
     while c + 4 <= cols.end {
-        let (a0, a1, a2, a3) = (coef[c], coef[c + 1], coef[c + 2], coef[c + 3]);
-        let col = |k: usize| &m[k * rows..(k + 1) * rows];
-        axpy4(
-            [a0, a1, a2, a3],
-            [col(c), col(c + 1), col(c + 2), col(c + 3)],
-            out,
-        );
+        let a = [coef[c], coef[c + 1], coef[c + 2], coef[c + 3]];
+        let x = [col(c), col(c + 1), col(c + 2), col(c + 3)];
+        if !(wide && simd::axpy4(a, x, out)) {
+            axpy4(a, x, out);
+        }
         c += 4;
     }
-    for c in c..cols.end {
-        axpy(coef[c], &m[c * rows..(c + 1) * rows], out);
+    for (k, &a) in coef[c..cols.end].iter().enumerate() {
+        if !(wide && simd::axpy(a, col(c + k), out)) {
+            axpy(a, col(c + k), out);
+        }
     }
 }
 
@@ -283,6 +295,22 @@ pub fn axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
     let [x0, x1, x2, x3] = x.map(|v| &v[..n]);
     for ((((o, p0), p1), p2), p3) in y.iter_mut().zip(x0).zip(x1).zip(x2).zip(x3) {
         *o += (a0 * p0 + a1 * p1) + (a2 * p2 + a3 * p3);
+    }
+}
+
+/// [`dot`] on vectors of `N` entries: the 256-bit kernel where the CPU has it
+/// and `N` is large. (The short kernels of the 7-joint problems skip even the
+/// test: it cost 3% of a cisst7-traj cycle spread over every call.)
+#[inline(always)]
+pub fn dot_long(a: &[f64], b: &[f64]) -> f64 {
+    simd::dot(a, b).unwrap_or_else(|| dot(a, b))
+}
+
+/// [`axpy`] on vectors of `N` entries, as [`dot_long`].
+#[inline(always)]
+pub fn axpy_long(alpha: f64, x: &[f64], y: &mut [f64]) {
+    if !simd::axpy(alpha, x, y) {
+        axpy(alpha, x, y);
     }
 }
 

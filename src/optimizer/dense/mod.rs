@@ -28,13 +28,14 @@ mod entry;
 mod factor;
 mod load;
 mod selection;
+mod simd;
 mod warm;
 
 use super::backend::Backend;
 use super::status::{Infeasibility, Row, Solution, Status};
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
-use factor::{dot, gemv_t};
+use factor::{dot_long, gemv_t};
 
 /// Options of the dense backend.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -192,7 +193,7 @@ impl DenseSolver {
             self.dims.variables(),
         );
         if k < md {
-            dot(&self.normals[k * nv..(k + 1) * nv], v)
+            dot_long(&self.normals[k * nv..(k + 1) * nv], v)
         } else if k < md + ns {
             v[n + k - md]
         } else {

@@ -1,0 +1,353 @@
+//! 256-bit fused multiply-add versions of the dense kernels, chosen at run time.
+//!
+//! The portable kernels in `factor.rs` compile to SSE2 (two lanes, a separate
+//! multiply and add). On a CPU with AVX2 and FMA these do four lanes in one
+//! instruction. Measured on `large` (46 variables), interleaved runs of the
+//! benchmark: `J'n` alone took the median from ~124 to ~118 us, all of them
+//! (`J'n`, the sweep, the step, the factor updates, the Gram matrix) to ~111 us,
+//! and a solve from 1.65 M to 1.20 M instructions. (Compiling the whole crate
+//! with AVX2 + FMA gained 4%: LLVM neither fuses nor vectorises these loops
+//! along their columns.)
+//!
+//! This is the crate's second use of `unsafe` (after the counting allocator):
+//! calling a `#[target_feature]` function and the `std::arch` loads it uses are
+//! unsafe by definition. Each entry point checks the CPU features and the slice
+//! lengths first, then touches only indices below those lengths.
+//!
+//! Every function returns `false` (or `None`), having done nothing, when the CPU
+//! lacks the features or the vectors are too short to gain; the caller then runs
+//! the portable kernel. Results differ from the portable kernels only by
+//! rounding (fused products, another summation order).
+#![allow(unsafe_code)]
+
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::*;
+
+/// Vectors shorter than this stay on the portable kernels (the 7-joint problems
+/// measured no gain).
+pub const MIN_LEN: usize = 16;
+
+/// Whether vectors of `n` entries go to the 256-bit kernels: long enough, and
+/// the CPU has them. Loops over many short calls test this once.
+#[inline(always)]
+pub fn worth(n: usize) -> bool {
+    n >= MIN_LEN && available()
+}
+
+/// Whether this CPU runs the 256-bit kernels (the answer is cached by `std`).
+#[inline]
+fn available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+// Each entry point is an inlined length test in front of an out-of-line call,
+// so that the short vectors of the 7-joint problems pay one compare and keep
+// their inlined portable kernels (with the test and call inlined whole, a
+// cisst7-traj cycle took 6% more instructions).
+
+/// `out = J' x` for a column-major `n x n` matrix `J`.
+#[inline(always)]
+pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) -> bool {
+    n >= MIN_LEN && wide_gemv_t(j, n, x, out)
+}
+
+#[inline(never)]
+fn wide_gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) -> bool {
+    if !available() {
+        return false;
+    }
+    let (j, x, out) = (&j[..n * n], &x[..n], &mut out[..n]);
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: AVX2 and FMA are present (checked above); the slices have exactly
+    // the lengths the kernel indexes.
+    unsafe {
+        gemv_t_avx2(j, n, x, out)
+    };
+    true
+}
+
+/// `cols[t]' x` for four columns at least as long as `x`.
+#[inline(always)]
+pub fn dot4(cols: [&[f64]; 4], x: &[f64]) -> Option<[f64; 4]> {
+    if x.len() < MIN_LEN {
+        return None;
+    }
+    wide_dot4(cols, x)
+}
+
+#[inline(never)]
+fn wide_dot4(cols: [&[f64]; 4], x: &[f64]) -> Option<[f64; 4]> {
+    if !available() {
+        return None;
+    }
+    let cols = cols.map(|c| &c[..x.len()]);
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: as in `gemv_t`; all five slices have the length of `x`.
+    return Some(unsafe { dot4_avx2(cols, x) });
+    #[cfg(not(target_arch = "x86_64"))]
+    None
+}
+
+/// `a'b` over the common length.
+#[inline(always)]
+pub fn dot(a: &[f64], b: &[f64]) -> Option<f64> {
+    if a.len().min(b.len()) < MIN_LEN {
+        return None;
+    }
+    wide_dot(a, b)
+}
+
+#[inline(never)]
+fn wide_dot(a: &[f64], b: &[f64]) -> Option<f64> {
+    if !available() {
+        return None;
+    }
+    let n = a.len().min(b.len());
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: as in `gemv_t`; both slices are cut to `n`.
+    return Some(unsafe { dot_avx2(&a[..n], &b[..n]) });
+    #[cfg(not(target_arch = "x86_64"))]
+    None
+}
+
+/// `y += alpha x` over the common length.
+#[inline(always)]
+pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) -> bool {
+    x.len().min(y.len()) >= MIN_LEN && wide_axpy(alpha, x, y)
+}
+
+#[inline(never)]
+fn wide_axpy(alpha: f64, x: &[f64], y: &mut [f64]) -> bool {
+    if !available() {
+        return false;
+    }
+    let n = x.len().min(y.len());
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: as in `gemv_t`; both slices are cut to `n`.
+    unsafe {
+        axpy_avx2(alpha, &x[..n], &mut y[..n])
+    };
+    true
+}
+
+/// `y += a[0] x[0] + ... + a[3] x[3]`; every `x[i]` at least as long as `y`.
+#[inline(always)]
+pub fn axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) -> bool {
+    y.len() >= MIN_LEN && wide_axpy4(a, x, y)
+}
+
+#[inline(never)]
+fn wide_axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) -> bool {
+    if !available() {
+        return false;
+    }
+    let x = x.map(|v| &v[..y.len()]);
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: as in `gemv_t`; all five slices have the length of `y`.
+    unsafe {
+        axpy4_avx2(a, x, y)
+    };
+    true
+}
+
+/// Sum of the four lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn hsum(v: __m256d) -> f64 {
+    let s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+    _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn gemv_t_avx2(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
+    let col = |c: usize| &j[c * n..(c + 1) * n];
+    let mut c = 0;
+    while c + 4 <= n {
+        // SAFETY: four columns of length n = x.len().
+        let sums = unsafe { dot4_avx2([col(c), col(c + 1), col(c + 2), col(c + 3)], x) };
+        out[c..c + 4].copy_from_slice(&sums);
+        c += 4;
+    }
+    for (k, o) in out[c..].iter_mut().enumerate() {
+        // SAFETY: both slices have length n.
+        *o = unsafe { dot_avx2(col(c + k), x) };
+    }
+}
+
+/// `cols[t]' x` for four columns as long as `x`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn dot4_avx2(cols: [&[f64]; 4], x: &[f64]) -> [f64; 4] {
+    let n = x.len();
+    let split = n - n % 4;
+    let xp = x.as_ptr();
+    let cp = cols.map(|c| c.as_ptr());
+    let mut acc = [_mm256_setzero_pd(); 4];
+    let mut r = 0;
+    while r < split {
+        // SAFETY: r + 4 <= split <= n, the length of x and of every column.
+        unsafe {
+            let xv = _mm256_loadu_pd(xp.add(r));
+            for (a, p) in acc.iter_mut().zip(cp) {
+                *a = _mm256_fmadd_pd(_mm256_loadu_pd(p.add(r)), xv, *a);
+            }
+        }
+        r += 4;
+    }
+    let mut out = [0.0; 4];
+    for ((o, a), col) in out.iter_mut().zip(acc).zip(cols) {
+        let tail: f64 = col[split..n]
+            .iter()
+            .zip(&x[split..])
+            .map(|(p, q)| p * q)
+            .sum();
+        *o = hsum(a) + tail;
+    }
+    out
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn dot_avx2(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len();
+    let split = n - n % 8;
+    let (ap, bp) = (a.as_ptr(), b.as_ptr());
+    let (mut s0, mut s1) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+    let mut r = 0;
+    while r < split {
+        // SAFETY: r + 8 <= split <= n = a.len() = b.len().
+        unsafe {
+            s0 = _mm256_fmadd_pd(_mm256_loadu_pd(ap.add(r)), _mm256_loadu_pd(bp.add(r)), s0);
+            s1 = _mm256_fmadd_pd(
+                _mm256_loadu_pd(ap.add(r + 4)),
+                _mm256_loadu_pd(bp.add(r + 4)),
+                s1,
+            );
+        }
+        r += 8;
+    }
+    let tail: f64 = a[split..].iter().zip(&b[split..]).map(|(p, q)| p * q).sum();
+    hsum(_mm256_add_pd(s0, s1)) + tail
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn axpy_avx2(alpha: f64, x: &[f64], y: &mut [f64]) {
+    let n = y.len();
+    let split = n - n % 4;
+    let av = _mm256_set1_pd(alpha);
+    let (xp, yp) = (x.as_ptr(), y.as_mut_ptr());
+    let mut r = 0;
+    while r < split {
+        // SAFETY: r + 4 <= split <= n = x.len() = y.len().
+        unsafe {
+            let v = _mm256_fmadd_pd(av, _mm256_loadu_pd(xp.add(r)), _mm256_loadu_pd(yp.add(r)));
+            _mm256_storeu_pd(yp.add(r), v);
+        }
+        r += 4;
+    }
+    for (yi, xi) in y[split..].iter_mut().zip(&x[split..]) {
+        *yi += alpha * xi;
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn axpy4_avx2(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
+    let n = y.len();
+    let split = n - n % 4;
+    let av = a.map(|v| _mm256_set1_pd(v));
+    let xp = x.map(|v| v.as_ptr());
+    let yp = y.as_mut_ptr();
+    let mut r = 0;
+    while r < split {
+        // SAFETY: r + 4 <= split <= n, the length of y and of every x[t].
+        unsafe {
+            let mut v = _mm256_loadu_pd(yp.add(r));
+            for t in 0..4 {
+                v = _mm256_fmadd_pd(av[t], _mm256_loadu_pd(xp[t].add(r)), v);
+            }
+            _mm256_storeu_pd(yp.add(r), v);
+        }
+        r += 4;
+    }
+    for (i, yi) in y.iter_mut().enumerate().skip(split) {
+        *yi += (a[0] * x[0][i] + a[1] * x[1][i]) + (a[2] * x[2][i] + a[3] * x[3][i]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn data(n: usize, seed: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| (((k + seed) * 7919 % 211) as f64) / 105.0 - 1.0)
+            .collect()
+    }
+
+    fn naive_dot(a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).map(|(p, q)| p * q).sum()
+    }
+
+    /// Every kernel agrees with the plain loop on lengths with every tail size,
+    /// or declines (on a CPU without AVX2 and FMA, and below `MIN_LEN`).
+    #[test]
+    fn kernels_match_plain_loops_or_decline() {
+        for n in [3, MIN_LEN - 1, MIN_LEN, 17, 18, 19, 23, 46] {
+            let (a, b) = (data(n, 1), data(n, 2));
+            match dot(&a, &b) {
+                Some(v) => assert!((v - naive_dot(&a, &b)).abs() < 1e-12, "dot {n}"),
+                None => assert!(n < MIN_LEN || !available()),
+            }
+            let mut y = data(n, 3);
+            let mut want = y.clone();
+            want.iter_mut().zip(&a).for_each(|(w, x)| *w += 0.7 * x);
+            if axpy(0.7, &a, &mut y) {
+                assert!(y.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12));
+            }
+            let cols = [data(n, 4), data(n, 5), data(n, 6), data(n, 7)];
+            let refs = [&cols[0][..], &cols[1], &cols[2], &cols[3]];
+            let coef = [0.5, -1.5, 2.0, 0.25];
+            let mut y = data(n, 8);
+            let mut want = y.clone();
+            for (c, col) in coef.iter().zip(&cols) {
+                want.iter_mut().zip(col).for_each(|(w, x)| *w += c * x);
+            }
+            if axpy4(coef, refs, &mut y) {
+                assert!(y.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12));
+            }
+            if let Some(v) = dot4(refs, &b) {
+                for (t, col) in cols.iter().enumerate() {
+                    assert!((v[t] - naive_dot(col, &b)).abs() < 1e-12, "dot4 {n}");
+                }
+            }
+            let j = data(n * n, 9);
+            let mut out = vec![0.0; n];
+            if gemv_t(&j, n, &b, &mut out) {
+                for (c, o) in out.iter().enumerate() {
+                    let want = naive_dot(&j[c * n..(c + 1) * n], &b);
+                    assert!((o - want).abs() < 1e-12, "gemv_t {n} column {c}");
+                }
+            } else {
+                assert!(n < MIN_LEN || !available());
+            }
+        }
+    }
+
+    #[test]
+    fn this_machine_runs_the_wide_kernels_on_long_vectors() {
+        // Where the features exist, the long-vector paths must be the ones taken.
+        if available() {
+            assert!(dot(&[1.0; MIN_LEN], &[2.0; MIN_LEN]) == Some(2.0 * MIN_LEN as f64));
+        }
+    }
+}
