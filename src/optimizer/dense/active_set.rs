@@ -13,7 +13,7 @@
 //! one Householder reflection of the null-space columns, dropping one a sequence
 //! of Givens rotations; both are `O(N^2)`, never a refactorisation.
 
-use super::factor::{axpy, axpy_long};
+use super::factor::{axpy, axpy_if};
 use super::simd;
 
 /// The working set: members, their multipliers and the `J`, `R` factors.
@@ -33,6 +33,8 @@ pub struct ActiveSet {
     pub sign: Vec<f64>,
     /// `1 / R[i][i]`, so that back substitution multiplies instead of dividing.
     rinv: Vec<f64>,
+    /// Whether `dim` is large enough for the 256-bit kernels on this CPU.
+    wide: bool,
 }
 
 impl ActiveSet {
@@ -46,6 +48,7 @@ impl ActiveSet {
             u: Vec::with_capacity(dim),
             sign: Vec::with_capacity(dim),
             rinv: vec![0.0; dim],
+            wide: simd::worth(dim),
         }
     }
 
@@ -88,12 +91,16 @@ impl ActiveSet {
             let beta = null2 - mu * d0;
             if beta > 0.0 {
                 let tail = &mut self.j[q * n..];
-                axpy_long(-mu, &tail[..n], step);
-                let wide = simd::worth(n);
-                for (c, col) in tail.chunks_exact_mut(n).enumerate() {
-                    let vc = if c == 0 { d0 - mu } else { d[q + c] };
-                    if !(wide && simd::axpy(-vc / beta, step, col)) {
-                        axpy(-vc / beta, step, col);
+                axpy_if(self.wide, -mu, &tail[..n], step);
+                // d[q..] turns into the update's coefficients -v / beta; it is
+                // overwritten just below.
+                d[q] = d0 - mu;
+                let inv_beta = 1.0 / beta;
+                let coef = &mut d[q..];
+                coef.iter_mut().for_each(|v| *v *= -inv_beta);
+                if !(self.wide && simd::rank_one(tail, step, coef)) {
+                    for (col, &a) in tail.chunks_exact_mut(n).zip(coef.iter()) {
+                        axpy(a, step, col);
                     }
                 }
                 d[q] = mu;
@@ -161,8 +168,10 @@ impl ActiveSet {
             let col = &self.r[i * n..i * n + i];
             let v = out[i] * self.rinv[i];
             out[i] = v;
-            if !simd::axpy(-v, col, &mut out[..i]) {
-                axpy(-v, col, &mut out[..i]);
+            if !(self.wide && simd::axpy(-v, col, &mut out[..i])) {
+                for (o, r) in out[..i].iter_mut().zip(col) {
+                    *o -= v * r;
+                }
             }
         }
     }

@@ -2,7 +2,7 @@
 //! steps, with drops of rows whose multiplier reaches zero, and the certificate
 //! when no step exists.
 
-use super::factor::{axpy_long as axpy, dot_long as dot, gemv_cols_set};
+use super::factor::{axpy_if, dot_if, gemv_cols_set};
 use super::{DEGENERATE, DEPENDENT, DenseSolver, Entry};
 use crate::optimizer::status::Solution;
 
@@ -33,8 +33,8 @@ impl DenseSolver {
             if fresh {
                 self.load_d(k, sign);
                 // Primal step direction z = J_2 d_2 and its length along n_k.
-                full2 = dot(&self.d, &self.d);
-                null2 = dot(&self.d[q..], &self.d[q..]);
+                full2 = dot_if(self.wide, &self.d, &self.d);
+                null2 = dot_if(self.wide, &self.d[q..], &self.d[q..]);
                 gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
                 fresh = false;
             }
@@ -79,8 +79,8 @@ impl DenseSolver {
             }
             up += t;
             if !dependent {
-                axpy(t, &self.step, &mut self.z);
-                self.moved += t * dot(&self.step, &self.step).sqrt();
+                axpy_if(self.wide, t, &self.step, &mut self.z);
+                self.moved += t * dot_if(self.wide, &self.step, &self.step).sqrt();
                 slack += t * null2;
             }
             if t2 <= t1 {
@@ -100,7 +100,12 @@ impl DenseSolver {
             let c = q - 1;
             let dc = self.d[c];
             null2 += dc * dc;
-            axpy(dc, &self.active.j[c * nv..(c + 1) * nv], &mut self.step);
+            axpy_if(
+                self.wide,
+                dc,
+                &self.active.j[c * nv..(c + 1) * nv],
+                &mut self.step,
+            );
         }
     }
 

@@ -245,22 +245,23 @@ pub fn gemv_cols(
     coef: &[f64],
     out: &mut [f64],
 ) {
+    if simd::gemv_cols(m, rows, cols.clone(), coef, out) {
+        return;
+    }
     let out = &mut out[..rows];
-    let wide = simd::worth(rows);
-    let col = |k: usize| &m[k * rows..(k + 1) * rows];
     let mut c = cols.start;
     while c + 4 <= cols.end {
-        let a = [coef[c], coef[c + 1], coef[c + 2], coef[c + 3]];
-        let x = [col(c), col(c + 1), col(c + 2), col(c + 3)];
-        if !(wide && simd::axpy4(a, x, out)) {
-            axpy4(a, x, out);
-        }
+        let (a0, a1, a2, a3) = (coef[c], coef[c + 1], coef[c + 2], coef[c + 3]);
+        let col = |k: usize| &m[k * rows..(k + 1) * rows];
+        axpy4(
+            [a0, a1, a2, a3],
+            [col(c), col(c + 1), col(c + 2), col(c + 3)],
+            out,
+        );
         c += 4;
     }
-    for (k, &a) in coef[c..cols.end].iter().enumerate() {
-        if !(wide && simd::axpy(a, col(c + k), out)) {
-            axpy(a, col(c + k), out);
-        }
+    for c in c..cols.end {
+        axpy(coef[c], &m[c * rows..(c + 1) * rows], out);
     }
 }
 
@@ -298,18 +299,22 @@ pub fn axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
     }
 }
 
-/// [`dot`] on vectors of `N` entries: the 256-bit kernel where the CPU has it
-/// and `N` is large. (The short kernels of the 7-joint problems skip even the
-/// test: it cost 3% of a cisst7-traj cycle spread over every call.)
+/// [`dot`], on the 256-bit kernel when `wide` (set once per problem size, see
+/// `simd::worth`) and the vectors are long enough. The flag keeps the 7-joint
+/// problems on exactly the portable code: with a length test at every call they
+/// took 2% more instructions and 3% more time per cisst7-traj cycle.
 #[inline(always)]
-pub fn dot_long(a: &[f64], b: &[f64]) -> f64 {
-    simd::dot(a, b).unwrap_or_else(|| dot(a, b))
+pub fn dot_if(wide: bool, a: &[f64], b: &[f64]) -> f64 {
+    if wide && let Some(v) = simd::dot(a, b) {
+        return v;
+    }
+    dot(a, b)
 }
 
-/// [`axpy`] on vectors of `N` entries, as [`dot_long`].
+/// [`axpy`], on the 256-bit kernel as [`dot_if`].
 #[inline(always)]
-pub fn axpy_long(alpha: f64, x: &[f64], y: &mut [f64]) {
-    if !simd::axpy(alpha, x, y) {
+pub fn axpy_if(wide: bool, alpha: f64, x: &[f64], y: &mut [f64]) {
+    if !(wide && simd::axpy(alpha, x, y)) {
         axpy(alpha, x, y);
     }
 }

@@ -157,6 +157,75 @@ fn wide_axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) -> bool {
     true
 }
 
+/// `out += sum_{c in cols} coef[c] m[:, c]` for a column-major `rows`-row `m`.
+#[inline(always)]
+pub fn gemv_cols(
+    m: &[f64],
+    rows: usize,
+    cols: std::ops::Range<usize>,
+    coef: &[f64],
+    out: &mut [f64],
+) -> bool {
+    rows >= MIN_LEN && wide_gemv_cols(m, rows, cols, coef, out)
+}
+
+#[inline(never)]
+fn wide_gemv_cols(
+    m: &[f64],
+    rows: usize,
+    cols: std::ops::Range<usize>,
+    coef: &[f64],
+    out: &mut [f64],
+) -> bool {
+    if !available() {
+        return false;
+    }
+    let out = &mut out[..rows];
+    let col = |k: usize| &m[k * rows..(k + 1) * rows];
+    let mut c = cols.start;
+    while c + 4 <= cols.end {
+        let a = [coef[c], coef[c + 1], coef[c + 2], coef[c + 3]];
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as in `gemv_t`; every column and `out` have `rows` entries.
+        unsafe {
+            axpy4_avx2(a, [col(c), col(c + 1), col(c + 2), col(c + 3)], out)
+        };
+        c += 4;
+    }
+    for (k, &a) in coef[c..cols.end].iter().enumerate() {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        unsafe {
+            axpy_avx2(a, col(c + k), out)
+        };
+    }
+    true
+}
+
+/// `cols[:, c] += coef[c] w` for every column `c` of the column-major
+/// `w.len() x coef.len()` matrix `cols`: the rank-one (Householder) update of a
+/// working-set change.
+#[inline(always)]
+pub fn rank_one(cols: &mut [f64], w: &[f64], coef: &[f64]) -> bool {
+    w.len() >= MIN_LEN && wide_rank_one(cols, w, coef)
+}
+
+#[inline(never)]
+fn wide_rank_one(cols: &mut [f64], w: &[f64], coef: &[f64]) -> bool {
+    if !available() {
+        return false;
+    }
+    let cols = &mut cols[..w.len() * coef.len()];
+    for (col, &a) in cols.chunks_exact_mut(w.len()).zip(coef) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as in `gemv_t`; every column has the length of `w`.
+        unsafe {
+            axpy_avx2(a, w, col)
+        };
+    }
+    true
+}
+
 /// Sum of the four lanes.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
@@ -329,6 +398,27 @@ mod tests {
                 for (t, col) in cols.iter().enumerate() {
                     assert!((v[t] - naive_dot(col, &b)).abs() < 1e-12, "dot4 {n}");
                 }
+            }
+            // gemv_cols over columns 1..6 (one block of four, one left over).
+            let m = data(n * 7, 10);
+            let z = data(7, 11);
+            let mut y = data(n, 12);
+            let mut want = y.clone();
+            for c in 1..7 {
+                want.iter_mut()
+                    .zip(&m[c * n..(c + 1) * n])
+                    .for_each(|(w, x)| *w += z[c] * x);
+            }
+            if gemv_cols(&m, n, 1..7, &z, &mut y) {
+                assert!(y.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12));
+            }
+            let mut cols = data(n * 3, 13);
+            let mut want = cols.clone();
+            for (c, w) in want.chunks_exact_mut(n).enumerate() {
+                w.iter_mut().zip(&a).for_each(|(w, x)| *w += coef[c] * x);
+            }
+            if rank_one(&mut cols, &a, &coef[..3]) {
+                assert!(cols.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12));
             }
             let j = data(n * n, 9);
             let mut out = vec![0.0; n];
