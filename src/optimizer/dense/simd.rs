@@ -323,8 +323,20 @@ unsafe fn axpy_avx2(alpha: f64, x: &[f64], y: &mut [f64]) {
         }
         r += 4;
     }
-    for (yi, xi) in y[split..].iter_mut().zip(&x[split..]) {
-        *yi += alpha * xi;
+    // The last 0-3 entries one at a time, through intrinsics: left to itself
+    // LLVM writes them with a masked store, which a following load of the same
+    // entries (the next back-substitution step) cannot take from the store
+    // buffer; that stall was 40% of this kernel's time on `large`.
+    for r in split..n {
+        // SAFETY: r < n = x.len() = y.len().
+        unsafe {
+            let v = _mm_fmadd_sd(
+                _mm_set_sd(alpha),
+                _mm_load_sd(xp.add(r)),
+                _mm_load_sd(yp.add(r)),
+            );
+            _mm_store_sd(yp.add(r), v);
+        }
     }
 }
 
@@ -348,8 +360,16 @@ unsafe fn axpy4_avx2(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
         }
         r += 4;
     }
-    for (i, yi) in y.iter_mut().enumerate().skip(split) {
-        *yi += (a[0] * x[0][i] + a[1] * x[1][i]) + (a[2] * x[2][i] + a[3] * x[3][i]);
+    // One at a time, as in `axpy_avx2` (no masked store).
+    for r in split..n {
+        // SAFETY: r < n, the length of y and of every x[t].
+        unsafe {
+            let mut v = _mm_load_sd(yp.add(r));
+            for t in 0..4 {
+                v = _mm_fmadd_sd(_mm_set_sd(a[t]), _mm_load_sd(xp[t].add(r)), v);
+            }
+            _mm_store_sd(yp.add(r), v);
+        }
     }
 }
 
