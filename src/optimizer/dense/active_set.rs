@@ -147,7 +147,11 @@ impl ActiveSet {
                 self.r[col * n + c] = cs * x + sn * y;
                 self.r[col * n + c + 1] = -sn * x + cs * y;
             }
-            rotate_columns(&mut self.j, n, c, c + 1, cs, sn);
+            let (left, right) = self.j.split_at_mut((c + 1) * n);
+            let (ja, jb) = (&mut left[c * n..], &mut right[..n]);
+            if !(self.wide && simd::rotate(ja, jb, cs, sn)) {
+                rotate(ja, jb, cs, sn);
+            }
             let (x, y) = (d[c], d[c + 1]);
             d[c] = cs * x + sn * y;
             d[c + 1] = -sn * x + cs * y;
@@ -177,14 +181,11 @@ impl ActiveSet {
     }
 }
 
-/// `J[:, a], J[:, b] <- c J[:, a] + s J[:, b], -s J[:, a] + c J[:, b]`.
+/// `x, y <- c x + s y, -s x + c y`, entry by entry (a Givens rotation of two
+/// columns of `J`).
 #[inline]
-fn rotate_columns(j: &mut [f64], n: usize, a: usize, b: usize, c: f64, s: f64) {
-    debug_assert!(a < b);
-    let (left, right) = j.split_at_mut(b * n);
-    let ca = &mut left[a * n..(a + 1) * n];
-    let cb = &mut right[..n];
-    for (x, y) in ca.iter_mut().zip(cb.iter_mut()) {
+fn rotate(xs: &mut [f64], ys: &mut [f64], c: f64, s: f64) {
+    for (x, y) in xs.iter_mut().zip(ys.iter_mut()) {
         let (p, q) = (*x, *y);
         *x = c * p + s * q;
         *y = -s * p + c * q;

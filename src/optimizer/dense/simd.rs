@@ -9,6 +9,13 @@
 //! with AVX2 + FMA gained 4%: LLVM neither fuses nor vectorises these loops
 //! along their columns.)
 //!
+//! Store widths matter as much as the arithmetic: a 256-bit load of entries that
+//! were just written by narrower or masked stores cannot be served from the
+//! store buffer and waits for them. Every kernel here therefore writes whole
+//! 256-bit lanes plus single entries for the last 0-3 (never LLVM's masked
+//! tail), and the Givens rotations of a drop have a wide version too, since the
+//! next `J'n` reads the rotated columns at once: ~111 -> ~102 us.
+//!
 //! This is the crate's second use of `unsafe` (after the counting allocator):
 //! calling a `#[target_feature]` function and the `std::arch` loads it uses are
 //! unsafe by definition. Each entry point checks the CPU features and the slice
@@ -226,6 +233,28 @@ fn wide_rank_one(cols: &mut [f64], w: &[f64], coef: &[f64]) -> bool {
     true
 }
 
+/// `x, y <- c x + s y, -s x + c y` over the common length (a Givens rotation).
+/// Written with the same store widths as the other kernels, so that the next
+/// `J'n` reads the rotated columns straight from the store buffer.
+#[inline(always)]
+pub fn rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) -> bool {
+    x.len().min(y.len()) >= MIN_LEN && wide_rotate(x, y, c, s)
+}
+
+#[inline(never)]
+fn wide_rotate(x: &mut [f64], y: &mut [f64], c: f64, s: f64) -> bool {
+    if !available() {
+        return false;
+    }
+    let n = x.len().min(y.len());
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: as in `gemv_t`; both slices are cut to `n`.
+    unsafe {
+        rotate_avx2(&mut x[..n], &mut y[..n], c, s)
+    };
+    true
+}
+
 /// Sum of the four lanes.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
@@ -342,6 +371,34 @@ unsafe fn axpy_avx2(alpha: f64, x: &[f64], y: &mut [f64]) {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
+unsafe fn rotate_avx2(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
+    let n = x.len();
+    let split = n - n % 4;
+    let (cv, sv) = (_mm256_set1_pd(c), _mm256_set1_pd(s));
+    let (xp, yp) = (x.as_mut_ptr(), y.as_mut_ptr());
+    let mut r = 0;
+    while r < split {
+        // SAFETY: r + 4 <= split <= n = x.len() = y.len().
+        unsafe {
+            let (p, q) = (_mm256_loadu_pd(xp.add(r)), _mm256_loadu_pd(yp.add(r)));
+            _mm256_storeu_pd(xp.add(r), _mm256_fmadd_pd(cv, p, _mm256_mul_pd(sv, q)));
+            _mm256_storeu_pd(yp.add(r), _mm256_fmsub_pd(cv, q, _mm256_mul_pd(sv, p)));
+        }
+        r += 4;
+    }
+    for r in split..n {
+        // SAFETY: r < n.
+        unsafe {
+            let (p, q) = (_mm_load_sd(xp.add(r)), _mm_load_sd(yp.add(r)));
+            let (cs, ss) = (_mm_set_sd(c), _mm_set_sd(s));
+            _mm_store_sd(xp.add(r), _mm_fmadd_sd(cs, p, _mm_mul_sd(ss, q)));
+            _mm_store_sd(yp.add(r), _mm_fmsub_sd(cs, q, _mm_mul_sd(ss, p)));
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn axpy4_avx2(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
     let n = y.len();
     let split = n - n % 4;
@@ -439,6 +496,21 @@ mod tests {
             }
             if rank_one(&mut cols, &a, &coef[..3]) {
                 assert!(cols.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12));
+            }
+            let (mut x, mut y) = (data(n, 14), data(n, 15));
+            let (c, sn) = (0.6, 0.8);
+            let want: Vec<(f64, f64)> = x
+                .iter()
+                .zip(&y)
+                .map(|(p, q)| (c * p + sn * q, -sn * p + c * q))
+                .collect();
+            if rotate(&mut x, &mut y, c, sn) {
+                for ((p, q), (wp, wq)) in x.iter().zip(&y).zip(&want) {
+                    assert!(
+                        (p - wp).abs() < 1e-12 && (q - wq).abs() < 1e-12,
+                        "rotate {n}"
+                    );
+                }
             }
             let j = data(n * n, 9);
             let mut out = vec![0.0; n];
