@@ -111,9 +111,7 @@ pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
             // Columns l..l+4 of J are nonzero in rows ..=l+t; rows ..=l are common.
             let a = [rc[l], rc[l + 1], rc[l + 2], rc[l + 3]];
             let x = [0, 1, 2, 3].map(|t| &col(l + t)[..=l]);
-            if !simd::axpy4(a, x, &mut out[..=l]) {
-                axpy4(a, x, &mut out[..=l]);
-            }
+            axpy4(a, x, &mut out[..=l]);
             for t in 1..4 {
                 let tail = &col(l + t)[l + 1..];
                 axpy(a[t], tail, &mut out[l + 1..=l + t]);
