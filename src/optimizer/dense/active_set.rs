@@ -33,8 +33,9 @@ pub struct ActiveSet {
     pub sign: Vec<f64>,
     /// `1 / R[i][i]`, so that back substitution multiplies instead of dividing.
     rinv: Vec<f64>,
-    /// Whether `dim` is large enough for the 256-bit kernels on this CPU.
-    wide: bool,
+    /// Whether `dim` is large enough for the 256-bit kernels on this CPU (the
+    /// whole solver follows this choice).
+    pub wide: bool,
 }
 
 impl ActiveSet {

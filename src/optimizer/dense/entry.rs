@@ -33,8 +33,8 @@ impl DenseSolver {
             if fresh {
                 self.load_d(k, sign);
                 // Primal step direction z = J_2 d_2 and its length along n_k.
-                full2 = dot_if(self.wide, &self.d, &self.d);
-                null2 = dot_if(self.wide, &self.d[q..], &self.d[q..]);
+                full2 = dot_if(self.active.wide, &self.d, &self.d);
+                null2 = dot_if(self.active.wide, &self.d[q..], &self.d[q..]);
                 gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
                 fresh = false;
             }
@@ -79,8 +79,8 @@ impl DenseSolver {
             }
             up += t;
             if !dependent {
-                axpy_if(self.wide, t, &self.step, &mut self.z);
-                self.moved += t * dot_if(self.wide, &self.step, &self.step).sqrt();
+                axpy_if(self.active.wide, t, &self.step, &mut self.z);
+                self.moved += t * dot_if(self.active.wide, &self.step, &self.step).sqrt();
                 slack += t * null2;
             }
             if t2 <= t1 {
@@ -101,7 +101,7 @@ impl DenseSolver {
             let dc = self.d[c];
             null2 += dc * dc;
             axpy_if(
-                self.wide,
+                self.active.wide,
                 dc,
                 &self.active.j[c * nv..(c + 1) * nv],
                 &mut self.step,

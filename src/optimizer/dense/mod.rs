@@ -110,8 +110,6 @@ pub struct DenseSolver {
     /// Consecutive cycles whose previous working set was not dual feasible.
     warm_misses: u32,
     solves: u64,
-    /// Whether the problem is large enough for the 256-bit kernels on this CPU.
-    wide: bool,
     /// The iterate `z`, the unconstrained minimiser `z0`, the step, `J' n`,
     /// `R^{-1} J_1' n`, and `J` as it was before a warm start was tried.
     z: Vec<f64>,
@@ -195,7 +193,7 @@ impl DenseSolver {
             self.dims.variables(),
         );
         if k < md {
-            dot_if(self.wide, &self.normals[k * nv..(k + 1) * nv], v)
+            dot_if(self.active.wide, &self.normals[k * nv..(k + 1) * nv], v)
         } else if k < md + ns {
             v[n + k - md]
         } else {
@@ -283,7 +281,6 @@ impl Backend for DenseSolver {
         }
         self.dims = dims;
         let nv = dims.variables();
-        self.wide = simd::worth(nv);
         let rows = self.rows();
         self.h = vec![0.0; nv * nv];
         self.inv_diag = vec![0.0; nv];
