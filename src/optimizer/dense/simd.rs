@@ -3,7 +3,7 @@
 //! The portable kernels in `factor.rs` compile to SSE2 (two lanes, a separate
 //! multiply and add). On a CPU with AVX2 and FMA these do four lanes in one
 //! instruction. Measured on `large` (46 variables), interleaved runs of the
-//! benchmark: `J'n` alone took the median from ~124 to ~118 us, all of them
+//! benchmark: `J'n` alone took the median from ~127 to ~120 us, all of them
 //! (`J'n`, the sweep, the step, the factor updates, the Gram matrix) to ~111 us,
 //! and a solve from 1.65 M to 1.20 M instructions. (Compiling the whole crate
 //! with AVX2 + FMA gained 4%: LLVM neither fuses nor vectorises these loops
