@@ -76,6 +76,33 @@ fn warm_start_gives_the_cold_answer_on_unrelated_cycles() {
 }
 
 #[test]
+fn warm_start_survives_rows_that_became_dependent() {
+    // Both bounds bind in the first cycle; in the second the second row turns into
+    // a copy of the first, so the previous working set is no longer independent.
+    let cycle = |second: &[f64]| {
+        common::tableau(common::Blocks {
+            n: 2,
+            cx: &[&[1.0, 0.0], &[0.0, 1.0]],
+            d: &[3.0, 3.0],
+            ax: &[&[1.0, 0.0], second],
+            b: &[1.0, 1.0],
+            ..Default::default()
+        })
+    };
+    let mut warm = optimizer(2, DenseSettings::default());
+    warm.load(&cycle(&[0.0, 1.0])).unwrap();
+    let first = warm.solve().clone();
+    assert!((first.x[0] - 1.0).abs() < 1e-6 && (first.x[1] - 1.0).abs() < 1e-6);
+    warm.load(&cycle(&[1.0, 0.0])).unwrap();
+    let second = warm.solve().clone();
+    let cold = common::solve(&cycle(&[1.0, 0.0]), vfc::optimizer::BackendKind::Dense);
+    assert!(second.status.is_optimal(), "{:?}", second.status);
+    assert!((second.x[0] - 1.0).abs() < 1e-6, "{}", second.x);
+    assert!((second.x[1] - 3.0).abs() < 1e-5, "{}", second.x);
+    assert!((&second.x - &cold.x).amax() < 1e-9);
+}
+
+#[test]
 fn iteration_cap_holds_still() {
     let t = common::random_feasible(
         common::Shape {

@@ -15,6 +15,7 @@ impl DenseSolver {
         iterations: &mut usize,
         cap: usize,
     ) -> Entry {
+        self.ensure_factors();
         let nv = self.dims.variables();
         let mut slack = self.normal_dot(k) - self.rhs[k];
         let sign = if equality && slack > 0.0 { -1.0 } else { 1.0 };

@@ -127,6 +127,28 @@ pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
     }
 }
 
+/// `x <- R^{-T} x` on the block's entries of `x`, for the upper-triangular `R` of
+/// [`cholesky`] (forward substitution with `L = R'`, one dot per row on `R`'s
+/// contiguous columns).
+pub fn solve_upper_t(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
+    let x = &mut x[b.at..b.at + b.size];
+    for i in 0..b.size {
+        let col = &r[b.col(i)..b.col(i) + i];
+        x[i] = (x[i] - dot(col, &x[..i])) * inv_diag[b.at + i];
+    }
+}
+
+/// `x <- R^{-1} x` on the block's entries of `x` (back substitution, one axpy
+/// per column of `R`).
+pub fn solve_upper(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
+    let x = &mut x[b.at..b.at + b.size];
+    for i in (0..b.size).rev() {
+        let v = x[i] * inv_diag[b.at + i];
+        x[i] = v;
+        axpy(-v, &r[b.col(i)..b.col(i) + i], &mut x[..i]);
+    }
+}
+
 /// [`inverse_upper`] by back substitution, one column of `J` at a time.
 fn inverse_by_substitution(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
     for c in 0..b.size {
@@ -393,6 +415,43 @@ mod tests {
     fn inverse_factor_whitens_each_block_of_a_large_matrix() {
         // 21 columns take the four-column sums with a remainder; 3 substitute.
         whitens([21, 3]);
+    }
+
+    #[test]
+    fn triangular_solves_invert_the_factor_and_its_transpose() {
+        // H = C'C + I on a 5-column block placed at 2 in a 9 x 9 matrix.
+        let (ld, at, size) = (9, 2, 5);
+        let b = Block { ld, at, size };
+        let c: Vec<f64> = (0..6 * size).map(|k| ((k * 7 % 13) as f64) - 6.0).collect();
+        let mut h = vec![0.0; ld * ld];
+        gram_into(&mut h, ld, at, &c, 6, size);
+        for i in at..at + size {
+            h[i * ld + i] += 1.0;
+        }
+        let mut inv = vec![0.0; ld];
+        assert!(cholesky(&mut h, b, &mut inv));
+        let r = |i: usize, j: usize| {
+            if i <= j {
+                h[(at + j) * ld + at + i]
+            } else {
+                0.0
+            }
+        };
+        let want: Vec<f64> = (0..ld).map(|i| i as f64 - 3.5).collect();
+        // R x = want and R' y = want, checked by multiplying back.
+        let (mut x, mut y) = (want.clone(), want.clone());
+        solve_upper(&h, b, &inv, &mut x);
+        solve_upper_t(&h, b, &inv, &mut y);
+        for i in 0..size {
+            let rx: f64 = (0..size).map(|j| r(i, j) * x[at + j]).sum();
+            let rty: f64 = (0..size).map(|j| r(j, i) * y[at + j]).sum();
+            assert!((rx - want[at + i]).abs() < 1e-9, "R x row {i}: {rx}");
+            assert!((rty - want[at + i]).abs() < 1e-9, "R'y row {i}: {rty}");
+        }
+        // Entries outside the block are left alone.
+        for i in (0..at).chain(at + size..ld) {
+            assert_eq!((x[i], y[i]), (want[i], want[i]));
+        }
     }
 
     #[test]

@@ -1,13 +1,14 @@
 //! Loading a tableau into the dense workspace: the damped normal matrix and its
-//! factors, the unconstrained minimiser and the rows in normalised `>=` form.
+//! factor, the unconstrained minimiser and the rows in normalised `>=` form.
 
 use super::DenseSolver;
-use super::factor::{Block, axpy, cholesky, dot, gram_into, inverse_upper};
+use super::factor::{Block, cholesky, dot, gram_into, inverse_upper, solve_upper, solve_upper_t};
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
 
 impl DenseSolver {
-    /// Builds `H`, `J = L^{-T}`, the unconstrained minimum and the normalised rows.
+    /// Builds `H` and its factor, the unconstrained minimum and the normalised
+    /// rows (`J` follows on demand, [`factor_j`](Self::factor_j)).
     /// Returns `false` if the Cholesky factorisation fails.
     pub(super) fn load(&mut self, t: &Tableau) -> bool {
         let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
@@ -19,34 +20,24 @@ impl DenseSolver {
         for i in 0..nv {
             self.h[i * nv + i] += lambda;
         }
-        // H = diag(Cx'Cx, Cs'Cs) + lambda I: joints and slacks factorise apart,
-        // and J starts block diagonal too.
-        let blocks = [(0, n), (n, ns)].map(|(at, size)| Block { ld: nv, at, size });
-        for b in blocks {
+        // H = diag(Cx'Cx, Cs'Cs) + lambda I: joints and slacks factorise apart.
+        for b in self.blocks() {
             if !cholesky(&mut self.h, b, &mut self.inv_diag) {
                 return false;
             }
         }
-        self.active.j.fill(0.0);
-        for b in blocks {
-            inverse_upper(&self.h, b, &self.inv_diag, &mut self.active.j);
-        }
+        self.j_ready = false;
 
-        // z0 = H^{-1} C'd = J (J' C'd); C'd has no slack part.
+        // z0 = H^{-1} C'd = R^{-1} R^{-T} C'd; C'd, and so z0, has no slack part.
         let (cx, d) = (t.cx.as_slice(), t.d.as_slice());
         let mc = t.cx.nrows();
-        self.step.fill(0.0);
-        for c in 0..n {
-            self.step[c] = dot(&cx[c * mc..(c + 1) * mc], d);
-        }
-        // J is still upper triangular: column c has rows 0..=c only.
-        let j = &self.active.j;
         self.z.fill(0.0);
-        for c in 0..nv {
-            let jc = &j[c * nv..c * nv + c + 1];
-            let dc = dot(jc, &self.step[..=c]);
-            axpy(dc, jc, &mut self.z[..=c]);
+        for c in 0..n {
+            self.z[c] = dot(&cx[c * mc..(c + 1) * mc], d);
         }
+        let joints = self.blocks()[0];
+        solve_upper_t(&self.h, joints, &self.inv_diag, &mut self.z);
+        solve_upper(&self.h, joints, &self.inv_diag, &mut self.z);
         self.z0.copy_from_slice(&self.z);
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b,
@@ -109,5 +100,25 @@ impl DenseSolver {
             *tol = eps * (1.0 + rhs.abs());
         }
         true
+    }
+
+    /// The diagonal blocks of `H`: joints, then slacks.
+    pub(super) fn blocks(&self) -> [Block; 2] {
+        let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
+        [(0, n), (n, ns)].map(|(at, size)| Block { ld: nv, at, size })
+    }
+
+    /// Forms `J = L^{-T}` from the factor, once per solve and only when rows enter
+    /// through the factor updates: a warm start that proves optimal at once never
+    /// needs it (see `warm.rs`).
+    pub(super) fn factor_j(&mut self) {
+        if self.j_ready {
+            return;
+        }
+        self.active.j.fill(0.0);
+        for b in self.blocks() {
+            inverse_upper(&self.h, b, &self.inv_diag, &mut self.active.j);
+        }
+        self.j_ready = true;
     }
 }

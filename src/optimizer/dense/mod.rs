@@ -32,10 +32,11 @@ mod simd;
 mod warm;
 
 use super::backend::Backend;
-use super::status::{Infeasibility, Row, Solution, Status};
+use super::status::{Infeasibility, Multipliers, Row, Solution, Status};
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
 use factor::{dot_if, gemv_t};
+use warm::Trial;
 
 /// Options of the dense backend.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,7 +76,7 @@ pub struct DenseSolver {
     dims: Dims,
     /// `H` then, in place, its Cholesky factor `L`.
     h: Vec<f64>,
-    /// `1 / R[i][i]` of the Cholesky factor.
+    /// `1 / R[i][i]` of the Cholesky factor `H = R'R`.
     inv_diag: Vec<f64>,
     /// Normals of the equality and inequality rows, one column each, normalised;
     /// filled per row on first use in a solve (`normal_ready`).
@@ -102,6 +103,9 @@ pub struct DenseSolver {
     /// Feasibility tolerance of every constraint, `feasibility (1 + |b_k|)`.
     tol: Vec<f64>,
     active: ActiveSet,
+    /// Whether `active.j` holds this solve's `L^{-T}` (formed on first need).
+    j_ready: bool,
+    trial: Trial,
     in_set: Vec<bool>,
     /// Rows met to rounding at a degenerate vertex, skipped until the next drop.
     deferred: Vec<bool>,
@@ -234,8 +238,7 @@ impl DenseSolver {
     }
 
     fn finish_optimal(&mut self, t: &Tableau, iterations: usize, out: &mut Solution) {
-        let n = self.dims.n;
-        let (md, ns, me) = (self.dense_rows(), self.dims.ns(), self.me());
+        let (n, me) = (self.dims.n, self.me());
         out.status = Status::Optimal;
         out.iterations = iterations;
         out.x.as_mut_slice().copy_from_slice(&self.z[..n]);
@@ -245,28 +248,42 @@ impl DenseSolver {
         m.equality.fill(0.0);
         m.slack_lower.fill(0.0);
         m.slack_upper.fill(0.0);
-        // Convert from the normalised half-objective to the seed's convention.
-        for pos in 0..self.active.len() {
-            let (k, u, sign) = (
-                self.active.members[pos],
-                self.active.u[pos],
-                self.active.sign[pos],
-            );
-            let w = 2.0 * u;
-            if k < me {
-                m.equality[k] = -sign * w / self.scale[k];
-            } else if k < md {
-                m.inequality[k - me] = w / self.scale[k];
-            } else if k < md + ns {
-                m.slack_lower[k - md] = w;
-            } else {
-                m.slack_upper[k - md - ns] = w;
+        if self.trial.pending {
+            // The trial's rows are all inequalities or slack bounds, entered as is.
+            self.trial.pending = false;
+            for (k, u) in self.trial.members() {
+                self.record_multiplier(k, u, 1.0, m);
             }
+        } else {
+            for pos in 0..self.active.len() {
+                let (k, u, sign) = (
+                    self.active.members[pos],
+                    self.active.u[pos],
+                    self.active.sign[pos],
+                );
+                self.record_multiplier(k, u, sign, m);
+            }
+            self.warm.clear();
+            self.warm
+                .extend(self.active.members.iter().copied().filter(|&k| k >= me));
         }
-        self.warm.clear();
-        self.warm
-            .extend(self.active.members.iter().copied().filter(|&k| k >= me));
         self.warm_generation = Some(t.generation());
+    }
+
+    /// Writes the multiplier `u` of member `k` (entered with `sign`), converted
+    /// from the normalised half-objective to the seed's convention.
+    fn record_multiplier(&self, k: usize, u: f64, sign: f64, m: &mut Multipliers) {
+        let (md, ns, me) = (self.dense_rows(), self.dims.ns(), self.me());
+        let w = 2.0 * u;
+        if k < me {
+            m.equality[k] = -sign * w / self.scale[k];
+        } else if k < md {
+            m.inequality[k - me] = w / self.scale[k];
+        } else if k < md + ns {
+            m.slack_lower[k - md] = w;
+        } else {
+            m.slack_upper[k - md - ns] = w;
+        }
     }
 }
 
@@ -292,6 +309,8 @@ impl Backend for DenseSolver {
         self.scale = vec![0.0; rows];
         self.tol = vec![0.0; rows];
         self.active = ActiveSet::new(nv);
+        self.j_ready = false;
+        self.trial = Trial::new(nv);
         self.in_set = vec![false; rows];
         self.candidates = Vec::with_capacity(selection::CANDIDATES);
         self.candidate_viol = Vec::with_capacity(selection::CANDIDATES);
@@ -314,6 +333,7 @@ impl Backend for DenseSolver {
             return;
         }
         self.active.clear();
+        self.trial.pending = false;
         self.in_set.fill(false);
         self.clear_deferred();
         let cap = self

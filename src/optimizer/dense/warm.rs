@@ -1,31 +1,209 @@
 //! Warm start: enter the previous cycle's working set in one step.
 //!
-//! With the working set `A` (the equalities plus the previous optimal inequality
-//! members) factorised as `J' N_A = [R; 0]`, the minimiser on `n_k'z = b_k, k in A`
-//! and its multipliers are
+//! For a working set `A`, the minimiser of `1/2 z'Hz - c'z` on `n_k'z = b_k,
+//! k in A`, and its multipliers are
 //!
 //! ```text
-//! z = z0 + J_1 y,   R' y = b_A - N_A' z0,   u = R^{-1} y
+//! z = z0 + H^{-1} N_A u,   (N_A' H^{-1} N_A) u = b_A - N_A' z0,
 //! ```
 //!
 //! where `z0` is the unconstrained minimiser. If every inequality multiplier is
 //! non-negative the pair is dual feasible, which is all the dual active-set method
 //! needs to continue from it; otherwise the set is abandoned for a cold start.
-//! Entering `|A|` rows this way costs their factor updates only: no step lengths,
-//! no violation sweeps between them.
+//! There are two ways to get there:
+//!
+//! - the *trial*, when no equality is active: with `H = R'R`,
+//!   `D = R^{-T} N_A` (one triangular solve per row) and its thin QR
+//!   factorisation `D = Q R_D`, `N_A' H^{-1} N_A = R_D' R_D`, so
+//!   `y = R_D^{-T} (b_A - N_A' z0)`, `z = z0 + R^{-1} Q y` and `u = R_D^{-1} y`.
+//!   Neither `J` nor the working set's factor is formed. If the sweep that follows finds
+//!   no violated row, which is the usual case along a trajectory, the solve is
+//!   over; otherwise the rows are entered into the factorisation first
+//!   ([`commit_trial`](DenseSolver::commit_trial)), keeping `z` and `u`.
+//! - by *updates* otherwise (active equalities, or rows that depend on each
+//!   other): one Householder update of `J' N_A = [R; 0]` per row, no step lengths
+//!   and no sweeps between them, then `z = z0 + J_1 y` with `R' y = b_A - N_A' z0`
+//!   and `u = R^{-1} y`.
 
-use super::factor::{dot, gemv_cols, gemv_cols_set};
+use super::factor::{Block, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
+use super::factor::{solve_upper, solve_upper_t};
 use super::{DEPENDENT, DenseSolver};
+
+/// Workspace of the trial: the rows tried, `D = R^{-T} N_A = Q R_D` and the
+/// multipliers.
+#[derive(Debug, Clone, Default)]
+pub struct Trial {
+    rows: Vec<usize>,
+    /// `D`, then in place `Q`, column-major `N x |A|`.
+    q: Vec<f64>,
+    /// `R_D`, upper triangular, column-major `|A| x |A|`.
+    r: Vec<f64>,
+    /// `1 / R_D[i][i]`.
+    inv_diag: Vec<f64>,
+    /// `b_A - N_A' z0`, then `y`, then the multipliers `u`.
+    u: Vec<f64>,
+    /// Whether `z` is the trial's minimiser and its rows are not yet factorised.
+    pub pending: bool,
+}
+
+impl Trial {
+    /// A trial workspace for `dim` variables (at most `dim` rows are tried).
+    pub fn new(dim: usize) -> Self {
+        Self {
+            rows: Vec::with_capacity(dim),
+            q: vec![0.0; dim * dim],
+            r: vec![0.0; dim * dim],
+            inv_diag: vec![0.0; dim],
+            u: vec![0.0; dim],
+            pending: false,
+        }
+    }
+
+    /// `D = Q R_D` by Gram-Schmidt with a second pass per column, which keeps
+    /// `Q` orthonormal to rounding (`N'z = b_A` then holds as closely as after
+    /// Householder updates; the normal equations `D'D` measured errors of 2e-9
+    /// on a trajectory). `false` when a column is dependent on the ones before
+    /// it: its orthogonal part is below `DEPENDENT` of its norm, the test the
+    /// updates make.
+    fn orthonormalise(&mut self, nv: usize, p: usize) -> bool {
+        self.r[..p * p].fill(0.0);
+        for i in 0..p {
+            let (done, rest) = self.q.split_at_mut(i * nv);
+            let col = &mut rest[..nv];
+            let norm2 = dot(col, col);
+            for _ in 0..2 {
+                for j in 0..i {
+                    let qj = &done[j * nv..(j + 1) * nv];
+                    let c = dot(qj, col);
+                    axpy(-c, qj, col);
+                    self.r[i * p + j] += c;
+                }
+            }
+            let rest2 = dot(col, col);
+            let independent = rest2 > DEPENDENT * DEPENDENT * norm2;
+            if !independent {
+                return false;
+            }
+            let rii = rest2.sqrt();
+            self.r[i * p + i] = rii;
+            self.inv_diag[i] = 1.0 / rii;
+            col.iter_mut().for_each(|v| *v *= self.inv_diag[i]);
+        }
+        true
+    }
+
+    /// The rows tried and their multipliers.
+    pub fn members(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.rows.iter().copied().zip(self.u.iter().copied())
+    }
+}
 
 impl DenseSolver {
     /// Tries the previous working set; returns how many rows entered (0, with the
     /// state unchanged, if it is not dual feasible for this cycle's data).
     pub(super) fn warm_start(&mut self) -> usize {
-        let nv = self.dims.variables();
-        let first = self.active.len();
         if self.warm.is_empty() {
             return 0;
         }
+        if self.active.len() == 0 {
+            match self.trial() {
+                Some(true) => return self.trial.rows.len(),
+                Some(false) => return 0,
+                None => {}
+            }
+        }
+        self.warm_by_updates()
+    }
+
+    /// The trial: `Some(true)` when the warm rows are dual feasible (`z` is then
+    /// their minimiser and they count as members), `Some(false)` when they are
+    /// not, `None` when they depend on each other.
+    fn trial(&mut self) -> Option<bool> {
+        let (nv, md) = (self.dims.variables(), self.dense_rows());
+        let [joints, slacks] = self.blocks();
+        self.trial.rows.clear();
+        for i in 0..self.warm.len() {
+            let k = self.warm[i];
+            if self.scale[k] != 0.0 {
+                self.trial.rows.push(k);
+            }
+        }
+        let p = self.trial.rows.len();
+        for i in 0..p {
+            let k = self.trial.rows[i];
+            self.normal(k);
+            let col = &mut self.trial.q[i * nv..(i + 1) * nv];
+            if k < md {
+                col.copy_from_slice(&self.normals[k * nv..(k + 1) * nv]);
+                solve_upper_t(&self.h, joints, &self.inv_diag, col);
+            } else {
+                // A slack bound's normal is +-e_j, within the slack block.
+                let (n, ns) = (self.dims.n, self.dims.ns());
+                col.fill(0.0);
+                if k < md + ns {
+                    col[n + k - md] = 1.0;
+                } else {
+                    col[n + k - md - ns] = -1.0;
+                }
+            }
+            solve_upper_t(&self.h, slacks, &self.inv_diag, col);
+            self.trial.u[i] = self.rhs[k] - self.normal_dot_at(k, &self.z0);
+        }
+        let t = &mut self.trial;
+        if !t.orthonormalise(nv, p) {
+            return None;
+        }
+        let rb = Block {
+            ld: p,
+            at: 0,
+            size: p,
+        };
+        // y = R_D^{-T} (b_A - N_A' z0), z = z0 + R^{-1} Q y, u = R_D^{-1} y.
+        solve_upper_t(&t.r, rb, &t.inv_diag, &mut t.u);
+        gemv_cols_set(&t.q, nv, 0..p, &t.u, &mut self.step);
+        solve_upper(&t.r, rb, &t.inv_diag, &mut t.u);
+        if !t.u[..p].iter().all(|&u| u >= 0.0) {
+            return Some(false);
+        }
+        for b in [joints, slacks] {
+            solve_upper(&self.h, b, &self.inv_diag, &mut self.step);
+        }
+        for ((z, z0), s) in self.z.iter_mut().zip(&self.z0).zip(&self.step) {
+            *z = z0 + s;
+        }
+        for &k in &t.rows {
+            self.in_set[k] = true;
+        }
+        t.pending = true;
+        Some(true)
+    }
+
+    /// Makes `J` and the working set's factor current: before the first row that
+    /// enters by updates, a pending trial's rows are factorised (each one
+    /// Householder update; `z` and the multipliers are already those of the set).
+    pub(super) fn ensure_factors(&mut self) {
+        self.factor_j();
+        if !self.trial.pending {
+            return;
+        }
+        self.trial.pending = false;
+        let nv = self.dims.variables();
+        for i in 0..self.trial.rows.len() {
+            let (k, u) = (self.trial.rows[i], self.trial.u[i]);
+            self.load_d(k, 1.0);
+            let q = self.active.len();
+            let null2 = dot_if(self.active.wide, &self.d[q..], &self.d[q..]);
+            gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
+            self.active
+                .add(k, 1.0, u, &mut self.d, &mut self.step, null2);
+        }
+    }
+
+    /// The warm start by factor updates; returns how many rows entered.
+    fn warm_by_updates(&mut self) -> usize {
+        self.factor_j();
+        let nv = self.dims.variables();
+        let first = self.active.len();
         self.j_saved.copy_from_slice(&self.active.j);
         for i in 0..self.warm.len() {
             let k = self.warm[i];
