@@ -7,8 +7,8 @@ use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
 
 impl DenseSolver {
-    /// Builds `H` and its factor, the unconstrained minimum and the normalised
-    /// rows (`J` follows on demand, [`factor_j`](Self::factor_j)).
+    /// Builds `H` and its factor, the whitened unconstrained minimum `g` and the
+    /// normalised rows (`J` follows on demand, [`factor_j`](Self::factor_j)).
     /// Returns `false` if the Cholesky factorisation fails.
     pub(super) fn load(&mut self, t: &Tableau) -> bool {
         let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
@@ -28,17 +28,17 @@ impl DenseSolver {
         }
         self.j_ready = false;
 
-        // z0 = H^{-1} C'd = R^{-1} R^{-T} C'd; C'd, and so z0, has no slack part.
+        // The unconstrained minimiser is z0 = H^{-1} C'd = R^{-1} g with
+        // g = R^{-T} C'd; C'd, and so g and z0, has no slack part. Only g is
+        // formed here: a warm start that is accepted works on g alone.
         let (cx, d) = (t.cx.as_slice(), t.d.as_slice());
         let mc = t.cx.nrows();
-        self.z.fill(0.0);
+        self.g.fill(0.0);
         for c in 0..n {
-            self.z[c] = dot(&cx[c * mc..(c + 1) * mc], d);
+            self.g[c] = dot(&cx[c * mc..(c + 1) * mc], d);
         }
-        let joints = self.blocks()[0];
-        solve_upper_t(&self.h, joints, &self.inv_diag, &mut self.z);
-        solve_upper(&self.h, joints, &self.inv_diag, &mut self.z);
-        self.z0.copy_from_slice(&self.z);
+        solve_upper_t(&self.h, self.blocks()[0], &self.inv_diag, &mut self.g);
+        self.z0_ready = false;
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b,
         // copied variable by variable with their squared norms accumulated alongside.
@@ -100,6 +100,21 @@ impl DenseSolver {
             *tol = eps * (1.0 + rhs.abs());
         }
         true
+    }
+
+    /// Makes `z0 = R^{-1} g` current and starts the iterate there.
+    pub(super) fn start_at_minimum(&mut self) {
+        self.ensure_z0();
+        self.z.copy_from_slice(&self.z0);
+    }
+
+    /// Forms the unconstrained minimiser `z0 = R^{-1} g` once per solve.
+    pub(super) fn ensure_z0(&mut self) {
+        if !self.z0_ready {
+            self.z0.copy_from_slice(&self.g);
+            solve_upper(&self.h, self.blocks()[0], &self.inv_diag, &mut self.z0);
+            self.z0_ready = true;
+        }
     }
 
     /// The diagonal blocks of `H`: joints, then slacks.

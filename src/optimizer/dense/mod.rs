@@ -36,7 +36,7 @@ use super::status::{Infeasibility, Multipliers, Row, Solution, Status};
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
 use factor::{dot_if, gemv_t};
-use warm::Trial;
+use warm::{Trial, Warm};
 
 /// Options of the dense backend.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -114,6 +114,11 @@ pub struct DenseSolver {
     /// Consecutive cycles whose previous working set was not dual feasible.
     warm_misses: u32,
     solves: u64,
+    /// `g = R^{-T} C'd`, the unconstrained minimiser in whitened variables
+    /// `R z` (the objective is `|R z - g|^2 / 2` plus a constant).
+    g: Vec<f64>,
+    /// Whether `z0` holds this solve's `R^{-1} g` (formed on first need).
+    z0_ready: bool,
     /// The iterate `z`, the unconstrained minimiser `z0`, the step, `J' n`,
     /// `R^{-1} J_1' n`, and `J` as it was before a warm start was tried.
     z: Vec<f64>,
@@ -319,6 +324,8 @@ impl Backend for DenseSolver {
         self.warm_generation = None;
         self.z = vec![0.0; nv];
         self.z0 = vec![0.0; nv];
+        self.g = vec![0.0; nv];
+        self.z0_ready = false;
         self.j_saved = vec![0.0; nv * nv];
         self.step = vec![0.0; nv];
         self.d = vec![0.0; nv];
@@ -359,16 +366,6 @@ impl Backend for DenseSolver {
             }
         }
 
-        for k in 0..self.me() {
-            if self.scale[k] == 0.0 {
-                continue;
-            }
-            match self.enter(k, true, &mut iterations, cap) {
-                Entry::Added | Entry::Redundant => {}
-                Entry::Infeasible => return self.fail_infeasible(k, iterations, out),
-                Entry::Capped => return self.fail_capped(iterations, out),
-            }
-        }
         let warm = self.settings.warm_start && self.warm_generation == Some(t.generation());
         // Random, unrelated cycles rarely share a working set; after two misses in
         // a row the direct warm start is only retried every 16th cycle. Offering
@@ -376,14 +373,37 @@ impl Backend for DenseSolver {
         // are poor choices that must be dropped again (measured: 20% more
         // working-set changes on `medium`, 10% on `large`).
         self.solves = self.solves.wrapping_add(1);
-        if warm && (self.warm_misses < 2 || self.solves % 16 == 0) {
-            let entered = self.warm_start();
-            iterations += entered;
-            self.warm_misses = if entered > 0 {
-                0
+        let try_warm = warm && (self.warm_misses < 2 || self.solves % 16 == 0);
+        // Without equalities the previous working set is tried first, as a
+        // trial; when it is accepted the iterate never starts at z0.
+        let mut outcome = if try_warm && self.me() == 0 {
+            self.trial()
+        } else {
+            Warm::Undecided
+        };
+        if !matches!(outcome, Warm::Entered(_)) {
+            self.start_at_minimum();
+            for k in 0..self.me() {
+                if self.scale[k] == 0.0 {
+                    continue;
+                }
+                match self.enter(k, true, &mut iterations, cap) {
+                    Entry::Added | Entry::Redundant => {}
+                    Entry::Infeasible => return self.fail_infeasible(k, iterations, out),
+                    Entry::Capped => return self.fail_capped(iterations, out),
+                }
+            }
+            if try_warm && matches!(outcome, Warm::Undecided) {
+                outcome = self.warm_by_updates();
+            }
+        }
+        if try_warm {
+            if let Warm::Entered(entered) = outcome {
+                iterations += entered;
+                self.warm_misses = 0;
             } else {
-                self.warm_misses.saturating_add(1)
-            };
+                self.warm_misses = self.warm_misses.saturating_add(1);
+            }
         }
         let offer = warm && self.warm_misses < 2;
         self.all_slacks();

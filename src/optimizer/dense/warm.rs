@@ -12,11 +12,13 @@
 //! needs to continue from it; otherwise the set is abandoned for a cold start.
 //! There are two ways to get there:
 //!
-//! - the *trial*, when no equality is active: with `H = R'R`,
-//!   `D = R^{-T} N_A` (one triangular solve per row) and its thin QR
-//!   factorisation `D = Q R_D`, `N_A' H^{-1} N_A = R_D' R_D`, so
-//!   `y = R_D^{-T} (b_A - N_A' z0)`, `z = z0 + R^{-1} Q y` and `u = R_D^{-1} y`.
-//!   Neither `J` nor the working set's factor is formed. If the sweep that follows finds
+//! - the *trial*, when there are no equalities: in the whitened variables
+//!   `w = R z` (`H = R'R`) the objective is `|w - g|^2 / 2` with
+//!   `g = R^{-T} C'd`, and row `k` reads `d_k'w >= b_k` with `d_k = R^{-T} n_k`
+//!   (one triangular solve per row). With the thin QR factorisation
+//!   `D = Q R_D`, `N_A' H^{-1} N_A = R_D' R_D`, so `y = R_D^{-T} (b_A - D'g)`,
+//!   `w = g + Q y` and `u = R_D^{-1} y`. Neither `J`, nor the working set's
+//!   factor, nor even `z0` is formed. If the sweep that follows finds
 //!   no violated row, which is the usual case along a trajectory, the solve is
 //!   over; otherwise the rows are entered into the factorisation first
 //!   ([`commit_trial`](DenseSolver::commit_trial)), keeping `z` and `u`.
@@ -28,6 +30,16 @@
 use super::factor::{Block, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
 use super::factor::{solve_upper, solve_upper_t};
 use super::{DEPENDENT, DenseSolver};
+
+/// How a warm start ended.
+pub enum Warm {
+    /// This many rows entered; the iterate is their minimiser.
+    Entered(usize),
+    /// The previous working set is not dual feasible here: start cold.
+    Rejected,
+    /// The trial cannot decide (no rows, or rows that depend on each other).
+    Undecided,
+}
 
 /// Workspace of the trial: the rows tried, `D = R^{-T} N_A = Q R_D` and the
 /// multipliers.
@@ -99,26 +111,9 @@ impl Trial {
 }
 
 impl DenseSolver {
-    /// Tries the previous working set; returns how many rows entered (0, with the
-    /// state unchanged, if it is not dual feasible for this cycle's data).
-    pub(super) fn warm_start(&mut self) -> usize {
-        if self.warm.is_empty() {
-            return 0;
-        }
-        if self.active.len() == 0 {
-            match self.trial() {
-                Some(true) => return self.trial.rows.len(),
-                Some(false) => return 0,
-                None => {}
-            }
-        }
-        self.warm_by_updates()
-    }
-
-    /// The trial: `Some(true)` when the warm rows are dual feasible (`z` is then
-    /// their minimiser and they count as members), `Some(false)` when they are
-    /// not, `None` when they depend on each other.
-    fn trial(&mut self) -> Option<bool> {
+    /// The trial (no equalities, `z` not yet started): on acceptance `z` is the
+    /// minimiser on the previous working set, whose rows count as members.
+    pub(super) fn trial(&mut self) -> Warm {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
         let [joints, slacks] = self.blocks();
         self.trial.rows.clear();
@@ -129,16 +124,19 @@ impl DenseSolver {
             }
         }
         let p = self.trial.rows.len();
-        for i in 0..p {
-            let k = self.trial.rows[i];
-            self.normal(k);
+        if p == 0 {
+            return Warm::Undecided;
+        }
+        let (n, ns) = (self.dims.n, self.dims.ns());
+        for (i, &k) in self.trial.rows.iter().enumerate() {
             let col = &mut self.trial.q[i * nv..(i + 1) * nv];
             if k < md {
-                col.copy_from_slice(&self.normals[k * nv..(k + 1) * nv]);
+                for (c, v) in col.iter_mut().enumerate() {
+                    *v = self.rows_t[c * md + k];
+                }
                 solve_upper_t(&self.h, joints, &self.inv_diag, col);
             } else {
                 // A slack bound's normal is +-e_j, within the slack block.
-                let (n, ns) = (self.dims.n, self.dims.ns());
                 col.fill(0.0);
                 if k < md + ns {
                     col[n + k - md] = 1.0;
@@ -147,35 +145,34 @@ impl DenseSolver {
                 }
             }
             solve_upper_t(&self.h, slacks, &self.inv_diag, col);
-            self.trial.u[i] = self.rhs[k] - self.normal_dot_at(k, &self.z0);
+            // n_k'z = d_k'(R z): the row's miss at the unconstrained minimum.
+            self.trial.u[i] = self.rhs[k] - dot(col, &self.g);
         }
         let t = &mut self.trial;
         if !t.orthonormalise(nv, p) {
-            return None;
+            return Warm::Undecided;
         }
         let rb = Block {
             ld: p,
             at: 0,
             size: p,
         };
-        // y = R_D^{-T} (b_A - N_A' z0), z = z0 + R^{-1} Q y, u = R_D^{-1} y.
+        // y = R_D^{-T} (b_A - D'g), R z = g + Q y, u = R_D^{-1} y.
         solve_upper_t(&t.r, rb, &t.inv_diag, &mut t.u);
-        gemv_cols_set(&t.q, nv, 0..p, &t.u, &mut self.step);
+        self.z.copy_from_slice(&self.g);
+        gemv_cols(&t.q, nv, 0..p, &t.u, &mut self.z);
         solve_upper(&t.r, rb, &t.inv_diag, &mut t.u);
         if !t.u[..p].iter().all(|&u| u >= 0.0) {
-            return Some(false);
+            return Warm::Rejected;
         }
         for b in [joints, slacks] {
-            solve_upper(&self.h, b, &self.inv_diag, &mut self.step);
-        }
-        for ((z, z0), s) in self.z.iter_mut().zip(&self.z0).zip(&self.step) {
-            *z = z0 + s;
+            solve_upper(&self.h, b, &self.inv_diag, &mut self.z);
         }
         for &k in &t.rows {
             self.in_set[k] = true;
         }
         t.pending = true;
-        Some(true)
+        Warm::Entered(p)
     }
 
     /// Makes `J` and the working set's factor current: before the first row that
@@ -199,8 +196,8 @@ impl DenseSolver {
         }
     }
 
-    /// The warm start by factor updates; returns how many rows entered.
-    fn warm_by_updates(&mut self) -> usize {
+    /// The warm start by factor updates, after the equalities have entered.
+    pub(super) fn warm_by_updates(&mut self) -> Warm {
         self.factor_j();
         let nv = self.dims.variables();
         let first = self.active.len();
@@ -223,7 +220,7 @@ impl DenseSolver {
         }
         let q = self.active.len();
         if q == first {
-            return 0;
+            return Warm::Rejected;
         }
         self.working_set_minimiser();
         let me = self.me();
@@ -234,17 +231,18 @@ impl DenseSolver {
             }
             self.active.truncate(first);
             self.active.j.copy_from_slice(&self.j_saved);
-            return 0;
+            return Warm::Rejected;
         }
         self.active.u.copy_from_slice(&self.rv[..q]);
         self.z.copy_from_slice(&self.step);
-        q - first
+        Warm::Entered(q - first)
     }
 
     /// The minimiser on the working set, straight from `z0`: `step <- z0 + J_1 y`
     /// with `R' y = b_A - N_A' z0`, and `rv <- u = R^{-1} y`. Every row must have
     /// its normal gathered.
     pub(super) fn working_set_minimiser(&mut self) {
+        self.ensure_z0();
         let nv = self.dims.variables();
         let q = self.active.len();
         for pos in 0..q {
