@@ -138,6 +138,20 @@ pub fn solve_upper_t(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
     }
 }
 
+/// [`solve_upper_t`] on each column of the column-major `x` (columns of `ld`
+/// entries), row by row across the columns: the columns' chains of dependent
+/// steps interleave, and each row of `R` is set up once for all of them.
+pub fn solve_upper_t_cols(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64], ld: usize) {
+    for i in 0..b.size {
+        let row = &r[b.col(i)..b.col(i) + i];
+        let inv = inv_diag[b.at + i];
+        for col in x.chunks_exact_mut(ld) {
+            let xc = &mut col[b.at..b.at + i + 1];
+            xc[i] = (xc[i] - dot(row, &xc[..i])) * inv;
+        }
+    }
+}
+
 /// `x <- R^{-1} x` on the block's entries of `x` (back substitution, one axpy
 /// per column of `R`).
 pub fn solve_upper(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {

@@ -28,7 +28,7 @@
 //!   and `u = R^{-1} y`.
 
 use super::factor::{Block, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
-use super::factor::{solve_upper, solve_upper_t};
+use super::factor::{solve_upper, solve_upper_t, solve_upper_t_cols};
 use super::{DEPENDENT, DenseSolver};
 
 /// How a warm start ended.
@@ -134,7 +134,6 @@ impl DenseSolver {
                 for (c, v) in col.iter_mut().enumerate() {
                     *v = self.rows_t[c * md + k];
                 }
-                solve_upper_t(&self.h, joints, &self.inv_diag, col);
             } else {
                 // A slack bound's normal is +-e_j, within the slack block.
                 col.fill(0.0);
@@ -144,8 +143,14 @@ impl DenseSolver {
                     col[n + k - md - ns] = -1.0;
                 }
             }
-            solve_upper_t(&self.h, slacks, &self.inv_diag, col);
+        }
+        let normals = &mut self.trial.q[..p * nv];
+        for b in [joints, slacks] {
+            solve_upper_t_cols(&self.h, b, &self.inv_diag, normals, nv);
+        }
+        for (i, &k) in self.trial.rows.iter().enumerate() {
             // n_k'z = d_k'(R z): the row's miss at the unconstrained minimum.
+            let col = &self.trial.q[i * nv..(i + 1) * nv];
             self.trial.u[i] = self.rhs[k] - dot(col, &self.g);
         }
         let t = &mut self.trial;
