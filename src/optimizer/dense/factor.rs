@@ -4,13 +4,42 @@
 
 use super::simd;
 
+/// Length of the short columns that [`gram_into`] pads.
+pub const SHORT: usize = 8;
+
 /// Writes the upper triangle of `H = C'C` for a column-major `m x k` block `c`
 /// into the square `N x N` matrix `h` at diagonal offset `at`.
-pub fn gram_into(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize, k: usize) {
-    // Short columns (a 6-row task) are quicker one product at a time.
+/// Columns of at most `SHORT` entries (a 6-row task) go through `pad`, which
+/// must then hold `k` entries: zero-padded to a fixed length, each product is
+/// straight-line code without a length test per entry.
+pub fn gram_into(
+    h: &mut [f64],
+    big_n: usize,
+    at: usize,
+    c: &[f64],
+    (m, k): (usize, usize),
+    pad: &mut [[f64; SHORT]],
+) {
     if m >= 16 {
         return gram_into_by_four(h, big_n, at, c, m, k);
     }
+    if m <= SHORT && pad.len() >= k {
+        let pad = &mut pad[..k];
+        for (p, col) in pad.iter_mut().zip(c.chunks(m.max(1))) {
+            // Entry by entry: a `memcpy` call would cost more than six moves.
+            *p = [0.0; SHORT];
+            p.iter_mut().zip(col).for_each(|(d, s)| *d = *s);
+        }
+        for (j, cj) in pad.iter().enumerate() {
+            let out = &mut h[(at + j) * big_n + at..(at + j) * big_n + at + j + 1];
+            for (o, ci) in out.iter_mut().zip(pad.iter()) {
+                let p: [f64; SHORT] = std::array::from_fn(|l| ci[l] * cj[l]);
+                *o = ((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]));
+            }
+        }
+        return;
+    }
+    // Other short columns are quicker one product at a time.
     for j in 0..k {
         let cj = &c[j * m..(j + 1) * m];
         for i in 0..=j {
@@ -387,7 +416,7 @@ mod tests {
             let c: Vec<f64> = (0..m * b.size)
                 .map(|k| (((k + 5 * bi) * 37 % 11) as f64) - 5.0)
                 .collect();
-            gram_into(&mut h, n, b.at, &c, m, b.size);
+            gram_into(&mut h, n, b.at, &c, (m, b.size), &mut [[0.0; SHORT]; 21]);
         }
         for i in 0..n {
             h[i * n + i] += 1e-3;
@@ -438,7 +467,7 @@ mod tests {
         let b = Block { ld, at, size };
         let c: Vec<f64> = (0..6 * size).map(|k| ((k * 7 % 13) as f64) - 6.0).collect();
         let mut h = vec![0.0; ld * ld];
-        gram_into(&mut h, ld, at, &c, 6, size);
+        gram_into(&mut h, ld, at, &c, (6, size), &mut []);
         for i in at..at + size {
             h[i * ld + i] += 1.0;
         }

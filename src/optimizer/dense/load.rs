@@ -13,8 +13,9 @@ impl DenseSolver {
     pub(super) fn load(&mut self, t: &Tableau) -> bool {
         let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
         self.h.fill(0.0);
-        gram_into(&mut self.h, nv, 0, t.cx.as_slice(), t.cx.nrows(), n);
-        gram_into(&mut self.h, nv, n, t.cs.as_slice(), t.cs.nrows(), ns);
+        let (cx, cs) = (t.cx.as_slice(), t.cs.as_slice());
+        gram_into(&mut self.h, nv, 0, cx, (t.cx.nrows(), n), &mut self.pad);
+        gram_into(&mut self.h, nv, n, cs, (t.cs.nrows(), ns), &mut self.pad);
         let trace: f64 = (0..nv).map(|i| self.h[i * nv + i]).sum();
         let lambda = damping_for_trace(trace, nv);
         for i in 0..nv {

@@ -76,6 +76,8 @@ pub struct DenseSolver {
     dims: Dims,
     /// `H` then, in place, its Cholesky factor `L`.
     h: Vec<f64>,
+    /// Objective columns padded to a fixed length for the Gram products.
+    pad: Vec<[f64; factor::SHORT]>,
     /// `1 / R[i][i]` of the Cholesky factor `H = R'R`.
     inv_diag: Vec<f64>,
     /// Normals of the equality and inequality rows, one column each, normalised;
@@ -305,6 +307,7 @@ impl Backend for DenseSolver {
         let nv = dims.variables();
         let rows = self.rows();
         self.h = vec![0.0; nv * nv];
+        self.pad = vec![[0.0; factor::SHORT]; nv];
         self.inv_diag = vec![0.0; nv];
         self.normals = vec![0.0; self.dense_rows() * nv];
         self.rows_t = vec![0.0; self.dense_rows() * nv];
