@@ -74,7 +74,7 @@ const DEGENERATE: f64 = 1e-9;
 pub struct DenseSolver {
     settings: DenseSettings,
     dims: Dims,
-    /// `H` then, in place, its Cholesky factor `L`.
+    /// `H` then, in place, its Cholesky factor `R` (`H = R'R`, `L = R'`).
     h: Vec<f64>,
     /// Objective columns padded to a fixed length for the Gram products.
     pad: Vec<[f64; factor::SHORT]>,
