@@ -189,39 +189,46 @@ impl DenseSolver {
             return;
         }
         self.trial.pending = false;
-        let nv = self.dims.variables();
         for i in 0..self.trial.rows.len() {
             let (k, u) = (self.trial.rows[i], self.trial.u[i]);
-            self.load_d(k, 1.0);
-            let q = self.active.len();
-            let null2 = dot_if(self.active.wide, &self.d[q..], &self.d[q..]);
-            gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
-            self.active
-                .add(k, 1.0, u, &mut self.d, &mut self.step, null2);
+            // The trial found the rows independent; a row refused here at the
+            // rounding edge leaves the set and is picked again if violated.
+            if !self.add_by_update(k, u) {
+                self.in_set[k] = false;
+            }
         }
+    }
+
+    /// Enters row `k` (as is) with multiplier `u` by one Householder update of
+    /// the factors; `false`, with nothing changed, when its normal depends on the
+    /// members'.
+    fn add_by_update(&mut self, k: usize, u: f64) -> bool {
+        let nv = self.dims.variables();
+        self.load_d(k, 1.0);
+        let q = self.active.len();
+        let wide = self.active.wide;
+        let null2 = dot_if(wide, &self.d[q..], &self.d[q..]);
+        if null2 <= DEPENDENT * DEPENDENT * dot_if(wide, &self.d, &self.d) {
+            return false;
+        }
+        gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
+        self.active
+            .add(k, 1.0, u, &mut self.d, &mut self.step, null2);
+        self.in_set[k] = true;
+        true
     }
 
     /// The warm start by factor updates, after the equalities have entered.
     pub(super) fn warm_by_updates(&mut self) -> Warm {
         self.factor_j();
-        let nv = self.dims.variables();
         let first = self.active.len();
         self.j_saved.copy_from_slice(&self.active.j);
         for i in 0..self.warm.len() {
             let k = self.warm[i];
-            if self.in_set[k] || self.scale[k] == 0.0 {
-                continue;
+            if !self.in_set[k] && self.scale[k] != 0.0 {
+                // A dependent row is left out; the multipliers follow below.
+                self.add_by_update(k, 0.0);
             }
-            self.load_d(k, 1.0);
-            let q = self.active.len();
-            let null2 = dot(&self.d[q..], &self.d[q..]);
-            if null2 <= DEPENDENT * DEPENDENT * dot(&self.d, &self.d) {
-                continue;
-            }
-            gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
-            self.active
-                .add(k, 1.0, 0.0, &mut self.d, &mut self.step, null2);
-            self.in_set[k] = true;
         }
         let q = self.active.len();
         if q == first {
