@@ -21,7 +21,7 @@
 //!   factor, nor even `z0` is formed. If the sweep that follows finds
 //!   no violated row, which is the usual case along a trajectory, the solve is
 //!   over; otherwise the rows are entered into the factorisation first
-//!   ([`commit_trial`](DenseSolver::commit_trial)), keeping `z` and `u`.
+//!   ([`ensure_factors`](DenseSolver::ensure_factors)), keeping `z` and `u`.
 //! - by *updates* otherwise (active equalities, or rows that depend on each
 //!   other): one Householder update of `J' N_A = [R; 0]` per row, no step lengths
 //!   and no sweeps between them, then `z = z0 + J_1 y` with `R' y = b_A - N_A' z0`
@@ -52,7 +52,7 @@ pub struct Trial {
     r: Vec<f64>,
     /// `1 / R_D[i][i]`.
     inv_diag: Vec<f64>,
-    /// `b_A - N_A' z0`, then `y`, then the multipliers `u`.
+    /// `b_A - D'g`, then `y`, then the multipliers `u`.
     u: Vec<f64>,
     /// Whether `z` is the trial's minimiser and its rows are not yet factorised.
     pub pending: bool,
@@ -73,10 +73,10 @@ impl Trial {
 
     /// `D = Q R_D` by Gram-Schmidt with a second pass per column, which keeps
     /// `Q` orthonormal to rounding (`N'z = b_A` then holds as closely as after
-    /// Householder updates; the normal equations `D'D` measured errors of 2e-9
-    /// on a trajectory). `false` when a column is dependent on the ones before
-    /// it: its orthogonal part is below `DEPENDENT` of its norm, the test the
-    /// updates make.
+    /// Householder updates; solved through the normal equations `D'D`, a
+    /// trajectory's answer missed a bound by 1.8e-9). `false` when a column
+    /// depends on the ones before it: its orthogonal part is below `DEPENDENT`
+    /// of its norm, the test the updates make.
     fn orthonormalise(&mut self, nv: usize, p: usize) -> bool {
         self.r[..p * p].fill(0.0);
         for i in 0..p {
