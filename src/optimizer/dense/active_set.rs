@@ -21,7 +21,10 @@ use super::simd;
 pub struct ActiveSet {
     /// Number of variables `N`.
     pub dim: usize,
-    /// `J`, column-major `N x N`.
+    /// Leading dimension of `J`: `N`, rounded up to whole 256-bit lanes when
+    /// `wide`. The padding rows stay zero, since every update combines columns.
+    pub ld: usize,
+    /// `J`, column-major `N x N` with leading dimension `ld`.
     pub j: Vec<f64>,
     /// `R`, column-major `N x N`; its leading `q x q` block is used.
     pub r: Vec<f64>,
@@ -41,15 +44,18 @@ pub struct ActiveSet {
 impl ActiveSet {
     /// A working set for `dim` variables, with all storage reserved.
     pub fn new(dim: usize) -> Self {
+        let wide = simd::worth(dim);
+        let ld = lanes(dim, wide);
         Self {
             dim,
-            j: vec![0.0; dim * dim],
+            ld,
+            j: vec![0.0; ld * dim],
             r: vec![0.0; dim * dim],
             members: Vec::with_capacity(dim),
             u: Vec::with_capacity(dim),
             sign: Vec::with_capacity(dim),
             rinv: vec![0.0; dim],
-            wide: simd::worth(dim),
+            wide,
         }
     }
 
@@ -71,7 +77,7 @@ impl ActiveSet {
     /// `J_2` maps `d_2 = d[q..]` onto `mu e_1`. Because `J_2 d_2` is the primal step
     /// already at hand, `J_2 v = step - mu J[:, q]` costs `O(N)` and the update
     /// `J_2 <- J_2 - (J_2 v) v' / beta` is `N (N - q)` multiply-adds. `d[..=q]` then
-    /// becomes `R`'s new column. `step` is consumed.
+    /// becomes `R`'s new column. `step` (`ld` entries) is consumed.
     pub fn add(
         &mut self,
         k: usize,
@@ -81,7 +87,7 @@ impl ActiveSet {
         step: &mut [f64],
         null2: f64,
     ) {
-        let (n, q) = (self.dim, self.len());
+        let (n, ld, q) = (self.dim, self.ld, self.len());
         if q + 1 < n {
             let d0 = d[q];
             let mu = if d0 >= 0.0 {
@@ -91,8 +97,8 @@ impl ActiveSet {
             };
             let beta = null2 - mu * d0;
             if beta > 0.0 {
-                let tail = &mut self.j[q * n..];
-                axpy_if(self.wide, -mu, &tail[..n], step);
+                let tail = &mut self.j[q * ld..];
+                axpy_if(self.wide, -mu, &tail[..ld], step);
                 // d[q..] turns into the update's coefficients -v / beta; it is
                 // overwritten just below.
                 d[q] = d0 - mu;
@@ -100,7 +106,7 @@ impl ActiveSet {
                 let coef = &mut d[q..];
                 coef.iter_mut().for_each(|v| *v *= -inv_beta);
                 if !(self.wide && simd::rank_one(tail, step, coef)) {
-                    for (col, &a) in tail.chunks_exact_mut(n).zip(coef.iter()) {
+                    for (col, &a) in tail.chunks_exact_mut(ld).zip(coef.iter()) {
                         axpy(a, step, col);
                     }
                 }
@@ -127,7 +133,7 @@ impl ActiveSet {
     /// rotations on rows of `R` (columns of `J`). The same rotations are applied to
     /// `d`, so that `d = J' n` stays true for the normal being entered.
     pub fn drop_at(&mut self, pos: usize, d: &mut [f64]) {
-        let (n, q) = (self.dim, self.len());
+        let (n, ld, q) = (self.dim, self.ld, self.len());
         // Shift R's columns left over the removed one.
         for c in pos..q - 1 {
             let (left, right) = self.r.split_at_mut((c + 1) * n);
@@ -148,8 +154,8 @@ impl ActiveSet {
                 self.r[col * n + c] = cs * x + sn * y;
                 self.r[col * n + c + 1] = -sn * x + cs * y;
             }
-            let (left, right) = self.j.split_at_mut((c + 1) * n);
-            let (ja, jb) = (&mut left[c * n..], &mut right[..n]);
+            let (left, right) = self.j.split_at_mut((c + 1) * ld);
+            let (ja, jb) = (&mut left[c * ld..], &mut right[..ld]);
             if !(self.wide && simd::rotate(ja, jb, cs, sn)) {
                 rotate(ja, jb, cs, sn);
             }
@@ -180,6 +186,12 @@ impl ActiveSet {
             }
         }
     }
+}
+
+/// Rows of `J` (and entries of the primal vectors) for `n` variables: a whole
+/// number of 256-bit lanes when `wide`, so that the kernels have no tails.
+pub fn lanes(n: usize, wide: bool) -> usize {
+    if wide { n.next_multiple_of(4) } else { n }
 }
 
 /// `x, y <- c x + s y, -s x + c y`, entry by entry (a Givens rotation of two

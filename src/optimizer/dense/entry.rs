@@ -16,7 +16,7 @@ impl DenseSolver {
         cap: usize,
     ) -> Entry {
         self.ensure_factors();
-        let nv = self.dims.variables();
+        let (nv, ld) = (self.dims.variables(), self.active.ld);
         let mut slack = self.normal_dot(k) - self.rhs[k];
         let sign = if equality && slack > 0.0 { -1.0 } else { 1.0 };
         slack *= sign;
@@ -36,7 +36,7 @@ impl DenseSolver {
                 // Primal step direction z = J_2 d_2 and its length along n_k.
                 full2 = dot_if(self.active.wide, &self.d, &self.d);
                 null2 = dot_if(self.active.wide, &self.d[q..], &self.d[q..]);
-                gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
+                gemv_cols_set(&self.active.j, ld, q..nv, &self.d, &mut self.step);
                 fresh = false;
             }
             self.active.solve_r(&self.d, &mut self.rv);
@@ -104,7 +104,7 @@ impl DenseSolver {
             axpy_if(
                 self.active.wide,
                 dc,
-                &self.active.j[c * nv..(c + 1) * nv],
+                &self.active.j[c * ld..(c + 1) * ld],
                 &mut self.step,
             );
         }

@@ -117,24 +117,25 @@ pub fn cholesky(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
 
 /// Writes `J = R^{-1}` (upper triangular; `J = L^{-T}` for `L = R'`) into the
 /// block of `j`, for the upper-triangular `R` in the same block of `r`, given
-/// `inv_diag` from [`cholesky`]. The block of `j` must be zero.
+/// `inv_diag` from [`cholesky`]. `j` has leading dimension `ld_j` (`>= b.ld`,
+/// padded for the 256-bit kernels); its block must be zero.
 ///
 /// Column by column: `J[c][c] = 1 / R[c][c]` and
 /// `J[..c, c] = -J[c][c] J[..c, ..c] R[..c, c]`, the product taken as a sum of
 /// the finished columns of `J`, four at a time over the rows they share
 /// (independent sums instead of back substitution's chain of dependent steps).
-pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
+pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], ld_j: usize) {
+    let jb = Block { ld: ld_j, ..b };
     // Below 16 columns the sums are too short to pay for their set-up (7 x 7:
     // 5% more instructions per cisst7 cycle).
     if b.size < 16 {
-        return inverse_by_substitution(r, b, inv_diag, j);
+        return inverse_by_substitution(r, b, inv_diag, j, jb);
     }
     for c in 0..b.size {
-        let base = b.col(c);
-        let (done, rest) = j.split_at_mut(base);
+        let (done, rest) = j.split_at_mut(jb.col(c));
         let out = &mut rest[..=c];
-        let rc = &r[base..base + c];
-        let col = |l: usize| &done[b.col(l)..=b.col(l) + l];
+        let rc = &r[b.col(c)..b.col(c) + c];
+        let col = |l: usize| &done[jb.col(l)..=jb.col(l) + l];
         let mut l = 0;
         while l + 4 <= c {
             // Columns l..l+4 of J are nonzero in rows ..=l+t; rows ..=l are common.
@@ -192,11 +193,11 @@ pub fn solve_upper(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
     }
 }
 
-/// [`inverse_upper`] by back substitution, one column of `J` at a time.
-fn inverse_by_substitution(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
+/// [`inverse_upper`] by back substitution, one column of `J` (block `jb`) at a time.
+fn inverse_by_substitution(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], jb: Block) {
     for c in 0..b.size {
         // Column c of R^{-1} solves R y = e_c; y vanishes below row c.
-        let y = &mut j[b.col(c)..=b.col(c) + c];
+        let y = &mut j[jb.col(c)..=jb.col(c) + c];
         y[c] = 1.0;
         for k in (0..=c).rev() {
             let yk = y[k] * inv_diag[b.at + k];
@@ -231,22 +232,22 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
-/// `out = J' x` for a column-major `n x n` matrix `J`: four columns at a time, so
-/// each load of `x` serves four products.
+/// `out[c] = J[:, c]' x` for the `cols` columns of a column-major matrix `J` of
+/// `ld` rows: four columns at a time, so each load of `x` serves four products.
 #[inline]
-pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
-    if simd::gemv_t(j, n, x, out) {
+pub fn gemv_t(j: &[f64], ld: usize, cols: usize, x: &[f64], out: &mut [f64]) {
+    if simd::gemv_t(j, ld, cols, x, out) {
         return;
     }
-    let x = &x[..n];
-    let mut blocks = out[..n].chunks_exact_mut(4);
+    let x = &x[..ld];
+    let mut blocks = out[..cols].chunks_exact_mut(4);
     let mut c = 0;
     for o in &mut blocks {
-        let (c0, rest) = j[c * n..(c + 4) * n].split_at(n);
-        let (c1, rest) = rest.split_at(n);
-        let (c2, c3) = rest.split_at(n);
+        let (c0, rest) = j[c * ld..(c + 4) * ld].split_at(ld);
+        let (c1, rest) = rest.split_at(ld);
+        let (c2, c3) = rest.split_at(ld);
         let mut acc = [0.0; 4];
-        for r in 0..n {
+        for r in 0..ld {
             let xr = x[r];
             acc[0] += c0[r] * xr;
             acc[1] += c1[r] * xr;
@@ -257,7 +258,7 @@ pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
         c += 4;
     }
     for (k, o) in blocks.into_remainder().iter_mut().enumerate() {
-        let col = &j[(c + k) * n..(c + k + 1) * n];
+        let col = &j[(c + k) * ld..(c + k + 1) * ld];
         *o = dot(col, x);
     }
 }
@@ -428,19 +429,25 @@ mod tests {
             })
             .collect();
         let mut inv = vec![0.0; n];
-        let mut j = vec![0.0; n * n];
+        // J is written with padded columns, as the solver keeps it.
+        let ld = n.next_multiple_of(4) + 4;
+        let mut j = vec![0.0; ld * n];
         for b in blocks {
             assert!(cholesky(&mut h, b, &mut inv));
         }
         for b in blocks {
-            inverse_upper(&h, b, &inv, &mut j);
+            inverse_upper(&h, b, &inv, &mut j, ld);
         }
+        assert!(
+            j.chunks_exact(ld)
+                .all(|col| col[n..].iter().all(|&v| v == 0.0))
+        );
         for a in 0..n {
             for b in 0..n {
                 let mut v = 0.0;
                 for r in 0..n {
                     for s in 0..n {
-                        v += j[a * n + r] * full[s * n + r] * j[b * n + s];
+                        v += j[a * ld + r] * full[s * n + r] * j[b * ld + s];
                     }
                 }
                 let want = if a == b { 1.0 } else { 0.0 };

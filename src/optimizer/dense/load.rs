@@ -112,7 +112,7 @@ impl DenseSolver {
     /// Forms the unconstrained minimiser `z0 = R^{-1} g` once per solve.
     pub(super) fn ensure_z0(&mut self) {
         if !self.z0_ready {
-            self.z0.copy_from_slice(&self.g);
+            self.z0[..self.g.len()].copy_from_slice(&self.g);
             solve_upper(&self.h, self.blocks()[0], &self.inv_diag, &mut self.z0);
             self.z0_ready = true;
         }
@@ -133,7 +133,13 @@ impl DenseSolver {
         }
         self.active.j.fill(0.0);
         for b in self.blocks() {
-            inverse_upper(&self.h, b, &self.inv_diag, &mut self.active.j);
+            inverse_upper(
+                &self.h,
+                b,
+                &self.inv_diag,
+                &mut self.active.j,
+                self.active.ld,
+            );
         }
         self.j_ready = true;
     }

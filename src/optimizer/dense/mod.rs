@@ -174,18 +174,19 @@ impl DenseSolver {
     /// The normalised normal of dense row `k` as a contiguous slice, gathered from
     /// `rows_t` the first time it is needed in a solve.
     fn normal(&mut self, k: usize) -> &[f64] {
-        let (nv, md) = (self.dims.variables(), self.dense_rows());
+        let (nv, ld, md) = (self.dims.variables(), self.active.ld, self.dense_rows());
         if k >= md {
             return &[];
         }
         if !self.normal_ready[k] {
-            let col = &mut self.normals[k * nv..(k + 1) * nv];
+            // Entries nv..ld are padding and stay zero.
+            let col = &mut self.normals[k * ld..k * ld + nv];
             for (c, v) in col.iter_mut().enumerate() {
                 *v = self.rows_t[c * md + k];
             }
             self.normal_ready[k] = true;
         }
-        &self.normals[k * nv..(k + 1) * nv]
+        &self.normals[k * ld..(k + 1) * ld]
     }
 
     /// `n_k' z` at the current iterate for constraint `k` (before any equality
@@ -197,14 +198,14 @@ impl DenseSolver {
 
     /// `n_k' v`; a dense row's normal must have been gathered (`normal`).
     fn normal_dot_at(&self, k: usize, v: &[f64]) -> f64 {
-        let (md, ns, n, nv) = (
+        let (md, ns, n, ld) = (
             self.dense_rows(),
             self.dims.ns(),
             self.dims.n,
-            self.dims.variables(),
+            self.active.ld,
         );
         if k < md {
-            dot_if(self.active.wide, &self.normals[k * nv..(k + 1) * nv], v)
+            dot_if(self.active.wide, &self.normals[k * ld..(k + 1) * ld], v)
         } else if k < md + ns {
             v[n + k - md]
         } else {
@@ -214,16 +215,17 @@ impl DenseSolver {
 
     /// `d = J' (sign n_k)`.
     fn load_d(&mut self, k: usize, sign: f64) {
-        let (nv, md, ns, n) = (
+        let (nv, ld, md, ns, n) = (
             self.dims.variables(),
+            self.active.ld,
             self.dense_rows(),
             self.dims.ns(),
             self.dims.n,
         );
         if k < md {
             self.normal(k);
-            let nk = &self.normals[k * nv..(k + 1) * nv];
-            gemv_t(&self.active.j, nv, nk, &mut self.d);
+            let nk = &self.normals[k * ld..(k + 1) * ld];
+            gemv_t(&self.active.j, ld, nv, nk, &mut self.d);
             if sign < 0.0 {
                 self.d.iter_mut().for_each(|v| *v = -*v);
             }
@@ -235,7 +237,7 @@ impl DenseSolver {
             };
             let j = &self.active.j;
             for (c, dc) in self.d.iter_mut().enumerate() {
-                *dc = s * j[c * nv + var];
+                *dc = s * j[c * ld + var];
             }
         }
     }
@@ -249,7 +251,9 @@ impl DenseSolver {
         out.status = Status::Optimal;
         out.iterations = iterations;
         out.x.as_mut_slice().copy_from_slice(&self.z[..n]);
-        out.s.as_mut_slice().copy_from_slice(&self.z[n..]);
+        out.s
+            .as_mut_slice()
+            .copy_from_slice(&self.z[n..self.dims.variables()]);
         let m = &mut out.multipliers;
         m.inequality.fill(0.0);
         m.equality.fill(0.0);
@@ -309,14 +313,15 @@ impl Backend for DenseSolver {
         self.h = vec![0.0; nv * nv];
         self.pad = vec![[0.0; factor::SHORT]; nv];
         self.inv_diag = vec![0.0; nv];
-        self.normals = vec![0.0; self.dense_rows() * nv];
+        self.active = ActiveSet::new(nv);
+        let ld = self.active.ld;
+        self.normals = vec![0.0; self.dense_rows() * ld];
         self.rows_t = vec![0.0; self.dense_rows() * nv];
         self.normal_ready = vec![false; self.dense_rows()];
         self.viol = vec![0.0; rows];
         self.rhs = vec![0.0; rows];
         self.scale = vec![0.0; rows];
         self.tol = vec![0.0; rows];
-        self.active = ActiveSet::new(nv);
         self.j_ready = false;
         self.trial = Trial::new(nv);
         self.in_set = vec![false; rows];
@@ -325,12 +330,13 @@ impl Backend for DenseSolver {
         self.deferred = vec![false; rows];
         self.warm = Vec::with_capacity(nv);
         self.warm_generation = None;
-        self.z = vec![0.0; nv];
-        self.z0 = vec![0.0; nv];
+        // Primal vectors have `ld` entries, the padding zero (see `ActiveSet::ld`).
+        self.z = vec![0.0; ld];
+        self.z0 = vec![0.0; ld];
         self.g = vec![0.0; nv];
         self.z0_ready = false;
-        self.j_saved = vec![0.0; nv * nv];
-        self.step = vec![0.0; nv];
+        self.j_saved = vec![0.0; ld * nv];
+        self.step = vec![0.0; ld];
         self.d = vec![0.0; nv];
         self.rv = vec![0.0; nv];
     }

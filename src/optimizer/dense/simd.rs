@@ -59,23 +59,24 @@ fn available() -> bool {
 // their inlined portable kernels (with the test and call inlined whole, a
 // cisst7-traj cycle took 6% more instructions).
 
-/// `out = J' x` for a column-major `n x n` matrix `J`.
+/// `out[c] = J[:, c]' x` for the `cols` columns of a column-major matrix `J` of
+/// `ld` rows.
 #[inline(always)]
-pub fn gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) -> bool {
-    n >= MIN_LEN && wide_gemv_t(j, n, x, out)
+pub fn gemv_t(j: &[f64], ld: usize, cols: usize, x: &[f64], out: &mut [f64]) -> bool {
+    ld >= MIN_LEN && wide_gemv_t(j, ld, cols, x, out)
 }
 
 #[inline(never)]
-fn wide_gemv_t(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) -> bool {
+fn wide_gemv_t(j: &[f64], ld: usize, cols: usize, x: &[f64], out: &mut [f64]) -> bool {
     if !available() {
         return false;
     }
-    let (j, x, out) = (&j[..n * n], &x[..n], &mut out[..n]);
+    let (j, x, out) = (&j[..ld * cols], &x[..ld], &mut out[..cols]);
     #[cfg(target_arch = "x86_64")]
     // SAFETY: AVX2 and FMA are present (checked above); the slices have exactly
     // the lengths the kernel indexes.
     unsafe {
-        gemv_t_avx2(j, n, x, out)
+        gemv_t_avx2(j, ld, x, out)
     };
     true
 }
@@ -245,17 +246,18 @@ fn hsum(v: __m256d) -> f64 {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn gemv_t_avx2(j: &[f64], n: usize, x: &[f64], out: &mut [f64]) {
-    let col = |c: usize| &j[c * n..(c + 1) * n];
+unsafe fn gemv_t_avx2(j: &[f64], ld: usize, x: &[f64], out: &mut [f64]) {
+    let col = |c: usize| &j[c * ld..(c + 1) * ld];
+    let cols = out.len();
     let mut c = 0;
-    while c + 4 <= n {
-        // SAFETY: four columns of length n = x.len().
+    while c + 4 <= cols {
+        // SAFETY: four columns of length ld = x.len().
         let sums = unsafe { dot4_avx2([col(c), col(c + 1), col(c + 2), col(c + 3)], x) };
         out[c..c + 4].copy_from_slice(&sums);
         c += 4;
     }
     for (k, o) in out[c..].iter_mut().enumerate() {
-        // SAFETY: both slices have length n.
+        // SAFETY: both slices have length ld.
         *o = unsafe { dot_avx2(col(c + k), x) };
     }
 }
@@ -484,10 +486,12 @@ mod tests {
                     );
                 }
             }
+            // n columns of n rows, then n - 3 of them.
             let j = data(n * n, 9);
             let mut out = vec![0.0; n];
-            if gemv_t(&j, n, &b, &mut out) {
-                for (c, o) in out.iter().enumerate() {
+            let cols = if n % 2 == 0 { n } else { n - 3 };
+            if gemv_t(&j, n, cols, &b, &mut out) {
+                for (c, o) in out[..cols].iter().enumerate() {
                     let want = naive_dot(&j[c * n..(c + 1) * n], &b);
                     assert!((o - want).abs() < 1e-12, "gemv_t {n} column {c}");
                 }

@@ -164,7 +164,7 @@ impl DenseSolver {
         };
         // y = R_D^{-T} (b_A - D'g), R z = g + Q y, u = R_D^{-1} y.
         solve_upper_t(&t.r, rb, &t.inv_diag, &mut t.u);
-        self.z.copy_from_slice(&self.g);
+        self.z[..nv].copy_from_slice(&self.g);
         gemv_cols(&t.q, nv, 0..p, &t.u, &mut self.z);
         solve_upper(&t.r, rb, &t.inv_diag, &mut t.u);
         if !t.u[..p].iter().all(|&u| u >= 0.0) {
@@ -203,7 +203,7 @@ impl DenseSolver {
     /// the factors; `false`, with nothing changed, when its normal depends on the
     /// members'.
     fn add_by_update(&mut self, k: usize, u: f64) -> bool {
-        let nv = self.dims.variables();
+        let (nv, ld) = (self.dims.variables(), self.active.ld);
         self.load_d(k, 1.0);
         let q = self.active.len();
         let wide = self.active.wide;
@@ -211,7 +211,7 @@ impl DenseSolver {
         if null2 <= DEPENDENT * DEPENDENT * dot_if(wide, &self.d, &self.d) {
             return false;
         }
-        gemv_cols_set(&self.active.j, nv, q..nv, &self.d, &mut self.step);
+        gemv_cols_set(&self.active.j, ld, q..nv, &self.d, &mut self.step);
         self.active
             .add(k, 1.0, u, &mut self.d, &mut self.step, null2);
         self.in_set[k] = true;
@@ -265,7 +265,13 @@ impl DenseSolver {
             self.rv[pos] = v / col[pos];
         }
         self.step.copy_from_slice(&self.z0);
-        gemv_cols(&self.active.j, nv, 0..q, &self.rv, &mut self.step);
+        gemv_cols(
+            &self.active.j,
+            self.active.ld,
+            0..q,
+            &self.rv,
+            &mut self.step,
+        );
         self.d[..q].copy_from_slice(&self.rv[..q]);
         self.active.solve_r(&self.d, &mut self.rv);
     }
