@@ -13,7 +13,7 @@
 //! one Householder reflection of the null-space columns, dropping one a sequence
 //! of Givens rotations; both are `O(N^2)`, never a refactorisation.
 
-use super::factor::{axpy, axpy_if};
+use super::factor::{axpy, axpy_if, axpy4};
 use super::simd;
 
 /// The working set: members, their multipliers and the `J`, `R` factors.
@@ -171,16 +171,37 @@ impl ActiveSet {
         self.sign.remove(pos);
     }
 
-    /// `out = R^{-1} d[..q]` by column-oriented back substitution.
+    /// `out = R^{-1} d[..q]` by column-oriented back substitution. On the wide
+    /// kernels, four rows are solved at a time and the entries above them updated
+    /// in one pass over their four columns: a quarter of the passes over `out`
+    /// (`large`: 1% less time, interleaved runs).
     pub fn solve_r(&self, d: &[f64], out: &mut [f64]) {
         let (n, q) = (self.dim, self.len());
         out[..q].copy_from_slice(&d[..q]);
-        for i in (0..q).rev() {
-            let col = &self.r[i * n..i * n + i];
+        let col = |c: usize, rows: usize| &self.r[c * n..c * n + rows];
+        let mut end = q;
+        while self.wide && end >= 4 + simd::MIN_LEN {
+            let lo = end - 4;
+            for i in (lo..end).rev() {
+                let v = out[i] * self.rinv[i];
+                out[i] = v;
+                for (o, r) in out[lo..i].iter_mut().zip(&col(i, i)[lo..]) {
+                    *o -= v * r;
+                }
+            }
+            let a = [0, 1, 2, 3].map(|t| -out[lo + t]);
+            let x = [0, 1, 2, 3].map(|t| col(lo + t, lo));
+            if !simd::axpy4(a, x, &mut out[..lo]) {
+                axpy4(a, x, &mut out[..lo]);
+            }
+            end = lo;
+        }
+        for i in (0..end).rev() {
+            let c = col(i, i);
             let v = out[i] * self.rinv[i];
             out[i] = v;
-            if !(self.wide && simd::axpy(-v, col, &mut out[..i])) {
-                for (o, r) in out[..i].iter_mut().zip(col) {
+            if !(self.wide && simd::axpy(-v, c, &mut out[..i])) {
+                for (o, r) in out[..i].iter_mut().zip(c) {
                     *o -= v * r;
                 }
             }

@@ -145,6 +145,27 @@ fn wide_axpy(alpha: f64, x: &[f64], y: &mut [f64]) -> bool {
     true
 }
 
+/// `y += a[0] x[0] + a[1] x[1] + a[2] x[2] + a[3] x[3]` for four vectors at least
+/// as long as `y`.
+#[inline(always)]
+pub fn axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) -> bool {
+    y.len() >= MIN_LEN && wide_axpy4(a, x, y)
+}
+
+#[inline(never)]
+fn wide_axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) -> bool {
+    if !available() {
+        return false;
+    }
+    let x = x.map(|v| &v[..y.len()]);
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: as in `gemv_t`; the four vectors are cut to the length of `y`.
+    unsafe {
+        axpy4_avx2(a, x, y)
+    };
+    true
+}
+
 /// `out += sum_{c in cols} coef[c] m[:, c]` for a column-major `rows`-row `m`.
 #[inline(always)]
 pub fn gemv_cols(
@@ -445,6 +466,17 @@ mod tests {
             let cols = [data(n, 4), data(n, 5), data(n, 6), data(n, 7)];
             let refs = [&cols[0][..], &cols[1], &cols[2], &cols[3]];
             let coef = [0.5, -1.5, 2.0, 0.25];
+            let mut y = data(n, 8);
+            let mut want = y.clone();
+            for (col, c) in cols.iter().zip(coef) {
+                want.iter_mut().zip(col).for_each(|(w, x)| *w += c * x);
+            }
+            if axpy4(coef, refs, &mut y) {
+                assert!(
+                    y.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12),
+                    "axpy4 {n}"
+                );
+            }
             if let Some(v) = dot4(refs, &b) {
                 for (t, col) in cols.iter().enumerate() {
                     assert!((v[t] - naive_dot(col, &b)).abs() < 1e-12, "dot4 {n}");
