@@ -36,7 +36,7 @@ use super::status::{Infeasibility, Multipliers, Row, Solution, Status};
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
 use factor::{dot_if, gemv_t};
-use warm::{Trial, Warm};
+use warm::{Retry, Trial, Warm};
 
 /// Options of the dense backend.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,9 +113,8 @@ pub struct DenseSolver {
     deferred: Vec<bool>,
     warm: Vec<usize>,
     warm_generation: Option<u64>,
-    /// Consecutive cycles whose previous working set was not dual feasible.
-    warm_misses: u32,
-    solves: u64,
+    /// When the warm start is tried.
+    retry: Retry,
     /// `g = R^{-T} C'd`, the unconstrained minimiser in whitened variables
     /// `R z` (the objective is `|R z - g|^2 / 2` plus a constant).
     g: Vec<f64>,
@@ -377,12 +376,12 @@ impl Backend for DenseSolver {
 
         let warm = self.settings.warm_start && self.warm_generation == Some(t.generation());
         // Random, unrelated cycles rarely share a working set; after two misses in
-        // a row the direct warm start is only retried every 16th cycle. Offering
-        // the old rows first to `pick` also stops then: on unrelated cycles they
-        // are poor choices that must be dropped again (measured: 20% more
-        // working-set changes on `medium`, 10% on `large`).
-        self.solves = self.solves.wrapping_add(1);
-        let try_warm = warm && (self.warm_misses < 2 || self.solves % 16 == 0);
+        // a row the direct warm start is only retried now and then (`Retry`).
+        // Offering the old rows first to `pick` also stops then: on unrelated
+        // cycles they are poor choices that must be dropped again (measured: 20%
+        // more working-set changes on `medium`, 10% on `large`).
+        let due = self.retry.due();
+        let try_warm = warm && due;
         // Without equalities the previous working set is tried first, as a
         // trial; when it is accepted the iterate never starts at z0.
         let mut outcome = if try_warm && self.me() == 0 {
@@ -409,12 +408,10 @@ impl Backend for DenseSolver {
         if try_warm {
             if let Warm::Entered(entered) = outcome {
                 iterations += entered;
-                self.warm_misses = 0;
-            } else {
-                self.warm_misses = self.warm_misses.saturating_add(1);
             }
+            self.retry.record(matches!(outcome, Warm::Entered(_)));
         }
-        let offer = warm && self.warm_misses < 2;
+        let offer = warm && self.retry.succeeding();
         self.all_slacks();
         let mut polished = false;
         loop {

@@ -31,6 +31,56 @@ use super::factor::{Block, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
 use super::factor::{solve_upper, solve_upper_t, solve_upper_t_cols};
 use super::{DEPENDENT, DenseSolver};
 
+/// When the warm start is tried: every cycle while it keeps succeeding; after
+/// two misses in a row only on retries, the first 16 cycles later, each failed
+/// retry doubling the gap up to 256 cycles and a success resetting it.
+///
+/// Unrelated cycles (`large`, `medium`) rarely share a working set, and a
+/// failed retry by updates enters every old row before it is rejected: with a
+/// fixed gap of 16 that was 3-4% of a `large` solve. A trajectory that settles
+/// again warm-starts within 16 to 256 cycles.
+#[derive(Debug, Clone, Default)]
+pub struct Retry {
+    misses: u32,
+    solves: u64,
+    next: u64,
+    gap: u64,
+}
+
+impl Retry {
+    /// Gap after the second miss in a row.
+    pub const FIRST_GAP: u64 = 16;
+    /// Longest gap between retries.
+    pub const MAX_GAP: u64 = 256;
+
+    /// Counts one solve; whether the warm start is due in it.
+    pub fn due(&mut self) -> bool {
+        self.solves += 1;
+        self.succeeding() || self.solves >= self.next
+    }
+
+    /// Records whether a try entered the previous working set.
+    pub fn record(&mut self, entered: bool) {
+        if entered {
+            self.misses = 0;
+            self.gap = Self::FIRST_GAP;
+            return;
+        }
+        self.misses = self.misses.saturating_add(1);
+        if !self.succeeding() {
+            let gap = self.gap.clamp(Self::FIRST_GAP, Self::MAX_GAP);
+            self.next = self.solves + gap;
+            self.gap = (2 * gap).min(Self::MAX_GAP);
+        }
+    }
+
+    /// Fewer than two misses in a row: the old rows are then also offered
+    /// first to the choice of violated rows.
+    pub fn succeeding(&self) -> bool {
+        self.misses < 2
+    }
+}
+
 /// How a warm start ended.
 pub enum Warm {
     /// This many rows entered; the iterate is their minimiser.
@@ -274,5 +324,39 @@ impl DenseSolver {
         );
         self.d[..q].copy_from_slice(&self.rv[..q]);
         self.active.solve_r(&self.d, &mut self.rv);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Retry;
+
+    /// The solves (numbered from 1) in which a warm start that always misses
+    /// is tried, up to `last`.
+    fn tries(retry: &mut Retry, first: u64, last: u64) -> Vec<u64> {
+        (first..=last)
+            .filter(|_| {
+                let due = retry.due();
+                if due {
+                    retry.record(false);
+                }
+                due
+            })
+            .collect()
+    }
+
+    #[test]
+    fn retries_back_off_while_missing_and_resume_after_a_success() {
+        let mut retry = Retry::default();
+        // Two misses in a row, then gaps of 16, 32, 64, 128 and at most 256.
+        assert_eq!(
+            tries(&mut retry, 1, 760),
+            [1, 2, 18, 50, 114, 242, 498, 754]
+        );
+        assert!(!retry.succeeding());
+        // A success: tried every cycle again, and the gaps start at 16 again.
+        retry.record(true);
+        assert!(retry.succeeding());
+        assert_eq!(tries(&mut retry, 761, 800), [761, 762, 778]);
     }
 }
