@@ -225,3 +225,36 @@ fn rotate(xs: &mut [f64], ys: &mut [f64], c: f64, s: f64) {
         *y = -s * p + c * q;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ActiveSet;
+
+    /// `solve_r` gives `out` with `R out = d`, checked by multiplying back, for
+    /// working sets below, at and above the size where the four-row passes start.
+    #[test]
+    fn back_substitution_solves_with_r() {
+        let dim = 40;
+        for q in [1, 3, 19, 20, 21, 27, 40] {
+            let mut set = ActiveSet::new(dim);
+            for c in 0..q {
+                for r in 0..=c {
+                    let v = ((r * 31 + c * 17) % 13) as f64 / 13.0 - 0.5;
+                    set.r[c * dim + r] = if r == c { 1.5 + v } else { v };
+                }
+                set.rinv[c] = 1.0 / set.r[c * dim + c];
+                set.members.push(c);
+            }
+            let d: Vec<f64> = (0..dim).map(|i| ((i * 7) % 11) as f64 - 5.0).collect();
+            let mut out = vec![0.0; dim];
+            set.solve_r(&d, &mut out);
+            for (r, want) in d[..q].iter().enumerate() {
+                let back: f64 = (r..q).map(|c| set.r[c * dim + r] * out[c]).sum();
+                assert!(
+                    (back - want).abs() < 1e-10,
+                    "q {q} row {r}: {back} vs {want}"
+                );
+            }
+        }
+    }
+}
