@@ -80,8 +80,9 @@ pub struct DenseSolver {
     pad: Vec<[f64; factor::SHORT]>,
     /// `1 / R[i][i]` of the Cholesky factor `H = R'R`.
     inv_diag: Vec<f64>,
-    /// Normals of the equality and inequality rows, one column each, normalised;
-    /// filled per row on first use in a solve (`normal_ready`).
+    /// Normals of the equality and inequality rows, normalised, one column of
+    /// `active.ld` entries each (the padding zero); filled per row on first use
+    /// in a solve (`normal_ready`).
     normals: Vec<f64>,
     normal_ready: Vec<bool>,
     /// The same rows as a `rows x N` column-major matrix, for violations `N'z`.
@@ -120,8 +121,9 @@ pub struct DenseSolver {
     g: Vec<f64>,
     /// Whether `z0` holds this solve's `R^{-1} g` (formed on first need).
     z0_ready: bool,
-    /// The iterate `z`, the unconstrained minimiser `z0`, the step, `J' n`,
-    /// `R^{-1} J_1' n`, and `J` as it was before a warm start was tried.
+    /// The iterate `z`, the unconstrained minimiser `z0`, the step (these three
+    /// with `active.ld` entries, the padding zero), `J' n`, `R^{-1} J_1' n`,
+    /// and `J` as it was before a warm start was tried.
     z: Vec<f64>,
     z0: Vec<f64>,
     j_saved: Vec<f64>,
