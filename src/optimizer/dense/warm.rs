@@ -37,8 +37,9 @@ use super::{DEPENDENT, DenseSolver};
 ///
 /// Unrelated cycles (`large`, `medium`) rarely share a working set, and a
 /// failed retry by updates enters every old row before it is rejected: with a
-/// fixed gap of 16 that was 3-4% of a `large` solve. A trajectory that settles
-/// again warm-starts within 16 to 256 cycles.
+/// fixed gap of 16 that was 1-4% of a `large` solve (two interleaved runs
+/// against never retrying). A trajectory that settles again warm-starts
+/// within 16 to 256 cycles.
 #[derive(Debug, Clone, Default)]
 pub struct Retry {
     misses: u32,
