@@ -111,5 +111,19 @@ fn cycles_of_fixtures_loaded_from_vf_files_allocate_nothing() {
             chain::set_q(&mut reg, arm, tip, &q);
         }
         assert_eq!(in_cycles, 0, "{file}: a cycle allocated");
+
+        // A refused cycle (NaN in the Jacobian) holds still without allocating.
+        reg.frame_mut(tip).jacobian[(2, 3)] = f64::NAN;
+        let before = allocations();
+        let refused = ctl.cycle(&reg).is_err();
+        assert_eq!(
+            allocations() - before,
+            0,
+            "{file}: a refused cycle allocated"
+        );
+        assert!(refused, "{file}: the NaN state was accepted");
+        let sol = ctl.optimizer().solution();
+        assert_eq!(sol.status, vfc::optimizer::Status::Refused, "{file}");
+        assert!(sol.x.iter().all(|v| *v == 0.0), "{file}: not holding still");
     }
 }

@@ -307,13 +307,13 @@ fn a_bad_state_refuses_the_cycle_and_names_the_frame() {
         "the refused cycle holds still"
     );
     assert!(
-        matches!(&err, ControllerError::State(StateError::NotFinite { name, .. }) if name == "tip"),
+        matches!(&err, ControllerError::State(StateError::NotFinite { name, .. }) if &**name == "tip"),
         "{err}"
     );
     reg.frame_mut(tip).jacobian = nalgebra::DMatrix::zeros(6, 3);
     assert!(matches!(
         ctl.cycle(&reg).unwrap_err(),
-        ControllerError::State(StateError::Size { .. })
+        ControllerError::State(StateError::Shape { .. })
     ));
 }
 

@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use vfc::alloc_counter::{CountingAllocator, allocations};
-use vfc::state::{Entry, JointState, Registry, SensorKind, StateError};
+use vfc::state::{Entry, Field, JointState, Part, Registry, SensorKind, StateError};
 
 #[global_allocator]
 static ALLOC: CountingAllocator = CountingAllocator;
@@ -175,7 +175,7 @@ fn safety_check_names_what_is_wrong() {
         err,
         StateError::NotFinite {
             name: "tip".into(),
-            field: "Jacobian row 4 column 1".into()
+            field: Field::Jacobian { row: 4, column: 1 }
         }
     );
     assert!(
@@ -187,8 +187,12 @@ fn safety_check_names_what_is_wrong() {
     reg.update_derived(); // must not panic on the wrong size
     let err = reg.check(0.0).unwrap_err();
     assert!(
-        matches!(&err, StateError::Size { what, .. } if what.contains("`tip`")),
+        matches!(&err, StateError::Shape { part: Part::Jacobian, name, expected: 12, found: 18 } if &**name == "tip"),
         "{err}"
+    );
+    assert_eq!(
+        err.to_string(),
+        "Jacobian (6 x joints) of frame `tip`: expected 12 entries, found 18"
     );
     reg.frame_mut(tip).jacobian = DMatrix::zeros(6, 2);
     reg.update_derived();
@@ -199,19 +203,19 @@ fn safety_check_names_what_is_wrong() {
         reg.check(0.0).unwrap_err(),
         StateError::NotFinite {
             name: "ft".into(),
-            field: "value 3".into()
+            field: Field::Value(3)
         }
     );
     reg.sensor_mut(ft).values[3] = 0.0;
 
     reg.joints_mut(arm).position[0] = 1.5;
     assert!(
-        matches!(reg.check(0.0).unwrap_err(), StateError::OutOfRange { ref name, .. } if name == "arm.a")
+        matches!(reg.check(0.0).unwrap_err(), StateError::OutOfRange { ref name, .. } if &**name == "arm.a")
     );
     assert!(reg.check(0.6).is_ok());
     reg.joints_mut(arm).position[1] = f64::NAN;
     assert!(
-        matches!(reg.check(1.0).unwrap_err(), StateError::NotFinite { ref name, .. } if name == "arm.b")
+        matches!(reg.check(1.0).unwrap_err(), StateError::NotFinite { ref name, field: Field::Position } if &**name == "arm.b")
     );
 
     assert!(matches!(
@@ -244,4 +248,62 @@ fn updating_values_in_place_allocates_nothing() {
         assert!(reg.check(0.0).is_ok());
     }
     assert_eq!(allocations() - before, 0);
+}
+
+/// Every fault the per-cycle safety check can find is reported without a heap
+/// allocation (the refused cycle must hold still as deterministically as a good
+/// one runs), names the entry at fault, and a joint vector of the wrong size is
+/// an error, not a panic.
+#[test]
+fn a_refused_check_allocates_nothing_and_names_the_fault() {
+    let mut reg = Registry::new();
+    let arm = reg.add_joints("arm", JointState::new(["a", "b"])).unwrap();
+    reg.joints_mut(arm).set_limits(0, -1.0, 1.0, 2.0).unwrap();
+    reg.add_frame("tip", arm).unwrap();
+    reg.add_sensor("ft", SensorKind::Wrench).unwrap();
+    assert!(reg.check(0.0).is_ok());
+
+    type Fault = fn(&mut Registry);
+    let faults: [(&str, Fault, &str); 6] = [
+        (
+            "NaN Jacobian entry",
+            |r| r.frame_mut(r.frame_id("tip").unwrap()).jacobian[(5, 1)] = f64::NAN,
+            "`tip`: Jacobian row 5 column 1 is not finite",
+        ),
+        (
+            "Jacobian of the wrong size",
+            |r| r.frame_mut(r.frame_id("tip").unwrap()).jacobian = DMatrix::zeros(6, 3),
+            "Jacobian (6 x joints) of frame `tip`: expected 12 entries, found 18",
+        ),
+        (
+            "infinite sensor value",
+            |r| r.sensor_mut(r.sensor_id("ft").unwrap()).values[4] = f64::INFINITY,
+            "`ft`: value 4 is not finite",
+        ),
+        (
+            "NaN joint velocity",
+            |r| r.joints_mut(r.joints_id("arm").unwrap()).velocity[1] = f64::NAN,
+            "`arm.b`: velocity is not finite",
+        ),
+        (
+            "joint past its limit",
+            |r| r.joints_mut(r.joints_id("arm").unwrap()).position[0] = 1.5,
+            "`arm.a` = 1.5 is outside its limits [-1, 1]",
+        ),
+        (
+            "joint positions of the wrong size",
+            |r| r.joints_mut(r.joints_id("arm").unwrap()).position = DVector::zeros(1),
+            "positions, velocities or limits of joint state `arm`: expected 2 entries, found 1",
+        ),
+    ];
+    for (what, break_it, message) in faults {
+        let healthy = reg.clone();
+        break_it(&mut reg);
+        let before = allocations();
+        let err = reg.check(0.0).unwrap_err();
+        assert_eq!(allocations() - before, 0, "{what}: the check allocated");
+        assert!(err.to_string().starts_with(message), "{what}: {err}");
+        reg = healthy;
+        assert!(reg.check(0.0).is_ok());
+    }
 }

@@ -1,5 +1,6 @@
 //! A kinematic frame: its pose, twist and Jacobian in the robot's base frame.
 
+use super::Field;
 use nalgebra::{DMatrix, Isometry3, Vector3};
 
 /// A frame of the robot, all in base coordinates (m, rad, m/s, rad/s).
@@ -74,23 +75,25 @@ impl Frame {
         }
     }
 
-    /// Where the first non-finite entry of pose, twist or Jacobian is, if any:
-    /// `"pose"`, `"linear velocity"`, `"angular velocity"` or `"Jacobian row r column c"`.
-    pub fn first_non_finite(&self) -> Option<String> {
+    /// Where the first non-finite entry of pose, twist or Jacobian is, if any.
+    pub fn first_non_finite(&self) -> Option<Field> {
         let finite = |v: &f64| v.is_finite();
         let pose = &self.pose;
         if !(pose.translation.vector.iter().all(finite) && pose.rotation.coords.iter().all(finite))
         {
-            return Some("pose".into());
+            return Some(Field::Pose);
         }
         if !self.linear_velocity.iter().all(finite) {
-            return Some("linear velocity".into());
+            return Some(Field::LinearVelocity);
         }
         if !self.angular_velocity.iter().all(finite) {
-            return Some("angular velocity".into());
+            return Some(Field::AngularVelocity);
         }
         let k = self.jacobian.iter().position(|v| !v.is_finite())?;
         let rows = self.jacobian.nrows().max(1);
-        Some(format!("Jacobian row {} column {}", k % rows, k / rows))
+        Some(Field::Jacobian {
+            row: k % rows,
+            column: k / rows,
+        })
     }
 }

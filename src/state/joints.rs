@@ -1,7 +1,8 @@
 //! The joint state of one robot: names, positions, velocities and their limits.
 
-use super::error::StateError;
+use super::error::{Field, Part, StateError};
 use nalgebra::DVector;
+use std::sync::Arc;
 
 /// Positions (rad or m), velocities (rad/s or m/s) and limits of `n` joints.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,25 +85,49 @@ impl JointState {
         Ok(())
     }
 
-    /// Checks that positions and velocities are finite and positions lie within
-    /// the limits (with `slack` of tolerance); names the first joint at fault.
-    pub fn check(&self, owner: &str, slack: f64) -> Result<(), StateError> {
-        for i in 0..self.len() {
+    /// Checks that the position, velocity and limit vectors have one entry per
+    /// joint, positions and velocities are finite and positions lie within the
+    /// limits (with `slack` of tolerance). Errors name the joint state `owner`
+    /// or the joint at fault by its entry of `names`, one per joint (shared, so
+    /// that nothing allocates).
+    pub(super) fn check(
+        &self,
+        owner: &Arc<str>,
+        names: &[Arc<str>],
+        slack: f64,
+    ) -> Result<(), StateError> {
+        let n = self.len();
+        let vectors = [
+            &self.position,
+            &self.velocity,
+            &self.lower,
+            &self.upper,
+            &self.velocity_limit,
+        ];
+        if let Some(bad) = vectors.iter().find(|v| v.len() != n) {
+            return Err(StateError::Shape {
+                part: Part::JointValues,
+                name: owner.clone(),
+                expected: n,
+                found: bad.len(),
+            });
+        }
+        for (i, name) in names.iter().enumerate().take(n) {
             let (q, v) = (self.position[i], self.velocity[i]);
             if !q.is_finite() || !v.is_finite() {
                 let field = if q.is_finite() {
-                    "velocity"
+                    Field::Velocity
                 } else {
-                    "position"
+                    Field::Position
                 };
                 return Err(StateError::NotFinite {
-                    name: format!("{owner}.{}", self.names[i]),
-                    field: field.into(),
+                    name: name.clone(),
+                    field,
                 });
             }
             if q < self.lower[i] - slack || q > self.upper[i] + slack {
                 return Err(StateError::OutOfRange {
-                    name: format!("{owner}.{}", self.names[i]),
+                    name: name.clone(),
                     value: q,
                     lower: self.lower[i],
                     upper: self.upper[i],

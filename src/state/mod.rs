@@ -29,7 +29,7 @@ mod joints;
 mod registry;
 mod sensor;
 
-pub use error::StateError;
+pub use error::{Field, Part, StateError};
 pub use frame::Frame;
 pub use joints::JointState;
 pub use registry::{Entry, FrameId, JointsId, Registry, Schema, SensorId};

@@ -9,12 +9,13 @@
 //! another registry (giving one registry's handle to another is a programming
 //! error, caught by the index bound).
 
-use super::error::StateError;
+use super::error::{Field, Part, StateError};
 use super::frame::Frame;
 use super::joints::JointState;
 use super::sensor::{Sensor, SensorKind};
 use nalgebra::Isometry3;
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// Handle of a registered joint state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -34,9 +35,18 @@ enum Source<Id> {
     Offset { base: Id, offset: Isometry3<f64> },
 }
 
+/// A joint state with each joint's name qualified by the owner's,
+/// `owner.joint`, for the safety check's errors.
+#[derive(Debug, Clone)]
+struct JointsEntry {
+    name: Arc<str>,
+    joints: JointState,
+    qualified: Vec<Arc<str>>,
+}
+
 #[derive(Debug, Clone)]
 struct FrameEntry {
-    name: String,
+    name: Arc<str>,
     joints: JointsId,
     frame: Frame,
     source: Source<FrameId>,
@@ -44,7 +54,7 @@ struct FrameEntry {
 
 #[derive(Debug, Clone)]
 struct SensorEntry {
-    name: String,
+    name: Arc<str>,
     sensor: Sensor,
     source: Source<SensorId>,
 }
@@ -80,7 +90,7 @@ impl Schema {
 /// All named robot state of one controller.
 #[derive(Debug, Clone, Default)]
 pub struct Registry {
-    joints: Vec<(String, JointState)>,
+    joints: Vec<JointsEntry>,
     frames: Vec<FrameEntry>,
     sensors: Vec<SensorEntry>,
     names: HashMap<String, Entry>,
@@ -105,7 +115,16 @@ impl Registry {
     /// Registers a joint state.
     pub fn add_joints(&mut self, name: &str, joints: JointState) -> Result<JointsId, StateError> {
         self.claim(name, Entry::Joints(joints.names().to_vec()))?;
-        self.joints.push((name.to_string(), joints));
+        let qualified = joints
+            .names()
+            .iter()
+            .map(|j| Arc::from(format!("{name}.{j}")))
+            .collect();
+        self.joints.push(JointsEntry {
+            name: name.into(),
+            joints,
+            qualified,
+        });
         Ok(JointsId(self.joints.len() as u32 - 1))
     }
 
@@ -115,7 +134,7 @@ impl Registry {
         let dofs = self.joints(joints).len();
         self.claim(name, Entry::Frame { dofs })?;
         self.frames.push(FrameEntry {
-            name: name.to_string(),
+            name: name.into(),
             joints,
             frame: Frame::new(dofs),
             source: Source::Input,
@@ -144,7 +163,7 @@ impl Registry {
     pub fn add_sensor(&mut self, name: &str, kind: SensorKind) -> Result<SensorId, StateError> {
         self.claim(name, Entry::Sensor(kind))?;
         self.sensors.push(SensorEntry {
-            name: name.to_string(),
+            name: name.into(),
             sensor: Sensor::new(kind),
             source: Source::Input,
         });
@@ -165,7 +184,7 @@ impl Registry {
         if b.sensor.kind() != SensorKind::Wrench {
             return Err(StateError::NotAWrench {
                 name: name.to_string(),
-                base: b.name.clone(),
+                base: b.name.to_string(),
                 kind: b.sensor.kind().to_string(),
             });
         }
@@ -201,7 +220,7 @@ impl Registry {
     pub fn joints_id(&self, name: &str) -> Result<JointsId, StateError> {
         self.joints
             .iter()
-            .position(|(n, _)| n == name)
+            .position(|e| &*e.name == name)
             .map(|i| JointsId(i as u32))
             .ok_or_else(|| StateError::Unknown {
                 kind: "joint state",
@@ -211,12 +230,12 @@ impl Registry {
 
     /// A joint state.
     pub fn joints(&self, id: JointsId) -> &JointState {
-        &self.joints[id.0 as usize].1
+        &self.joints[id.0 as usize].joints
     }
 
     /// A joint state, to write this cycle's values.
     pub fn joints_mut(&mut self, id: JointsId) -> &mut JointState {
-        &mut self.joints[id.0 as usize].1
+        &mut self.joints[id.0 as usize].joints
     }
 
     /// A frame.
@@ -281,14 +300,15 @@ impl Registry {
     /// Jacobian and sensor of its registered size. The error names the first entry
     /// at fault.
     pub fn check(&self, slack: f64) -> Result<(), StateError> {
-        for (name, joints) in &self.joints {
-            joints.check(name, slack)?;
+        for e in &self.joints {
+            e.joints.check(&e.name, &e.qualified, slack)?;
         }
         for e in &self.frames {
             let dofs = self.joints(e.joints).len();
             if e.frame.jacobian.shape() != (6, dofs) {
-                return Err(StateError::Size {
-                    what: format!("Jacobian of frame `{}` (6 x joints)", e.name),
+                return Err(StateError::Shape {
+                    part: Part::Jacobian,
+                    name: e.name.clone(),
                     expected: 6 * dofs,
                     found: e.frame.jacobian.len(),
                 });
@@ -303,8 +323,9 @@ impl Registry {
         for e in &self.sensors {
             let dim = e.sensor.kind().dim();
             if e.sensor.values.len() != dim {
-                return Err(StateError::Size {
-                    what: format!("values of {} sensor `{}`", e.sensor.kind(), e.name),
+                return Err(StateError::Shape {
+                    part: Part::SensorValues(e.sensor.kind()),
+                    name: e.name.clone(),
                     expected: dim,
                     found: e.sensor.values.len(),
                 });
@@ -312,7 +333,7 @@ impl Registry {
             if let Some(index) = e.sensor.values.iter().position(|v| !v.is_finite()) {
                 return Err(StateError::NotFinite {
                     name: e.name.clone(),
-                    field: format!("value {index}"),
+                    field: Field::Value(index),
                 });
             }
         }
@@ -324,10 +345,10 @@ impl Registry {
         let joints = self
             .joints
             .iter()
-            .map(|(n, j)| (n.clone(), Entry::Joints(j.names().to_vec())));
+            .map(|e| (e.name.to_string(), Entry::Joints(e.joints.names().to_vec())));
         let frames = self.frames.iter().map(|e| {
             (
-                e.name.clone(),
+                e.name.to_string(),
                 Entry::Frame {
                     dofs: e.frame.dofs(),
                 },
@@ -336,7 +357,7 @@ impl Registry {
         let sensors = self
             .sensors
             .iter()
-            .map(|e| (e.name.clone(), Entry::Sensor(e.sensor.kind())));
+            .map(|e| (e.name.to_string(), Entry::Sensor(e.sensor.kind())));
         Schema {
             entries: joints.chain(frames).chain(sensors).collect(),
         }
