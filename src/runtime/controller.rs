@@ -18,6 +18,7 @@ use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
 use crate::optimizer::clarabel::ClarabelSolver;
 use crate::optimizer::{BackendKind, ControlOptimizer, PieceOffsets, Row, Solution, problem};
 use crate::state::{Registry, StateError};
+use std::sync::Arc;
 use std::sync::mpsc::sync_channel;
 
 /// Stable handle of a fixture in a controller's set.
@@ -57,16 +58,20 @@ pub enum ControllerError {
     State(#[from] StateError),
     /// A fixture couples into a slack group this controller does not have.
     #[error("fixture `{0}` uses a slack group that is not registered with this controller")]
-    UnknownGroup(String),
+    UnknownGroup(Arc<str>),
     /// A fixture filled more rows than it reserved.
     #[error("fixture `{0}` asked for a piece beyond what it reserved")]
-    Piece(String),
+    Piece(Arc<str>),
+    /// A slack group (by index) asked for more than it reserved.
+    #[error("slack group {0} asked for a piece beyond what it reserved")]
+    GroupPiece(usize),
 }
 
 #[derive(Debug)]
 pub(super) struct Slot {
     pub(super) id: FixtureId,
-    pub(super) name: String,
+    /// Shared, so that the cycle's errors name it without allocating.
+    pub(super) name: Arc<str>,
     pub(super) fixture: Box<dyn Fixture>,
     pub(super) active: bool,
     pub(super) offsets: PieceOffsets,
@@ -176,7 +181,7 @@ impl Controller {
         self.next_id += 1;
         self.fixtures.push(Slot {
             id,
-            name: name.to_string(),
+            name: name.into(),
             fixture,
             active,
             offsets: PieceOffsets::default(),
@@ -186,7 +191,10 @@ impl Controller {
 
     /// The id of the fixture called `name`.
     pub fn id(&self, name: &str) -> Option<FixtureId> {
-        self.fixtures.iter().find(|s| s.name == name).map(|s| s.id)
+        self.fixtures
+            .iter()
+            .find(|s| &*s.name == name)
+            .map(|s| s.id)
     }
 
     /// Whether fixture `id` takes part in cycles.
@@ -279,7 +287,7 @@ impl Controller {
             if self.group_used[g] {
                 let Ok(mut piece) = opt.piece(group.reservation()) else {
                     opt.refuse();
-                    return Err(ControllerError::Piece(format!("slack group {g}")));
+                    return Err(ControllerError::GroupPiece(g));
                 };
                 group.fill(&mut piece);
                 self.group_first[g] = piece.offsets.slacks;
@@ -356,7 +364,7 @@ impl Controller {
                     Row::Equality(i) => (o.equality..o.equality + o.size.equality).contains(&i),
                     Row::SlackLower(j) | Row::SlackUpper(j) => o.slacks().contains(&j),
                 });
-                owns.then_some(s.name.as_str())
+                owns.then_some(&*s.name)
             })
     }
 }
