@@ -389,3 +389,136 @@ fn a_loaded_plane_keeps_the_tip_above_it_while_following_a_goal_below() {
         "the tip reached the floor: {lowest} vs {floor}"
     );
 }
+
+/// The tableau after one cycle of a controller loaded from `text`.
+fn tableau_of(reg: &Registry, text: &str) -> serde_json::Value {
+    let mut c = Controller::new(N, BackendKind::Dense);
+    c.load_str("t.vf", text, reg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    tableau_after_cycle(&mut c, reg)
+}
+
+#[test]
+fn a_number_parameter_inside_a_vector_moves_the_fixture_at_run_time() {
+    let reg = registry();
+    let file = "uses frame tip;\nparam height = 2 cm;\n\
+                constraint floor { plane tip normal (0, 0, 1) through (0.1, 0, height); }\n";
+    let at = |h: &str| {
+        tableau_of(
+            &reg,
+            &format!(
+                "uses frame tip;\nconstraint floor {{ plane tip normal (0, 0, 1) through (0.1, 0, {h}); }}\n"
+            ),
+        )
+    };
+    let mut c = Controller::new(N, BackendKind::Dense);
+    c.load_str("p.vf", file, &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(close(&tableau_after_cycle(&mut c, &reg), &at("2 cm")));
+    assert!(
+        !close(&at("2 cm"), &at("-5 cm")),
+        "the height changes the rows"
+    );
+
+    c.parameters().set("height", "-5 cm").unwrap();
+    assert!(
+        close(&tableau_after_cycle(&mut c, &reg), &at("-5 cm")),
+        "the plane was rebuilt through the new point"
+    );
+    assert!(matches!(
+        c.parameters().set("height", "(1, 2, 3) m"),
+        Err(ParameterError::Type { .. })
+    ));
+}
+
+#[test]
+fn a_component_parameter_is_checked_with_the_whole_vector() {
+    let reg = registry();
+    let file = "uses frame tip;\nparam tilt = 0;\n\
+                constraint floor { plane tip normal (tilt, 0, 1) through (0, 0, 0); }\n\
+                constraint wall { plane tip normal (tilt, 0, 0) through (1, 0, 0); }\n";
+    let err = Controller::new(N, BackendKind::Dense)
+        .load_str("zero.vf", file, &reg)
+        .unwrap_err();
+    let codes: Vec<_> = err.diagnostics.iter().map(|d| d.code.as_str()).collect();
+    assert_eq!(
+        codes,
+        ["E0403"],
+        "the wall's normal is zero at tilt 0: {err}"
+    );
+
+    let file = "uses frame tip;\nparam tilt = 1;\n\
+                constraint wall { plane tip normal (tilt, 0, 0) through (1, 0, 0); }\n";
+    let mut c = Controller::new(N, BackendKind::Dense);
+    c.load_str("wall.vf", file, &reg).unwrap();
+    let before = tableau_after_cycle(&mut c, &reg);
+    match c.parameters().set("tilt", "0") {
+        Err(ParameterError::Rejected { fixture, code, .. }) => {
+            assert_eq!((fixture.as_str(), code.as_str()), ("wall", "E0403"))
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(tableau_after_cycle(&mut c, &reg), before, "nothing changed");
+    assert_eq!(
+        c.parameters().get("tilt").and_then(|v| v.as_number()),
+        Some(1.0)
+    );
+}
+
+#[test]
+fn only_number_parameters_go_inside_vectors() {
+    let reg = registry();
+    let file = "uses frame tip;\nparam on = true;\n\
+                constraint floor { plane tip normal (0, 0, 1) through (0, on, 0); }\n";
+    let err = Controller::new(N, BackendKind::Dense)
+        .load_str("flag.vf", file, &reg)
+        .unwrap_err();
+    assert_eq!(err.diagnostics[0].code.as_str(), "E0301", "{err}");
+    assert!(
+        err.to_string()
+            .contains("a runtime parameter inside a vector must be a number, not true or false"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_number_parameter_given_for_a_vector_can_be_set() {
+    // `posture` takes one reference per joint: a number for one joint is a
+    // 1-vector, and stays one when the parameter is set.
+    let reg = registry();
+    let file = "param bend = 10 deg;\nobjective home { posture [j1] reference bend gain 0.2; }\n";
+    let mut c = Controller::new(N, BackendKind::Dense);
+    c.load_str("p.vf", file, &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    c.parameters().set("bend", "20 deg").unwrap();
+    let want = tableau_of(
+        &reg,
+        "objective home { posture [j1] reference (20) deg gain 0.2; }\n",
+    );
+    assert!(close(&tableau_after_cycle(&mut c, &reg), &want));
+}
+
+#[test]
+fn a_parameter_inside_a_list_of_points_moves_that_vertex() {
+    let reg = registry();
+    let mesh = |x: &str| {
+        format!(
+            "uses frame tip;\nparam reach = 60 cm;\n\
+             constraint m {{ mesh tip vertices ((0.6, -1, -1), (0.6, 1, -1), ({x}, 0, 1)) m faces ((0, 1, 2)) influence 2 m; }}\n"
+        )
+    };
+    let mut c = Controller::new(N, BackendKind::Dense);
+    c.load_str("m.vf", &mesh("reach"), &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!(close(
+        &tableau_after_cycle(&mut c, &reg),
+        &tableau_of(&reg, &mesh("0.6"))
+    ));
+    c.parameters().set("reach", "90 cm").unwrap();
+    let want = tableau_of(&reg, &mesh("0.9"));
+    assert!(
+        !close(&want, &tableau_of(&reg, &mesh("0.6"))),
+        "the vertex changes the rows"
+    );
+    assert!(close(&tableau_after_cycle(&mut c, &reg), &want));
+}

@@ -65,7 +65,7 @@ impl CompiledFixture {
             .iter()
             .map(|(_, a)| a)
             .chain(std::iter::once(&self.active))
-            .filter_map(|a| a.param)
+            .flat_map(|a| a.param.into_iter().chain(a.parts.iter().map(|&(_, p)| p)))
     }
 
     /// Whether it starts active.

@@ -171,19 +171,29 @@ impl Parameters {
             }
             let mut f = f.clone();
             for (param, arg) in f.args.items.iter_mut() {
-                if arg.param != Some(index) {
+                if !arg.uses(index) {
                     continue;
                 }
-                if let Some(spec) = f.kind.param(param) {
-                    crate::dsl::check::recheck(&value, spec, param, arg.span, FileId(0)).map_err(
-                        |d| ParameterError::Rejected {
-                            fixture: f.name.clone(),
-                            code: d.code.as_str().into(),
-                            message: d.message,
-                        },
-                    )?;
-                }
-                arg.val = value.clone();
+                // The whole value, or the argument with the parameter's
+                // components replaced (`through (0, 0, height)`).
+                let new = match (arg.param == Some(index), value.as_number()) {
+                    (true, _) => Some(value.clone()),
+                    (false, Some(x)) => arg.with_part(index, x),
+                    (false, None) => None,
+                };
+                let Some(new) = new else { continue };
+                arg.val = match f.kind.param(param) {
+                    Some(spec) => {
+                        crate::dsl::check::recheck(&new, spec, param, arg.span, FileId(0)).map_err(
+                            |d| ParameterError::Rejected {
+                                fixture: f.name.clone(),
+                                code: d.code.as_str().into(),
+                                message: d.message,
+                            },
+                        )?
+                    }
+                    None => new,
+                };
             }
             if f.active.param == Some(index) {
                 f.active.val = value.clone();

@@ -32,6 +32,7 @@ impl Scope {
             val,
             span,
             param: e.param,
+            parts: e.parts,
         })
     }
 

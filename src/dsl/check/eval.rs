@@ -8,11 +8,26 @@ use crate::dsl::diagnostic::{Diagnostic, FileId};
 use crate::dsl::units::{Dimension, Unit};
 use crate::dsl::value::{JointSelection, Val};
 
-/// A value and the runtime parameter it comes from.
+/// A value and the runtime parameters it comes from: the whole value, or
+/// components `(index, parameter)` of a vector (see [`Arg::parts`]).
+///
+/// [`Arg::parts`]: crate::dsl::kinds::Arg::parts
 #[derive(Debug, Clone)]
 pub(super) struct Evaluated {
     pub val: Val,
     pub param: Option<usize>,
+    pub parts: Vec<(usize, usize)>,
+}
+
+impl Evaluated {
+    /// A value no runtime parameter feeds.
+    pub fn plain(val: Val) -> Self {
+        Self {
+            val,
+            param: None,
+            parts: Vec::new(),
+        }
+    }
 }
 
 pub(super) fn error(
@@ -32,13 +47,13 @@ impl Scope {
     /// What `v` means, without an expected type. `None` after an error (already
     /// reported) or a use of a constant whose own value had one.
     pub fn eval(&self, v: &Value, file: FileId, out: &mut Vec<Diagnostic>) -> Option<Evaluated> {
-        let plain = |val| Some(Evaluated { val, param: None });
+        let plain = |val| Some(Evaluated::plain(val));
         match &v.kind {
             ValueKind::Number { value, unit } => {
                 plain(self.number(*value, unit.as_ref(), None, file, out)?)
             }
             ValueKind::Vector { items, unit } => {
-                plain(self.vector(items, unit.as_ref(), v.span, file, out)?)
+                self.vector(items, unit.as_ref(), v.span, file, out)
             }
             ValueKind::List(items) => plain(self.joint_list(items, v.span, file, out)?),
             ValueKind::Str(_) => {
@@ -69,6 +84,7 @@ impl Scope {
                 Some(Symbol::Param(i)) => Some(Evaluated {
                     val: self.params[*i].value.clone(),
                     param: Some(*i),
+                    parts: Vec::new(),
                 }),
                 Some(Symbol::Frame) => plain(Val::Frame(name.clone(), None)),
                 Some(Symbol::Sensor(kind)) => plain(Val::Sensor(name.clone(), *kind, None)),
@@ -115,6 +131,9 @@ impl Scope {
         }
     }
 
+    /// A vector `(a, b, c)` or a list of rows `((a, b), (c, d))`. A component
+    /// may be a number-valued runtime parameter (`(0, 0, height)`); its place,
+    /// counted row after row, is recorded in [`Evaluated::parts`].
     fn vector(
         &self,
         items: &[Value],
@@ -122,22 +141,49 @@ impl Scope {
         span: Span,
         file: FileId,
         out: &mut Vec<Diagnostic>,
-    ) -> Option<Val> {
+    ) -> Option<Evaluated> {
         let mut numbers = Vec::new();
-        let mut rows = Vec::new();
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        let mut parts = Vec::new();
         let mut dims: Vec<(Dimension, Span)> = Vec::new();
         let mut failed = false;
         for item in items {
+            let at = numbers.len() + rows.iter().map(Vec::len).sum::<usize>();
             let val = match &item.kind {
                 ValueKind::Number { value, unit: own } => {
                     self.number(*value, own.as_ref(), unit, file, out)
                 }
-                ValueKind::Vector { items, unit: own } => {
-                    self.vector(items, own.as_ref().or(unit), item.span, file, out)
-                }
+                ValueKind::Vector { items, unit: own } => self
+                    .vector(items, own.as_ref().or(unit), item.span, file, out)
+                    .map(|e| {
+                        parts.extend(e.parts.iter().map(|&(i, p)| (at + i, p)));
+                        e.val
+                    }),
                 _ => match self.eval(item, file, out) {
-                    Some(Evaluated { param: Some(_), .. }) => {
-                        out.push(error(Code::Type, file, item.span, "a runtime parameter inside a vector".into(), "runtime parameter", "declare the whole vector as the parameter: `param center = (0, 0, 0.3) m;`"));
+                    Some(Evaluated {
+                        val: val @ Val::Number { .. },
+                        param: Some(p),
+                        ..
+                    }) => {
+                        parts.push((at, p));
+                        Some(val)
+                    }
+                    Some(Evaluated {
+                        param: Some(_),
+                        val,
+                        ..
+                    }) => {
+                        out.push(error(
+                            Code::Type,
+                            file,
+                            item.span,
+                            format!(
+                                "a runtime parameter inside a vector must be a number, not {}",
+                                val.describe()
+                            ),
+                            "runtime parameter",
+                            "use the parameter as the whole value, or one number-valued parameter per component",
+                        ));
                         None
                     }
                     Some(e) => Some(e.val),
@@ -202,14 +248,19 @@ impl Scope {
             }
             dim = d;
         }
-        if rows.is_empty() {
-            Some(Val::Vector {
+        let val = if rows.is_empty() {
+            Val::Vector {
                 values: numbers,
                 dim,
-            })
+            }
         } else {
-            Some(Val::Matrix { rows, dim })
-        }
+            Val::Matrix { rows, dim }
+        };
+        Some(Evaluated {
+            val,
+            param: None,
+            parts,
+        })
     }
 
     fn joint_list(

@@ -114,11 +114,9 @@ impl Scope {
         body.finish(first);
         let failed = !body.out.is_empty();
         out.append(&mut body.out);
-        let active = body.active.unwrap_or(Arg {
-            val: Val::Flag(true),
-            span: f.name.span,
-            param: None,
-        });
+        let active = body
+            .active
+            .unwrap_or(Arg::fixed(Val::Flag(true), f.name.span));
         (!failed).then(|| CompiledFixture {
             name: f.name.text.clone(),
             kind,
@@ -359,11 +357,7 @@ impl Body<'_> {
             return;
         }
         let arg = match (inactive, c.args.as_slice()) {
-            (_, []) => Some(Arg {
-                val: Val::Flag(!inactive),
-                span: c.span,
-                param: None,
-            }),
+            (_, []) => Some(Arg::fixed(Val::Flag(!inactive), c.span)),
             (false, [v]) => self.scope.eval(v, self.file, &mut self.out).and_then(|e| {
                 self.scope.coerce(
                     e,
@@ -386,11 +380,7 @@ impl Body<'_> {
                 None
             }
         };
-        self.active = Some(arg.unwrap_or(Arg {
-            val: Val::Flag(true),
-            span: c.span,
-            param: None,
-        }));
+        self.active = Some(arg.unwrap_or(Arg::fixed(Val::Flag(true), c.span)));
     }
 
     /// Evaluates `values` for `param` and records it.
@@ -434,11 +424,7 @@ impl Body<'_> {
                         }
                     }
                 }
-                Some(Arg {
-                    val: Val::Words(words),
-                    span,
-                    param: None,
-                })
+                Some(Arg::fixed(Val::Words(words), span))
             }
             Ty::Softness => self.softness(values, span),
             ty => {
@@ -467,11 +453,7 @@ impl Body<'_> {
             [v] => {
                 let e = self.scope.eval(v, self.file, &mut self.out)?;
                 match e.val {
-                    Val::Group(..) => Some(Arg {
-                        val: e.val,
-                        span: v.span,
-                        param: None,
-                    }),
+                    Val::Group(..) => Some(Arg::fixed(e.val, v.span)),
                     Val::Word(w) => {
                         let groups = self.scope.groups.iter().map(|g| g.name.as_str());
                         let help = match suggest(&w, groups) {
@@ -530,14 +512,13 @@ impl Body<'_> {
                     self.file,
                     &mut self.out,
                 )?;
-                Some(Arg {
-                    val: Val::OwnSlacks {
+                Some(Arg::fixed(
+                    Val::OwnSlacks {
                         cost: cost_a.val.as_number()?,
                         limit: limit_a.val.as_number()?,
                     },
                     span,
-                    param: None,
-                })
+                ))
             }
             _ => {
                 self.error(
@@ -585,14 +566,9 @@ impl Body<'_> {
                 Default::Word(w) => Val::Word(w.into()),
                 Default::Words(w) => Val::Words(w.iter().map(|s| s.to_string()).collect()),
             };
-            self.args.items.push((
-                p.name,
-                Arg {
-                    val,
-                    span: kind_clause.name.span,
-                    param: None,
-                },
-            ));
+            self.args
+                .items
+                .push((p.name, Arg::fixed(val, kind_clause.name.span)));
         }
         if !self.out.is_empty() {
             return;

@@ -104,21 +104,19 @@ pub fn eval_value(text: &str) -> Result<Val, Box<Diagnostic>> {
 }
 
 /// Checks `value` against `param`'s type and check, as the checker does for a
-/// written value (used when a runtime parameter is set).
+/// written value, and returns it in the form the builders read (a number
+/// given for a vector becomes a 1-vector). Used when a runtime parameter is set.
 pub fn recheck(
     value: &Val,
     param: &Param,
     name: &str,
     span: Span,
     file: FileId,
-) -> Result<(), Box<Diagnostic>> {
+) -> Result<Val, Box<Diagnostic>> {
     let mut out = Vec::new();
-    let e = eval::Evaluated {
-        val: value.clone(),
-        param: None,
-    };
+    let e = eval::Evaluated::plain(value.clone());
     match scope::Scope::new(None).coerce(e, param.ty, param.check, name, span, file, &mut out) {
-        Some(_) => Ok(()),
+        Some(arg) => Ok(arg.val),
         None => Err(Box::new(first_or_syntax(out, name))),
     }
 }

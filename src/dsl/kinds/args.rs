@@ -6,16 +6,55 @@ use crate::fixture::Softness;
 use crate::state::{FrameId, JointsId, SensorId};
 use nalgebra::{Unit, Vector3};
 
-/// One argument: its value, where it was written, and the runtime parameter it
-/// comes from (if any), so that setting the parameter can rebuild the fixture.
+/// One argument: its value, where it was written, and the runtime parameters it
+/// comes from (if any), so that setting a parameter can rebuild the fixture.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arg {
     /// The value, in SI.
     pub val: Val,
     /// Where it was written (the kind clause for a default).
     pub span: Span,
-    /// Index of the runtime parameter it comes from.
+    /// Index of the runtime parameter that is the whole value.
     pub param: Option<usize>,
+    /// Components that are runtime parameters, as `(component, parameter)`:
+    /// `through (0, 0, height)` gives `(2, index of height)`. Components of a
+    /// list of rows are counted row after row.
+    pub parts: Vec<(usize, usize)>,
+}
+
+impl Arg {
+    /// A value that no runtime parameter feeds.
+    pub fn fixed(val: Val, span: Span) -> Self {
+        Self {
+            val,
+            span,
+            param: None,
+            parts: Vec::new(),
+        }
+    }
+
+    /// Whether runtime parameter `index` feeds this value, whole or in part.
+    pub fn uses(&self, index: usize) -> bool {
+        self.param == Some(index) || self.parts.iter().any(|&(_, p)| p == index)
+    }
+
+    /// The value with every component fed by parameter `index` set to `value`
+    /// (a number in SI); `None` when the value has no such components.
+    pub fn with_part(&self, index: usize, value: f64) -> Option<Val> {
+        if !self.parts.iter().any(|&(_, p)| p == index) {
+            return None;
+        }
+        let mut val = self.val.clone();
+        for &(at, _) in self.parts.iter().filter(|&&(_, p)| p == index) {
+            let slot = match &mut val {
+                Val::Vector { values, .. } => values.get_mut(at),
+                Val::Matrix { rows, .. } => rows.iter_mut().flatten().nth(at),
+                _ => None,
+            };
+            *slot? = value;
+        }
+        Some(val)
+    }
 }
 
 /// An argument a builder needs is missing or not bound to the registry. The
@@ -170,5 +209,51 @@ impl Args {
             Some(Val::Group(_, _, Some(id))) => Ok(Softness::Group(*id)),
             Some(_) => Err(Unbound("soft")),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dsl::units::Dimension;
+
+    /// A parameter's components are replaced where it stands, in a vector and
+    /// row after row in a list of rows; other parameters' stay.
+    #[test]
+    fn with_part_replaces_exactly_the_parameters_components() {
+        let dim = Dimension::LENGTH;
+        let mut arg = Arg::fixed(
+            Val::Vector {
+                values: vec![1.0, 2.0, 3.0],
+                dim,
+            },
+            Span::default(),
+        );
+        arg.parts = vec![(0, 4), (2, 7)];
+        assert!(arg.uses(7) && !arg.uses(5));
+        assert_eq!(
+            arg.with_part(7, 9.0),
+            Some(Val::Vector {
+                values: vec![1.0, 2.0, 9.0],
+                dim
+            })
+        );
+        assert_eq!(arg.with_part(5, 9.0), None);
+
+        let mut points = Arg::fixed(
+            Val::Matrix {
+                rows: vec![vec![0.0, 0.0, 0.0], vec![1.0, 1.0, 1.0]],
+                dim,
+            },
+            Span::default(),
+        );
+        points.parts = vec![(4, 2), (5, 2)];
+        assert_eq!(
+            points.with_part(2, 0.5),
+            Some(Val::Matrix {
+                rows: vec![vec![0.0, 0.0, 0.0], vec![1.0, 0.5, 0.5]],
+                dim
+            })
+        );
     }
 }
