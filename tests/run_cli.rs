@@ -41,6 +41,26 @@ fn folder(name: &str, scenario: &str, vf: &str) -> PathBuf {
     dir
 }
 
+/// Cylinders and meshes are drawn in both position views (their names label
+/// a line in each view's legend, besides the room plot's).
+#[test]
+fn the_plot_draws_cylinders_and_meshes_in_both_views() {
+    let vf = "uses frame tip, goal;\n\
+        objective f { follow tip -> goal; gain 0.2; }\n\
+        constraint pillar { cylinder tip through (0.8, 0.3, 0) axis (0, 0, 1) radius 5 cm; }\n\
+        constraint slab { cylinder tip through (0.9, -0.3, 0) axis (1, 1, 0) radius 3 cm; }\n\
+        constraint plate { mesh tip vertices ((1, -0.2, 0), (1, 0.2, 0), (1, 0, 0.4)) m faces ((0, 1, 2)) influence 5 cm; }\n";
+    let dir = folder("shapes", GOOD, vf);
+    let scenario = dir.join("scenario.toml");
+    let (code, out, err) = vfc(&["run", scenario.to_str().unwrap(), "--plot"]);
+    assert_eq!(code, 0, "{out}{err}");
+    let svg = std::fs::read_to_string(dir.join("scenario.svg")).unwrap();
+    for name in ["pillar", "slab", "plate"] {
+        let labels = svg.lines().filter(|l| l.trim() == name).count();
+        assert_eq!(labels, 3, "`{name}` labels: {labels}");
+    }
+}
+
 #[test]
 fn a_run_prints_its_summary_and_writes_the_log_and_the_plot() {
     let dir = folder("good", GOOD, VF);

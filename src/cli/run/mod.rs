@@ -4,6 +4,7 @@
 
 pub mod plot;
 pub mod scenario;
+mod shapes;
 pub mod simulate;
 
 use crate::optimizer::BackendKind;

@@ -2,8 +2,8 @@
 //! top views), the joint trajectories within their limits, and the constraint
 //! rooms and slack values over time.
 
+use super::shapes::{Shape, shapes};
 use super::simulate::RunLog;
-use crate::dsl::program::CompiledFixture;
 use nalgebra::Vector3;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -30,68 +30,6 @@ struct View {
     h: usize,
     v: usize,
     name: &'static str,
-}
-
-/// Something to draw in a view.
-enum Shape {
-    /// A plane's trace: points with `n'(p - p0) = 0` in the view's slice.
-    Plane {
-        normal: Vector3<f64>,
-        point: Vector3<f64>,
-    },
-    /// A ball (drawn as its slice through the centre).
-    Ball { center: Vector3<f64>, radius: f64 },
-    /// A port (a cross) with its tolerance.
-    Port { point: Vector3<f64> },
-    /// An axis-aligned box.
-    Cuboid {
-        center: Vector3<f64>,
-        half: Vector3<f64>,
-    },
-}
-
-fn shapes(
-    fixtures: &[CompiledFixture],
-    frames: &[(String, nalgebra::Isometry3<f64>)],
-) -> Vec<(String, Shape)> {
-    let frame = |f: &CompiledFixture, p: &str| match f.args.get(p).map(|a| &a.val) {
-        Some(crate::dsl::value::Val::Frame(n, _)) => {
-            frames.iter().find(|(m, _)| m == n).map(|(_, pose)| *pose)
-        }
-        _ => None,
-    };
-    fixtures
-        .iter()
-        .filter_map(|f| {
-            let a = &f.args;
-            let shape = match f.kind.name {
-                "plane" => Shape::Plane {
-                    normal: a.vec3("normal").ok()?.normalize(),
-                    point: a.vec3("through").ok()?,
-                },
-                "surface" => {
-                    let pose = frame(f, "on")?;
-                    Shape::Plane {
-                        normal: pose.rotation * Vector3::z(),
-                        point: pose.translation.vector,
-                    }
-                }
-                "sphere" => Shape::Ball {
-                    center: a.vec3("center").ok()?,
-                    radius: a.number("radius").ok()?,
-                },
-                "rcm" => Shape::Port {
-                    point: a.vec3("through").ok()?,
-                },
-                "box" => Shape::Cuboid {
-                    center: frame(f, "in")?.translation.vector,
-                    half: a.vec3("half_extents").ok()?,
-                },
-                _ => return None,
-            };
-            Some((f.name.clone(), shape))
-        })
-        .collect()
 }
 
 fn span(values: impl Iterator<Item = f64>) -> Range<f64> {
@@ -130,18 +68,7 @@ fn draw_view(
     let mut points: Vec<Vector3<f64>> = log.records.iter().map(|r| r.tip).collect();
     points.extend(log.records.iter().filter_map(|r| r.goal));
     for (_, s) in shapes {
-        match s {
-            Shape::Ball { center, radius } => {
-                points.push(center.add_scalar(*radius));
-                points.push(center.add_scalar(-radius));
-            }
-            Shape::Port { point } => points.push(*point),
-            Shape::Cuboid { center, half } => {
-                points.push(center + half);
-                points.push(center - half);
-            }
-            Shape::Plane { .. } => {}
-        }
+        s.extent(&mut points);
     }
     let (pw, ph) = area.dim_in_pixel();
     let (xr, yr) = equal_aspect(
@@ -166,60 +93,27 @@ fn draw_view(
     let slice = log.records.first().map_or(Vector3::zeros(), |r| r.tip);
     for (k, (name, s)) in shapes.iter().enumerate() {
         let color = PALETTE[(k + 3) % PALETTE.len()];
-        let series: Vec<(f64, f64)> = match s {
-            Shape::Plane { normal, point } => {
-                // Points of the plane in the slice through the first tip position.
-                let (a, b) = (normal[h], normal[v]);
-                if a.abs() < 1e-9 && b.abs() < 1e-9 {
-                    continue; // parallel to the view: no trace
-                }
-                let off = 3 - h - v;
-                let c = normal.dot(point) - normal[off] * slice[off];
-                if b.abs() >= a.abs() {
-                    [xr.start, xr.end]
-                        .iter()
-                        .map(|&x| (x, (c - a * x) / b))
-                        .collect()
-                } else {
-                    [yr.start, yr.end]
-                        .iter()
-                        .map(|&y| ((c - b * y) / a, y))
-                        .collect()
-                }
-            }
-            Shape::Ball { center, radius } => (0..=90)
-                .map(|i| {
-                    let t = i as f64 / 90.0 * std::f64::consts::TAU;
-                    (center[h] + radius * t.cos(), center[v] + radius * t.sin())
-                })
-                .collect(),
-            Shape::Cuboid { center, half } => [
-                (-1.0, -1.0),
-                (1.0, -1.0),
-                (1.0, 1.0),
-                (-1.0, 1.0),
-                (-1.0, -1.0),
-            ]
-            .iter()
-            .map(|(sx, sy)| (center[h] + sx * half[h], center[v] + sy * half[v]))
-            .collect(),
-            Shape::Port { point } => {
-                let (x, y) = (point[h], point[v]);
-                chart
-                    .draw_series(std::iter::once(Cross::new(
-                        (x, y),
-                        6,
-                        color.stroke_width(2),
-                    )))?
+        if let Shape::Port { point } = s {
+            let (x, y) = (point[h], point[v]);
+            chart
+                .draw_series(std::iter::once(Cross::new(
+                    (x, y),
+                    6,
+                    color.stroke_width(2),
+                )))?
+                .label(name.as_str())
+                .legend(move |(x, y)| Cross::new((x + 10, y), 5, color.stroke_width(2)));
+            continue;
+        }
+        let series = s.outline(h, v, (&xr, &yr), slice);
+        for (i, line) in series.into_iter().enumerate() {
+            let drawn = chart.draw_series(LineSeries::new(line, color.stroke_width(2)))?;
+            if i == 0 {
+                drawn
                     .label(name.as_str())
-                    .legend(move |(x, y)| Cross::new((x + 10, y), 5, color.stroke_width(2)));
-                continue;
+                    .legend(swatch(color.stroke_width(2)));
             }
-        };
-        chart
-            .draw_series(LineSeries::new(series, color.stroke_width(2)))?
-            .label(name.as_str())
-            .legend(swatch(color.stroke_width(2)));
+        }
     }
     let goal: Vec<(f64, f64)> = log
         .records
