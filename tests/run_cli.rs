@@ -102,6 +102,54 @@ fn a_run_prints_its_summary_and_writes_the_log_and_the_plot() {
     assert!(dir.join("other.csv").exists());
 }
 
+/// The logged tip positions of a run.
+fn tip_path(dir: &Path) -> Vec<[f64; 3]> {
+    let csv = std::fs::read_to_string(dir.join("scenario.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let cols = [at("tip_x"), at("tip_y"), at("tip_z")];
+    csv.lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            cols.map(|c| f[c].parse().unwrap())
+        })
+        .collect()
+}
+
+/// In velocity mode the optimizer solves for `dq / dt` (joint columns scaled by
+/// `dt`) and the robot is stepped by `x dt`: the same motion as in position
+/// mode, up to the damping, which the slack-free problem scales alike.
+#[test]
+fn a_velocity_mode_run_moves_the_robot_as_a_position_mode_run() {
+    let position = folder("mode-position", GOOD, VF);
+    let velocity = folder(
+        "mode-velocity",
+        &GOOD.replace("rate = 500", "rate = 500\nmode = \"velocity\""),
+        VF,
+    );
+    for dir in [&position, &velocity] {
+        let (code, out, err) = vfc(&["run", dir.join("scenario.toml").to_str().unwrap()]);
+        assert_eq!(code, 0, "{out}{err}");
+    }
+    let (a, b) = (tip_path(&position), tip_path(&velocity));
+    assert_eq!(a.len(), b.len());
+    let moved = (0..3)
+        .map(|i| (a[a.len() - 1][i] - a[0][i]).abs())
+        .fold(0.0, f64::max);
+    assert!(moved > 0.01, "the tip moves: {moved}");
+    let gap = a
+        .iter()
+        .zip(&b)
+        .flat_map(|(p, q)| (0..3).map(move |i| (p[i] - q[i]).abs()))
+        .fold(0.0, f64::max);
+    // The log has nine decimals (1 nm); the two runs differ by rounding only.
+    assert!(
+        gap < 1e-7,
+        "velocity mode strays {gap} m from position mode"
+    );
+}
+
 fn error_of(name: &str, scenario: &str, vf: &str) -> (i32, String) {
     let dir = folder(name, scenario, vf);
     let (code, out, err) = vfc(&["run", dir.join("scenario.toml").to_str().unwrap()]);
@@ -110,7 +158,12 @@ fn error_of(name: &str, scenario: &str, vf: &str) -> (i32, String) {
 
 #[test]
 fn malformed_scenarios_say_which_field_is_wrong() {
-    let cases: [(&str, String, &str); 10] = [
+    let cases: [(&str, String, &str); 11] = [
+        (
+            "mode",
+            GOOD.replace("rate = 500", "rate = 500\nmode = \"torque\""),
+            "`mode` must be \"position\" or \"velocity\", not \"torque\"",
+        ),
         ("syntax", GOOD.replace("rate = 500", "rate = "), "rate"),
         (
             "unknown-key",

@@ -6,6 +6,7 @@ use crate::dsl::check::eval_value;
 use crate::dsl::units::Dimension;
 use crate::dsl::value::Val;
 use crate::model::{Path, SpringContact, WrenchProfile};
+use crate::runtime::Mode;
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3, Vector6};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -23,6 +24,7 @@ struct Raw {
     q0: String,
     rate: f64,
     cycles: usize,
+    mode: Option<String>,
     #[serde(default)]
     frames: BTreeMap<String, RawFrame>,
     goal: Option<RawGoal>,
@@ -113,6 +115,9 @@ pub struct Scenario {
     pub rate: f64,
     /// Cycles to run.
     pub cycles: usize,
+    /// What the optimizer's variables are: joint increments (`position`, the
+    /// default) or joint velocities (`velocity`, with `dt = 1 / rate`).
+    pub mode: Mode,
     /// Static frames.
     pub frames: Vec<(String, Isometry3<f64>)>,
     /// The moving goal.
@@ -227,6 +232,15 @@ impl Scenario {
         if raw.fixtures.is_empty() {
             return r.fail("`fixtures` names no .vf file".into());
         }
+        let mode = match raw.mode.as_deref() {
+            None | Some("position") => Mode::Position,
+            Some("velocity") => Mode::Velocity { dt: 1.0 / raw.rate },
+            Some(other) => {
+                return r.fail(format!(
+                    "`mode` must be \"position\" or \"velocity\", not \"{other}\""
+                ));
+            }
+        };
         let q0 = match r.value("q0", &raw.q0)? {
             Val::Vector { values, .. } if values.iter().all(|v| v.is_finite()) => values,
             Val::Number { value, .. } if value.is_finite() => vec![value],
@@ -267,6 +281,7 @@ impl Scenario {
             q0,
             rate: raw.rate,
             cycles: raw.cycles,
+            mode,
             frames,
             goal,
             force,

@@ -6,7 +6,7 @@ use crate::dsl::ast::Role;
 use crate::dsl::program::CompiledFixture;
 use crate::model::{Chain, Goal, SimRobot};
 use crate::optimizer::BackendKind;
-use crate::runtime::{Controller, LoadError};
+use crate::runtime::{Controller, LoadError, Mode};
 use crate::state::{Registry, SensorKind};
 use nalgebra::{Isometry3, Vector3};
 use std::time::Instant;
@@ -113,6 +113,7 @@ pub fn simulate(
         None => None,
     };
     let mut controller = Controller::new(robot.chain.dofs(), backend);
+    controller.mode = s.mode;
     let mut fixtures = Vec::new();
     for file in &s.fixtures {
         fixtures.extend(controller.load_file(file, &registry)?.fixtures);
@@ -193,7 +194,12 @@ pub fn simulate(
                 record.status = status;
                 observe(&controller, &mut log, &mut record);
                 if optimal {
-                    robot.step(&x);
+                    // In velocity mode the solution is dq / dt.
+                    let dq = match s.mode {
+                        Mode::Position => x,
+                        Mode::Velocity { dt } => x * dt,
+                    };
+                    robot.step(&dq);
                 } else {
                     robot.hold();
                 }
