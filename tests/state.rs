@@ -264,7 +264,12 @@ fn a_refused_check_allocates_nothing_and_names_the_fault() {
     assert!(reg.check(0.0).is_ok());
 
     type Fault = fn(&mut Registry);
-    let faults: [(&str, Fault, &str); 6] = [
+    let faults: [(&str, Fault, &str); 7] = [
+        (
+            "joint state replaced by one of another size",
+            |r| *r.joints_mut(r.joints_id("arm").unwrap()) = JointState::new(["a", "b", "c"]),
+            "positions, velocities or limits of joint state `arm`: expected 2 entries, found 3",
+        ),
         (
             "NaN Jacobian entry",
             |r| r.frame_mut(r.frame_id("tip").unwrap()).jacobian[(5, 1)] = f64::NAN,

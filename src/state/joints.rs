@@ -96,23 +96,26 @@ impl JointState {
         names: &[Arc<str>],
         slack: f64,
     ) -> Result<(), StateError> {
-        let n = self.len();
-        let vectors = [
-            &self.position,
-            &self.velocity,
-            &self.lower,
-            &self.upper,
-            &self.velocity_limit,
+        // `names` has the joints as registered; a joint state replaced in
+        // place by one of another size is caught here too.
+        let n = names.len();
+        let lengths = [
+            self.len(),
+            self.position.len(),
+            self.velocity.len(),
+            self.lower.len(),
+            self.upper.len(),
+            self.velocity_limit.len(),
         ];
-        if let Some(bad) = vectors.iter().find(|v| v.len() != n) {
+        if let Some(&found) = lengths.iter().find(|&&len| len != n) {
             return Err(StateError::Shape {
                 part: Part::JointValues,
                 name: owner.clone(),
                 expected: n,
-                found: bad.len(),
+                found,
             });
         }
-        for (i, name) in names.iter().enumerate().take(n) {
+        for (i, name) in names.iter().enumerate() {
             let (q, v) = (self.position[i], self.velocity[i]);
             if !q.is_finite() || !v.is_finite() {
                 let field = if q.is_finite() {
