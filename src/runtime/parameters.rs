@@ -171,17 +171,15 @@ impl Parameters {
             }
             let mut f = f.clone();
             for (param, arg) in f.args.items.iter_mut() {
-                if !arg.uses(index) {
-                    continue;
-                }
                 // The whole value, or the argument with the parameter's
                 // components replaced (`through (0, 0, height)`).
-                let new = match (arg.param == Some(index), value.as_number()) {
-                    (true, _) => Some(value.clone()),
-                    (false, Some(x)) => arg.with_part(index, x),
-                    (false, None) => None,
+                let new = if arg.param == Some(index) {
+                    value.clone()
+                } else if let Some(v) = value.as_number().and_then(|x| arg.with_part(index, x)) {
+                    v
+                } else {
+                    continue;
                 };
-                let Some(new) = new else { continue };
                 arg.val = match f.kind.param(param) {
                     Some(spec) => {
                         crate::dsl::check::recheck(&new, spec, param, arg.span, FileId(0)).map_err(

@@ -33,19 +33,20 @@ impl Arg {
         }
     }
 
-    /// Whether runtime parameter `index` feeds this value, whole or in part.
-    pub fn uses(&self, index: usize) -> bool {
-        self.param == Some(index) || self.parts.iter().any(|&(_, p)| p == index)
+    /// The components that parameter `index` feeds.
+    fn places(&self, index: usize) -> impl Iterator<Item = usize> + '_ {
+        self.parts
+            .iter()
+            .filter(move |&&(_, p)| p == index)
+            .map(|&(at, _)| at)
     }
 
     /// The value with every component fed by parameter `index` set to `value`
     /// (a number in SI); `None` when the value has no such components.
     pub fn with_part(&self, index: usize, value: f64) -> Option<Val> {
-        if !self.parts.iter().any(|&(_, p)| p == index) {
-            return None;
-        }
+        self.places(index).next()?;
         let mut val = self.val.clone();
-        for &(at, _) in self.parts.iter().filter(|&&(_, p)| p == index) {
+        for at in self.places(index) {
             let slot = match &mut val {
                 Val::Vector { values, .. } => values.get_mut(at),
                 Val::Matrix { rows, .. } => rows.iter_mut().flatten().nth(at),
@@ -230,7 +231,6 @@ mod tests {
             Span::default(),
         );
         arg.parts = vec![(0, 4), (2, 7)];
-        assert!(arg.uses(7) && !arg.uses(5));
         assert_eq!(
             arg.with_part(7, 9.0),
             Some(Val::Vector {
