@@ -116,7 +116,7 @@ pub struct Tableau {
 /// after [`Tableau::reset_indices`] clears the whole tableau, so a fixture writes
 /// only its non-zero entries. `as_`, `es` and `cs` span all slack columns:
 /// a fixture coupling into a shared slack group writes the group's columns, which
-/// it addresses by slack index (see [`Piece::slacks`]).
+/// it addresses by slack index (see [`PieceOffsets::slack`]).
 #[derive(Debug)]
 pub struct Piece<'a> {
     /// Rows of `Cx`.
