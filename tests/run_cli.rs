@@ -150,6 +150,63 @@ fn a_velocity_mode_run_moves_the_robot_as_a_position_mode_run() {
     );
 }
 
+/// A `[[set]]` changes a runtime parameter during the run, from the first
+/// cycle at or after its time: the table rises from 15 to 18 cm at 0.08 s and
+/// the tip, on it by then, is lifted onto the new height.
+#[test]
+fn a_scripted_set_changes_a_parameter_during_the_run() {
+    let vf = "uses frame tip, goal;\nparam height = 15 cm;\n\
+        objective f { follow tip -> goal; gain 0.2; }\n\
+        constraint table { plane tip normal (0, 0, 1) through (0, 0, height); }\n";
+    let set = "\n[[set]]\nat = \"0.08 s\"\nparam = \"height\"\nvalue = \"18 cm\"\n";
+    let dir = folder("set", &format!("{GOOD}{set}"), vf);
+    let (code, out, err) = vfc(&["run", dir.join("scenario.toml").to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+    let csv = std::fs::read_to_string(dir.join("scenario.csv")).unwrap();
+    let z: Vec<(f64, f64)> = tip_path(&dir)
+        .iter()
+        .zip(csv.lines().skip(1))
+        .map(|(p, l)| (l.split(',').next().unwrap().parse().unwrap(), p[2]))
+        .collect();
+    let before = z
+        .iter()
+        .filter(|(t, _)| *t < 0.08)
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        (before - 0.15).abs() < 1e-3,
+        "on the old table before the set: {before}"
+    );
+    // The log holds the tip at the start of each cycle: the lift shows one cycle later.
+    let after = z
+        .iter()
+        .filter(|(t, _)| *t > 0.081)
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        after >= 0.18 - 1e-4,
+        "above the new table after the set: {after}"
+    );
+
+    let (code, text) = error_of(
+        "set-unknown",
+        &format!("{GOOD}{}", set.replace("height", "hieght")),
+        vf,
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(
+        text.contains("no runtime parameter `hieght`") && text.contains("height"),
+        "{text}"
+    );
+    let (code, text) = error_of(
+        "set-bad",
+        &format!("{GOOD}{}", set.replace("18 cm", "18 deg")),
+        vf,
+    );
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("`set` height = \"18 deg\""), "{text}");
+}
+
 fn error_of(name: &str, scenario: &str, vf: &str) -> (i32, String) {
     let dir = folder(name, scenario, vf);
     let (code, out, err) = vfc(&["run", dir.join("scenario.toml").to_str().unwrap()]);
@@ -158,7 +215,12 @@ fn error_of(name: &str, scenario: &str, vf: &str) -> (i32, String) {
 
 #[test]
 fn malformed_scenarios_say_which_field_is_wrong() {
-    let cases: [(&str, String, &str); 11] = [
+    let cases: [(&str, String, &str); 12] = [
+        (
+            "set-time",
+            format!("{GOOD}\n[[set]]\nat = \"-1 s\"\nparam = \"x\"\nvalue = \"1\"\n"),
+            "`set[0].at` must be a time from the start",
+        ),
         (
             "mode",
             GOOD.replace("rate = 500", "rate = 500\nmode = \"torque\""),

@@ -29,6 +29,16 @@ struct Raw {
     frames: BTreeMap<String, RawFrame>,
     goal: Option<RawGoal>,
     force: Option<RawForce>,
+    #[serde(default)]
+    set: Vec<RawSet>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSet {
+    at: String,
+    param: String,
+    value: String,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -96,6 +106,17 @@ pub struct ForceSpec {
     pub contact: Option<SpringContact>,
 }
 
+/// A runtime parameter set during the run, as a user interface would.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamSet {
+    /// When, s from the start: the first cycle at or after it runs with the value.
+    pub at: f64,
+    /// The parameter's name.
+    pub param: String,
+    /// Its new value, in the language's syntax (`20 cm`).
+    pub value: String,
+}
+
 /// A checked scenario, paths resolved against the scenario's folder.
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -124,6 +145,8 @@ pub struct Scenario {
     pub goal: Option<GoalSpec>,
     /// The simulated wrench.
     pub force: Option<ForceSpec>,
+    /// Runtime parameters set during the run, in time order.
+    pub sets: Vec<ParamSet>,
 }
 
 /// Why a scenario is not valid: which field, and what is wrong.
@@ -191,6 +214,23 @@ impl Reader<'_> {
     fn rotation(&self, field: &str, text: &str) -> Result<UnitQuaternion<f64>, ScenarioError> {
         let r = self.vec3(field, text, Dimension::ANGLE)?;
         Ok(UnitQuaternion::from_euler_angles(r.x, r.y, r.z))
+    }
+
+    /// A time from the start, `>= 0` (plain numbers are seconds).
+    fn time(&self, field: &str, text: &str) -> Result<f64, ScenarioError> {
+        match self.value(field, text)? {
+            Val::Number { value, dim }
+                if (dim == Dimension::TIME || dim == Dimension::NONE)
+                    && value.is_finite()
+                    && value >= 0.0 =>
+            {
+                Ok(value)
+            }
+            other => self.fail(format!(
+                "`{field}` must be a time from the start, such as \"1 s\", and \"{text}\" is {}",
+                other.describe()
+            )),
+        }
     }
 
     fn positive(&self, field: &str, text: &str, dim: Dimension) -> Result<f64, ScenarioError> {
@@ -272,6 +312,19 @@ impl Scenario {
             .collect::<Result<Vec<_>, _>>()?;
         let goal = raw.goal.as_ref().map(|g| goal(&r, g)).transpose()?;
         let force = raw.force.as_ref().map(|f| force(&r, f)).transpose()?;
+        let mut sets = raw
+            .set
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                Ok(ParamSet {
+                    at: r.time(&format!("set[{i}].at"), &s.at)?,
+                    param: s.param.clone(),
+                    value: s.value.clone(),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        sets.sort_by(|a, b| a.at.total_cmp(&b.at));
         Ok(Scenario {
             name: raw.name.unwrap_or_else(|| file.display().to_string()),
             urdf: dir.join(&raw.urdf),
@@ -285,6 +338,7 @@ impl Scenario {
             frames,
             goal,
             force,
+            sets,
         })
     }
 }

@@ -118,6 +118,15 @@ pub fn simulate(
     for file in &s.fixtures {
         fixtures.extend(controller.load_file(file, &registry)?.fixtures);
     }
+    let params = controller.parameters();
+    if let Some(unknown) = s.sets.iter().find(|p| params.get(&p.param).is_none()) {
+        return Err(RunError::Setup(format!(
+            "`set`: the .vf files declare no runtime parameter `{}` (they declare: {})",
+            unknown.param,
+            params.names().join(", ")
+        )));
+    }
+    let mut next_set = 0;
     let room_columns: Vec<String> = fixtures
         .iter()
         .filter(|f| f.role() == Role::Constraint)
@@ -155,6 +164,13 @@ pub fn simulate(
     };
     for k in 0..s.cycles {
         let t = k as f64 * dt;
+        // Scripted sets, as from a user interface: from this cycle on.
+        while let Some(p) = s.sets.get(next_set).filter(|p| p.at <= t + 1e-9 * dt) {
+            params.set(&p.param, &p.value).map_err(|e| {
+                RunError::Setup(format!("`set` {} = \"{}\" at {t} s: {e}", p.param, p.value))
+            })?;
+            next_set += 1;
+        }
         if let Some((id, g)) = &goal {
             registry.frame_mut(*id).pose = g.pose(t);
         }
