@@ -120,10 +120,15 @@ pub fn simulate(
     }
     let params = controller.parameters();
     if let Some(unknown) = s.sets.iter().find(|p| params.get(&p.param).is_none()) {
+        let declared = params.names();
         return Err(RunError::Setup(format!(
             "`set`: the .vf files declare no runtime parameter `{}` (they declare: {})",
             unknown.param,
-            params.names().join(", ")
+            if declared.is_empty() {
+                "none".into()
+            } else {
+                declared.join(", ")
+            }
         )));
     }
     let mut next_set = 0;
