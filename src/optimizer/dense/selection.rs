@@ -1,13 +1,17 @@
 //! Choosing the next row to enter. A sweep computes the slacks of all rows
 //! (`rows x N` multiply-adds) and the most violated one enters. Until the next
-//! sweep the solver tries, in order:
+//! sweep the solver takes:
 //!
-//! 1. *partial pricing* (large problems only): the `CANDIDATES` rows that were
-//!    most violated at the sweep, refreshed exactly (`N` each); the most violated
-//!    of them enters;
-//! 2. rows violated for certain without any refresh: since `|n_k| = 1`, a row's
-//!    slack has changed by at most the distance `z` travelled, so a row with
-//!    `slack + moved < -tol` is still violated.
+//! - on large problems, *partial pricing*: the `CANDIDATES` rows that were most
+//!   violated at the sweep, refreshed exactly (`N` each); the most violated of
+//!   them enters. The sweep's one scan both ranks the candidates and finds the
+//!   most violated row, which heads them;
+//! - on the others, rows violated for certain without any refresh: since
+//!   `|n_k| = 1`, a row's slack has changed by at most the distance `z`
+//!   travelled, so a row with `slack + moved < -tol` is still violated. With
+//!   candidates kept this test never found a row (`large`, 200 instances), so
+//!   it is skipped there: that and the shared scan took 2% of the instructions
+//!   and ~3% of the median off a `large` solve (interleaved runs).
 //!
 //! Any violated row is a valid choice for the dual method; only the iteration
 //! count depends on the choice. The optimum is declared only after a sweep finds
@@ -43,20 +47,24 @@ impl DenseSolver {
     /// the slacks are stale, else, after a sweep, a violated warm-start member or
     /// the most violated row. `None` means that no row is violated.
     pub(super) fn pick(&mut self, warm: bool) -> Option<usize> {
+        let pricing = self.dense_rows() * self.dims.variables() >= PRICING_MIN;
         if self.moved != 0.0 {
-            if let Some(k) = self.pick_candidate() {
-                return Some(k);
-            }
-            if let Some(k) = self.pick_certain() {
+            if pricing {
+                if let Some(k) = self.pick_candidate() {
+                    return Some(k);
+                }
+            } else if let Some(k) = self.pick_certain() {
                 return Some(k);
             }
             self.all_slacks();
         }
-        let k = self.pick_fresh(warm);
-        if self.dense_rows() * self.dims.variables() >= PRICING_MIN {
-            self.collect_candidates();
+        if !pricing {
+            return self.pick_fresh(warm);
         }
-        k
+        // The candidates come out of the same scan as the most violated row,
+        // which heads them.
+        self.collect_candidates();
+        self.warm_offer(warm).or(self.candidates.first().copied())
     }
 
     /// The most violated of the rows that were most violated at the last sweep,
@@ -135,15 +143,17 @@ impl DenseSolver {
 
     /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
     pub(super) fn pick_fresh(&self, warm: bool) -> Option<usize> {
-        if warm {
-            if let Some(&k) = self
-                .warm
-                .iter()
-                .find(|&&k| self.viol[k] < -self.tol[k] && self.open(k))
-            {
-                return Some(k);
-            }
+        self.warm_offer(warm).or_else(|| self.most_violated(0.0))
+    }
+
+    /// The first violated open row of the previous working set, when it is offered.
+    fn warm_offer(&self, warm: bool) -> Option<usize> {
+        if !warm {
+            return None;
         }
-        self.most_violated(0.0)
+        self.warm
+            .iter()
+            .copied()
+            .find(|&k| self.viol[k] < -self.tol[k] && self.open(k))
     }
 }
