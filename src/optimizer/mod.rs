@@ -157,8 +157,7 @@ impl ControlOptimizer {
         self.reserve(size);
         self.allocate();
         self.reset_indices();
-        self.piece(size)?.copy_rows_from(src);
-        Ok(())
+        self.tableau.assign(src)
     }
 
     /// The tableau as filled so far.

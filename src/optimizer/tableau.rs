@@ -328,6 +328,37 @@ impl Tableau {
         })
     }
 
+    /// Fills the whole tableau with a copy of `src`, which has its sizes, as
+    /// the one piece of a fill pass. Every entry is written, so the zeroing that
+    /// [`piece`](Self::piece) does first is skipped (61 KB per `large` cycle).
+    pub fn assign(&mut self, src: &Tableau) -> Result<(), PieceError> {
+        let size = src.dims().rows;
+        if self.cursor != Reservation::default() || self.dims() != src.dims() {
+            return self.piece(size).map(|mut p| p.copy_rows_from(src));
+        }
+        for (to, from) in [
+            (&mut self.cx, &src.cx),
+            (&mut self.cs, &src.cs),
+            (&mut self.ax, &src.ax),
+            (&mut self.as_, &src.as_),
+            (&mut self.ex, &src.ex),
+            (&mut self.es, &src.es),
+        ] {
+            to.as_mut_slice().copy_from_slice(from.as_slice());
+        }
+        for (to, from) in [
+            (&mut self.d, &src.d),
+            (&mut self.b, &src.b),
+            (&mut self.f, &src.f),
+            (&mut self.ls, &src.ls),
+            (&mut self.us, &src.us),
+        ] {
+            to.as_mut_slice().copy_from_slice(from.as_slice());
+        }
+        self.cursor = size;
+        Ok(())
+    }
+
     fn clear(&mut self) {
         for m in [
             &mut self.cx,
@@ -418,6 +449,48 @@ mod tests {
         t.reserve(Reservation::new(1, 2, 1, 0));
         assert!(!t.allocate());
         assert_eq!(t.generation(), g);
+    }
+
+    /// A tableau of `size` whose every entry is `v` (bounds `-v`, `v`).
+    fn uniform(size: Reservation, v: f64) -> Tableau {
+        let mut t = Tableau::new(3);
+        t.reserve(size);
+        t.allocate();
+        t.reset_indices();
+        let mut p = t.piece(size).unwrap();
+        for m in [
+            &mut p.cx, &mut p.cs, &mut p.ax, &mut p.as_, &mut p.ex, &mut p.es,
+        ] {
+            m.fill(v);
+        }
+        for x in [&mut p.d, &mut p.b, &mut p.f, &mut p.us] {
+            x.fill(v);
+        }
+        p.ls.fill(-v);
+        t
+    }
+
+    #[test]
+    fn assign_copies_every_block_and_completes_the_fill_pass() {
+        let size = Reservation::new(2, 3, 1, 2);
+        let src = uniform(size, 2.5);
+        let mut t = uniform(size, -7.0);
+        t.reset_indices();
+        t.assign(&src).unwrap();
+        assert_eq!(t.reserved(), size);
+        assert_eq!(
+            (&t.cx, &t.cs, &t.ax, &t.as_, &t.ex, &t.es),
+            (&src.cx, &src.cs, &src.ax, &src.as_, &src.ex, &src.es)
+        );
+        assert_eq!((&t.d, &t.b, &t.f), (&src.d, &src.b, &src.f));
+        assert_eq!((&t.ls, &t.us), (&src.ls, &src.us));
+        // Other sizes go through a piece, which reports the overrun.
+        let mut small = uniform(Reservation::new(1, 1, 0, 0), 1.0);
+        small.reset_indices();
+        assert!(matches!(
+            small.assign(&src),
+            Err(PieceError::Overrun { .. })
+        ));
     }
 
     #[test]
