@@ -43,14 +43,16 @@ impl DenseSolver {
             // Partial (dual) step: the first inequality member whose multiplier hits 0.
             let mut t1 = f64::INFINITY;
             let mut leave = None;
-            for pos in 0..q {
-                let member = self.active.members[pos];
-                if member >= self.me() && self.rv[pos] > 0.0 {
-                    let ratio = self.active.u[pos] / self.rv[pos];
-                    if ratio < t1 {
-                        t1 = ratio;
-                        leave = Some(pos);
-                    }
+            let me = self.me();
+            let members = self.active.members.iter().zip(&self.active.u);
+            for (pos, ((&member, &u), &r)) in members.zip(&self.rv[..q]).enumerate() {
+                // A select, not a branch: the sign of r is a coin flip per member,
+                // and the mispredicted branch cost 5% of a `large` solve.
+                let ratio =
+                    std::hint::select_unpredictable(member >= me && r > 0.0, u / r, f64::INFINITY);
+                if ratio < t1 {
+                    t1 = ratio;
+                    leave = Some(pos);
                 }
             }
             let dependent = null2 <= DEPENDENT * DEPENDENT * full2;
