@@ -223,19 +223,19 @@ impl Binder<'_, '_> {
                 Ok(f) => {
                     *id = Some(f);
                     let dofs = self.registry.frame(f).dofs();
-                    if let Some((_, names)) = self.joints {
-                        if dofs != names.len() {
-                            let m = format!(
-                                "frame `{name}` has a Jacobian over {dofs} joints, but the joint set has {}",
-                                names.len()
-                            );
-                            self.error(
-                                Code::Length,
-                                span,
-                                m,
-                                "register the frame over the joint set the fixtures use".into(),
-                            );
-                        }
+                    if let Some((_, names)) = self.joints
+                        && dofs != names.len()
+                    {
+                        let m = format!(
+                            "frame `{name}` has a Jacobian over {dofs} joints, but the joint set has {}",
+                            names.len()
+                        );
+                        self.error(
+                            Code::Length,
+                            span,
+                            m,
+                            "register the frame over the joint set the fixtures use".into(),
+                        );
                     }
                 }
                 Err(_) => {

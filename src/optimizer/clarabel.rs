@@ -290,10 +290,10 @@ impl Backend for ClarabelSolver {
                 break;
             }
             self.relaxed = true;
-            if self.rebuild(attempt) {
-                if let Some(s) = self.solver.as_mut() {
-                    s.solve();
-                }
+            if self.rebuild(attempt)
+                && let Some(s) = self.solver.as_mut()
+            {
+                s.solve();
             }
         }
         let Some(solver) = self.solver.as_ref() else {

@@ -11,7 +11,7 @@ use vfc::state::{FrameId, JointState, JointsId, Registry};
 pub const N: usize = 7;
 
 fn axis(i: usize) -> Vector3<f64> {
-    if i % 2 == 0 {
+    if i.is_multiple_of(2) {
         Vector3::z()
     } else {
         Vector3::y()

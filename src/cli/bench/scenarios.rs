@@ -92,10 +92,10 @@ impl Instance {
                         p.us[0] = SLACK_LIMIT;
                     }
                 }
-                if let Ok(mut p) = opt.piece(lock) {
-                    if *equality {
-                        p.ex[(0, n - 1)] = 1.0;
-                    }
+                if let Ok(mut p) = opt.piece(lock)
+                    && *equality
+                {
+                    p.ex[(0, n - 1)] = 1.0;
                 }
             }
         }

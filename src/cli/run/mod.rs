@@ -48,16 +48,16 @@ pub fn summary(name: &str, log: &RunLog) -> String {
             log.worst.0, log.worst.1
         );
     }
-    if let (Some(first), Some(last)) = (log.records.first(), log.records.last()) {
-        if let Some(g) = last.goal {
-            out += &format!(
-                "  goal distance       {:.2} mm at the end ({:.2} mm at the start)\n",
-                (g - last.tip).norm() * 1e3,
-                first
-                    .goal
-                    .map_or(f64::NAN, |g0| (g0 - first.tip).norm() * 1e3)
-            );
-        }
+    if let (Some(first), Some(last)) = (log.records.first(), log.records.last())
+        && let Some(g) = last.goal
+    {
+        out += &format!(
+            "  goal distance       {:.2} mm at the end ({:.2} mm at the start)\n",
+            (g - last.tip).norm() * 1e3,
+            first
+                .goal
+                .map_or(f64::NAN, |g0| (g0 - first.tip).norm() * 1e3)
+        );
     }
     out += &format!(
         "  cycle time          median {median:.2} µs, p99 {p99:.2} µs (kinematics + controller)\n"

@@ -147,10 +147,10 @@ pub fn simulate(
         .map(|f| f.name.clone())
         .collect();
     for f in &fixtures {
-        if let Some(crate::dsl::value::Val::Group(g, ..)) = f.args.get("soft").map(|a| &a.val) {
-            if !slack_columns.contains(g) {
-                slack_columns.push(g.clone());
-            }
+        if let Some(crate::dsl::value::Val::Group(g, ..)) = f.args.get("soft").map(|a| &a.val)
+            && !slack_columns.contains(g)
+        {
+            slack_columns.push(g.clone());
         }
     }
     let mut log = RunLog {

@@ -418,10 +418,10 @@ impl Body<'_> {
                     }) else {
                         return;
                     };
-                    if let Val::Word(w) = a.val {
-                        if !words.contains(&w) {
-                            words.push(w);
-                        }
+                    if let Val::Word(w) = a.val
+                        && !words.contains(&w)
+                    {
+                        words.push(w);
                     }
                 }
                 Some(Arg::fixed(Val::Words(words), span))

@@ -139,18 +139,16 @@ impl Scope {
             match item {
                 Item::Frames(names) => {
                     for n in names {
-                        if self.define(&n.text, Symbol::Frame, file, n.span, out) {
-                            if let Some(found) = self.robot_has(&n.text) {
-                                if !matches!(found, Some(Entry::Frame { .. })) {
-                                    let known =
-                                        self.robot_names(|e| matches!(e, Entry::Frame { .. }));
-                                    out.push(
+                        if self.define(&n.text, Symbol::Frame, file, n.span, out)
+                            && let Some(found) = self.robot_has(&n.text)
+                            && !matches!(found, Some(Entry::Frame { .. }))
+                        {
+                            let known = self.robot_names(|e| matches!(e, Entry::Frame { .. }));
+                            out.push(
                                         Diagnostic::new(Code::UnknownFrame, file, n.span, format!("the robot has no frame `{}`", n.text))
                                             .label("not a frame of the robot")
                                             .help(format!("the robot's frames are {known}; add the frame to the robot's manifest if the application provides it")),
                                     );
-                                }
-                            }
                         }
                     }
                 }

@@ -401,15 +401,15 @@ fn joint_limit_problems(a: &Args) -> Vec<Problem> {
         )),
         _ => {}
     }
-    if let (Ok(l), Ok(u)) = (a.number("lower"), a.number("upper")) {
-        if l > u {
-            out.push(problem(
-                Code::Bounds,
-                "lower",
-                format!("lower limit {l} is above upper limit {u}"),
-                "swap the limits, or check their signs",
-            ));
-        }
+    if let (Ok(l), Ok(u)) = (a.number("lower"), a.number("upper"))
+        && l > u
+    {
+        out.push(problem(
+            Code::Bounds,
+            "lower",
+            format!("lower limit {l} is above upper limit {u}"),
+            "swap the limits, or check their signs",
+        ));
     }
     out
 }

@@ -312,19 +312,19 @@ fn joint_rows_problems(a: &Args) -> Vec<Problem> {
                 help: "give one right-hand side per matrix row".into(),
             });
         }
-        if let Ok((_, joints)) = a.joints("joints") {
-            if let Some(r) = rows.iter().find(|r| r.len() != joints.len()) {
-                out.push(Problem {
-                    code: Code::Length,
-                    at: Some("matrix"),
-                    message: format!(
-                        "a matrix row has {} columns but {} joints are selected",
-                        r.len(),
-                        joints.len()
-                    ),
-                    help: "give one column per selected joint".into(),
-                });
-            }
+        if let Ok((_, joints)) = a.joints("joints")
+            && let Some(r) = rows.iter().find(|r| r.len() != joints.len())
+        {
+            out.push(Problem {
+                code: Code::Length,
+                at: Some("matrix"),
+                message: format!(
+                    "a matrix row has {} columns but {} joints are selected",
+                    r.len(),
+                    joints.len()
+                ),
+                help: "give one column per selected joint".into(),
+            });
         }
     }
     if a.word("on") == Ok("velocity") && !a.has("dt") {
