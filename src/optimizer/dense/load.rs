@@ -42,7 +42,8 @@ impl DenseSolver {
         self.z0_ready = false;
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b,
-        // copied variable by variable with their squared norms accumulated alongside.
+        // copied variable by variable with their squared norms accumulated alongside
+        // (in `viol`, free until the first sweep).
         let (me, md) = (self.me(), self.dense_rows());
         let mi = md - me;
         self.viol[..md].fill(0.0);
@@ -78,16 +79,12 @@ impl DenseSolver {
             self.scale[k] = norm;
             // Zero rows keep their raw right-hand side; `solve` decides on them.
             let inv = if norm > 0.0 { 1.0 / norm } else { 1.0 };
-            self.viol[k] = inv;
+            self.inv_scale[k] = inv;
             self.rhs[k] = rhs * inv;
         }
-        for c in 0..nv {
-            let col = &mut self.rows_t[c * md..(c + 1) * md];
-            col.iter_mut()
-                .zip(&self.viol[..md])
-                .for_each(|(v, inv)| *v *= inv);
-        }
-        // Contiguous copies of single rows are made on first use (`normal`).
+        // `rows_t` stays unscaled: the sweep scales its `md` sums instead of
+        // `md x N` entries here. Contiguous, normalised copies of single rows
+        // are made on first use (`normal`).
         self.normal_ready.fill(false);
         for j in 0..ns {
             let (lo, up) = (t.ls[j], t.us[j]);

@@ -85,8 +85,11 @@ pub struct DenseSolver {
     /// in a solve (`normal_ready`).
     normals: Vec<f64>,
     normal_ready: Vec<bool>,
-    /// The same rows as a `rows x N` column-major matrix, for violations `N'z`.
+    /// The same rows, not yet normalised, as a `rows x N` column-major matrix,
+    /// for violations `N'z`.
     rows_t: Vec<f64>,
+    /// `1 / |n_k|` of every dense row (1 for a zero row).
+    inv_scale: Vec<f64>,
     /// Slack `n_k'z - b_k` of every row at the last sweep, and the distance `z`
     /// has travelled since. Since `|n_k| = 1`, a row's slack has changed by at
     /// most `moved`, so a row with `slack + moved < 0` is violated for certain
@@ -182,8 +185,9 @@ impl DenseSolver {
         if !self.normal_ready[k] {
             // Entries nv..ld are padding and stay zero.
             let col = &mut self.normals[k * ld..k * ld + nv];
+            let inv = self.inv_scale[k];
             for (c, v) in col.iter_mut().enumerate() {
-                *v = self.rows_t[c * md + k];
+                *v = self.rows_t[c * md + k] * inv;
             }
             self.normal_ready[k] = true;
         }
@@ -318,6 +322,7 @@ impl Backend for DenseSolver {
         let ld = self.active.ld;
         self.normals = vec![0.0; self.dense_rows() * ld];
         self.rows_t = vec![0.0; self.dense_rows() * nv];
+        self.inv_scale = vec![1.0; self.dense_rows()];
         self.normal_ready = vec![false; self.dense_rows()];
         self.viol = vec![0.0; rows];
         self.rhs = vec![0.0; rows];

@@ -34,8 +34,12 @@ impl DenseSolver {
     pub(super) fn all_slacks(&mut self) {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
         let v = &mut self.viol[..md];
-        v.iter_mut().zip(&self.rhs[..md]).for_each(|(v, b)| *v = -b);
+        v.fill(0.0);
         gemv_cols(&self.rows_t, md, 0..nv, &self.z, v);
+        let scaled = self.inv_scale.iter().zip(&self.rhs[..md]);
+        v.iter_mut()
+            .zip(scaled)
+            .for_each(|(v, (s, b))| *v = *v * s - b);
         for k in md..self.rows() {
             self.viol[k] = self.normal_dot(k) - self.rhs[k];
         }

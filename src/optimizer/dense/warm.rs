@@ -182,8 +182,9 @@ impl DenseSolver {
         for (i, &k) in self.trial.rows.iter().enumerate() {
             let col = &mut self.trial.q[i * nv..(i + 1) * nv];
             if k < md {
+                let inv = self.inv_scale[k];
                 for (c, v) in col.iter_mut().enumerate() {
-                    *v = self.rows_t[c * md + k];
+                    *v = self.rows_t[c * md + k] * inv;
                 }
             } else {
                 // A slack bound's normal is +-e_j, within the slack block.
