@@ -22,11 +22,23 @@ use std::cell::Cell;
 
 thread_local! {
     static COUNT: Cell<u64> = const { Cell::new(0) };
+    static FREES: Cell<u64> = const { Cell::new(0) };
 }
 
 fn bump() {
     // `try_with` because the allocator also runs while thread-locals are torn down.
     let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+}
+
+fn bump_frees() {
+    let _ = FREES.try_with(|c| c.set(c.get() + 1));
+}
+
+/// Heap blocks freed so far by the current thread, when [`CountingAllocator`]
+/// is the global allocator; always 0 otherwise. A free takes the allocator's
+/// locks as an allocation does, so a control cycle should make none either.
+pub fn deallocations() -> u64 {
+    FREES.try_with(|c| c.get()).unwrap_or(0)
 }
 
 /// Heap allocations (including reallocations) made so far by the current thread,
@@ -55,6 +67,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        bump_frees();
         // SAFETY: same contract as the caller's.
         unsafe { System.dealloc(ptr, layout) }
     }

@@ -127,3 +127,76 @@ fn cycles_of_fixtures_loaded_from_vf_files_allocate_nothing() {
         assert!(sol.x.iter().all(|v| *v == 0.0), "{file}: not holding still");
     }
 }
+
+/// A one-row objective that counts its drops.
+#[derive(Debug)]
+struct Counted(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+impl Drop for Counted {
+    fn drop(&mut self) {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+impl vfc::fixture::Fixture for Counted {
+    fn reservation(&self, _: &vfc::fixture::Context<'_>) -> vfc::optimizer::Reservation {
+        vfc::optimizer::Reservation::new(1, 0, 0, 0)
+    }
+    fn fill(&self, _: &vfc::fixture::Context<'_>, piece: &mut vfc::optimizer::Piece<'_>) {
+        piece.cx[(0, 0)] = 1.0;
+        piece.d[0] = 0.01;
+    }
+}
+
+#[test]
+fn applying_commands_frees_nothing_on_the_control_thread() {
+    use std::sync::{Arc, atomic::AtomicUsize, atomic::Ordering::SeqCst};
+    use vfc::alloc_counter::deallocations;
+    use vfc::runtime::{Command, Controller};
+    let (reg, ..) = common::chain::registry();
+    let dropped = Arc::new(AtomicUsize::new(0));
+    let fixture = || Box::new(Counted(dropped.clone()));
+    let mut ctl = Controller::new(common::chain::N, BackendKind::Dense);
+    let a = ctl.add("a", fixture(), true);
+    let b = ctl.add("b", fixture(), true);
+    ctl.cycle(&reg).unwrap();
+    let sender = ctl.sender();
+
+    // Prepared on the sending side; the sizes stay those of the last cycle.
+    let batch = vec![
+        Command::Update(a, fixture()),
+        Command::Remove(b),
+        Command::Add {
+            name: "c".into(),
+            fixture: fixture(),
+            active: true,
+        },
+    ];
+    sender.send(Command::Batch(batch)).unwrap();
+    let (allocated, freed) = (allocations(), deallocations());
+    assert!(ctl.cycle(&reg).unwrap().status.is_optimal());
+    assert_eq!((allocations() - allocated, deallocations() - freed), (0, 0));
+    assert_eq!(
+        dropped.load(SeqCst),
+        0,
+        "a fixture was dropped in the cycle"
+    );
+    assert!(ctl.id("b").is_none() && ctl.id("c").is_some());
+    // The sender's next call drops what the cycle handed back: the old `a`, `b`.
+    sender.reclaim();
+    assert_eq!(dropped.load(SeqCst), 2);
+
+    let entry = |name: &str| -> (Arc<str>, Box<dyn vfc::fixture::Fixture>, bool) {
+        (name.into(), fixture(), true)
+    };
+    let set = vec![entry("d"), entry("e")];
+    sender.send(Command::Replace(set)).unwrap();
+    let (allocated, freed) = (allocations(), deallocations());
+    ctl.cycle(&reg).unwrap();
+    assert_eq!((allocations() - allocated, deallocations() - freed), (0, 0));
+    assert_eq!(dropped.load(SeqCst), 2);
+    sender.reclaim();
+    assert_eq!(dropped.load(SeqCst), 4, "the replaced `a` and `c`");
+    drop(ctl);
+    assert_eq!(dropped.load(SeqCst), 6);
+}

@@ -1,18 +1,26 @@
 //! Commands to the controller, sent from any thread and applied at the start of
 //! the next cycle. The queue is a bounded channel: sending never blocks the
 //! cycle, and the cycle only drains what is there without waiting.
+//!
+//! What a command takes out of the fixture set (a replaced or removed fixture,
+//! its name, the emptied vectors of a batch) goes back through a second bounded
+//! channel and is dropped by the next [`CommandSender::send`], on the sender's
+//! thread: the control thread frees nothing, since a free takes the allocator's
+//! locks as an allocation does.
 
 use super::controller::FixtureId;
 use crate::fixture::Fixture;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
+use std::sync::{Arc, Mutex};
 
 /// A change to the fixture set.
 #[derive(Debug)]
 pub enum Command {
     /// Adds a fixture at the end of the order, active or not.
     Add {
-        /// Its name, unique in the set.
-        name: String,
+        /// Its name, unique in the set (shared, so that the cycle allocates
+        /// nothing for it).
+        name: Arc<str>,
         /// The bound fixture.
         fixture: Box<dyn Fixture>,
         /// Whether it takes part from the next cycle on.
@@ -27,24 +35,52 @@ pub enum Command {
     /// Replaces a fixture's parameters (the same kind, rebound).
     Update(FixtureId, Box<dyn Fixture>),
     /// Replaces the whole set, in the given order.
-    Replace(Vec<(String, Box<dyn Fixture>, bool)>),
+    Replace(Vec<(Arc<str>, Box<dyn Fixture>, bool)>),
     /// Several commands applied together, before the same cycle (a runtime
     /// parameter change that rebuilds several fixtures).
     Batch(Vec<Command>),
 }
 
+/// What a cycle took out of the fixture set, on its way back to be dropped
+/// off the control thread.
+#[derive(Debug)]
+#[allow(
+    dead_code,
+    reason = "the items are only held, to be dropped by a sender"
+)]
+pub(super) enum Retired {
+    Fixture(Box<dyn Fixture>),
+    Name(Arc<str>),
+    Commands(Vec<Command>),
+    Set(Vec<(Arc<str>, Box<dyn Fixture>, bool)>),
+}
+
 /// The sending side of a controller's command queue; cheap to clone and `Send`.
 #[derive(Debug, Clone)]
-pub struct CommandSender(pub(super) SyncSender<Command>);
+pub struct CommandSender {
+    pub(super) queue: SyncSender<Command>,
+    /// Retired items, shared by the clones; only senders lock it.
+    pub(super) retired: Arc<Mutex<Receiver<Retired>>>,
+}
 
 impl CommandSender {
     /// Queues a command for the next cycle. Fails, returning the command, when
-    /// the queue is full or the controller is gone.
+    /// the queue is full or the controller is gone. First drops what earlier
+    /// commands took out of the fixture set.
     #[allow(clippy::result_large_err)]
     pub fn send(&self, command: Command) -> Result<(), Command> {
-        self.0.try_send(command).map_err(|e| match e {
+        self.reclaim();
+        self.queue.try_send(command).map_err(|e| match e {
             TrySendError::Full(c) | TrySendError::Disconnected(c) => c,
         })
+    }
+
+    /// Drops the items the cycles have handed back so far (another sender
+    /// doing the same is left to it).
+    pub fn reclaim(&self) {
+        if let Ok(retired) = self.retired.try_lock() {
+            while retired.try_recv().is_ok() {}
+        }
     }
 }
 

@@ -11,15 +11,15 @@
 //! A refused cycle (bad state) or a problem without solution gives the hold-still
 //! command `dq = 0`.
 
-use super::command::{Command, CommandQueue, CommandSender};
+use super::command::{Command, CommandQueue, CommandSender, Retired};
 use super::parameters::Parameters;
 use super::report::FixtureReport;
 use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
 use crate::optimizer::clarabel::ClarabelSolver;
 use crate::optimizer::{BackendKind, ControlOptimizer, PieceOffsets, Row, Solution, problem};
 use crate::state::{Registry, StateError};
-use std::sync::Arc;
-use std::sync::mpsc::sync_channel;
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::sync::{Arc, Mutex};
 
 /// Stable handle of a fixture in a controller's set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -92,6 +92,8 @@ pub struct Controller {
     group_used: Vec<bool>,
     queue: CommandQueue,
     sender: CommandSender,
+    /// Where applied commands hand back what they take out (see `command.rs`).
+    retire: SyncSender<Retired>,
     next_id: u32,
     fallback: Option<ClarabelSolver>,
     /// Tolerance of the safety check on joint limits (rad or m).
@@ -105,21 +107,35 @@ pub struct Controller {
 /// Commands that can wait in the queue at once.
 const QUEUE: usize = 256;
 
+/// Retired items that can wait to be dropped; beyond that (no command sent for
+/// a long time after many) the cycle drops them itself.
+const RETIRED: usize = 4 * QUEUE;
+
+/// Fixtures a controller holds without reallocating its set (commands that add
+/// beyond it allocate once on the control thread).
+const FIXTURES: usize = 64;
+
 impl Controller {
     /// A controller over `n` joints solving with `backend`.
     pub fn new(n: usize, backend: BackendKind) -> Self {
         let (tx, rx) = sync_channel(QUEUE);
+        let (retire, retired) = sync_channel(RETIRED);
+        let sender = CommandSender {
+            queue: tx,
+            retired: Arc::new(Mutex::new(retired)),
+        };
         Self {
             optimizer: ControlOptimizer::new(n, backend),
-            fixtures: Vec::new(),
+            fixtures: Vec::with_capacity(FIXTURES),
             groups: Vec::new(),
             group_names: Vec::new(),
-            parameters: Parameters::new(CommandSender(tx.clone())),
+            parameters: Parameters::new(sender.clone()),
             group_first: Vec::new(),
             group_sizes: Vec::new(),
             group_used: Vec::new(),
             queue: rx,
-            sender: CommandSender(tx),
+            sender,
+            retire,
             next_id: 0,
             fallback: None,
             limit_tolerance: 1e-9,
@@ -177,11 +193,15 @@ impl Controller {
     /// Adds a fixture at the end of the order (outside the cycle; from another
     /// thread use [`Command::Add`]).
     pub fn add(&mut self, name: &str, fixture: Box<dyn Fixture>, active: bool) -> FixtureId {
+        self.push(name.into(), fixture, active)
+    }
+
+    fn push(&mut self, name: Arc<str>, fixture: Box<dyn Fixture>, active: bool) -> FixtureId {
         let id = FixtureId(self.next_id);
         self.next_id += 1;
         self.fixtures.push(Slot {
             id,
-            name: name.into(),
+            name,
             fixture,
             active,
             offsets: PieceOffsets::default(),
@@ -206,6 +226,8 @@ impl Controller {
         self.fixtures.iter().position(|s| s.id == id)
     }
 
+    /// Applies one command on the control thread; what it takes out of the set
+    /// is handed back to the senders' side (`retire`), not dropped here.
     pub(super) fn apply(&mut self, command: Command) {
         match command {
             Command::Add {
@@ -213,11 +235,13 @@ impl Controller {
                 fixture,
                 active,
             } => {
-                self.add(&name, fixture, active);
+                self.push(name, fixture, active);
             }
             Command::Remove(id) => {
                 if let Some(i) = self.slot(id) {
-                    self.fixtures.remove(i);
+                    let slot = self.fixtures.remove(i);
+                    retire(&self.retire, Retired::Name(slot.name));
+                    retire(&self.retire, Retired::Fixture(slot.fixture));
                 }
             }
             Command::Activate(id) | Command::Deactivate(id) => {
@@ -227,17 +251,28 @@ impl Controller {
                 }
             }
             Command::Update(id, fixture) => {
-                if let Some(i) = self.slot(id) {
-                    self.fixtures[i].fixture = fixture;
-                }
+                let old = match self.slot(id) {
+                    Some(i) => std::mem::replace(&mut self.fixtures[i].fixture, fixture),
+                    None => fixture,
+                };
+                retire(&self.retire, Retired::Fixture(old));
             }
-            Command::Replace(set) => {
-                self.fixtures.clear();
-                for (name, fixture, active) in set {
-                    self.add(&name, fixture, active);
+            Command::Replace(mut set) => {
+                for slot in self.fixtures.drain(..) {
+                    retire(&self.retire, Retired::Name(slot.name));
+                    retire(&self.retire, Retired::Fixture(slot.fixture));
                 }
+                for (name, fixture, active) in set.drain(..) {
+                    self.push(name, fixture, active);
+                }
+                retire(&self.retire, Retired::Set(set));
             }
-            Command::Batch(commands) => commands.into_iter().for_each(|c| self.apply(c)),
+            Command::Batch(mut commands) => {
+                for c in commands.drain(..) {
+                    self.apply(c);
+                }
+                retire(&self.retire, Retired::Commands(commands));
+            }
         }
     }
 
@@ -367,4 +402,10 @@ impl Controller {
                 owns.then_some(&*s.name)
             })
     }
+}
+
+/// Hands `item` back to the senders' side; when that queue is full the item is
+/// dropped here after all.
+fn retire(to: &SyncSender<Retired>, item: Retired) {
+    let _ = to.try_send(item);
 }
