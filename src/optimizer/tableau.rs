@@ -337,23 +337,19 @@ impl Tableau {
             return self.piece(size).map(|mut p| p.copy_rows_from(src));
         }
         for (to, from) in [
-            (&mut self.cx, &src.cx),
-            (&mut self.cs, &src.cs),
-            (&mut self.ax, &src.ax),
-            (&mut self.as_, &src.as_),
-            (&mut self.ex, &src.ex),
-            (&mut self.es, &src.es),
+            (self.cx.as_mut_slice(), src.cx.as_slice()),
+            (self.cs.as_mut_slice(), src.cs.as_slice()),
+            (self.ax.as_mut_slice(), src.ax.as_slice()),
+            (self.as_.as_mut_slice(), src.as_.as_slice()),
+            (self.ex.as_mut_slice(), src.ex.as_slice()),
+            (self.es.as_mut_slice(), src.es.as_slice()),
+            (self.d.as_mut_slice(), src.d.as_slice()),
+            (self.b.as_mut_slice(), src.b.as_slice()),
+            (self.f.as_mut_slice(), src.f.as_slice()),
+            (self.ls.as_mut_slice(), src.ls.as_slice()),
+            (self.us.as_mut_slice(), src.us.as_slice()),
         ] {
-            to.as_mut_slice().copy_from_slice(from.as_slice());
-        }
-        for (to, from) in [
-            (&mut self.d, &src.d),
-            (&mut self.b, &src.b),
-            (&mut self.f, &src.f),
-            (&mut self.ls, &src.ls),
-            (&mut self.us, &src.us),
-        ] {
-            to.as_mut_slice().copy_from_slice(from.as_slice());
+            to.copy_from_slice(from);
         }
         self.cursor = size;
         Ok(())
