@@ -11,7 +11,7 @@
 use super::controller::FixtureId;
 use crate::fixture::Fixture;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, TryLockError};
 
 /// A change to the fixture set.
 #[derive(Debug)]
@@ -78,9 +78,13 @@ impl CommandSender {
     /// Drops the items the cycles have handed back so far (another sender
     /// doing the same is left to it).
     pub fn reclaim(&self) {
-        if let Ok(retired) = self.retired.try_lock() {
-            while retired.try_recv().is_ok() {}
-        }
+        let retired = match self.retired.try_lock() {
+            Ok(retired) => retired,
+            // A fixture's `drop` panicked in an earlier reclaim; the queue is fine.
+            Err(TryLockError::Poisoned(e)) => e.into_inner(),
+            Err(TryLockError::WouldBlock) => return,
+        };
+        while retired.try_recv().is_ok() {}
     }
 }
 
