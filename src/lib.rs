@@ -15,12 +15,12 @@
 #![warn(missing_docs)]
 
 pub mod alloc_counter;
-pub mod cli;
 pub mod dsl;
 pub mod fixture;
 pub mod model;
 pub mod optimizer;
 pub mod runtime;
+pub mod sim;
 pub mod state;
 
 /// The README's Rust examples, compiled and run as doc tests.

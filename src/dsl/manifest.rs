@@ -2,7 +2,8 @@
 //! sensors, which `vfc check` checks `.vf` files against.
 //!
 //! The joints may instead come from a URDF's chain: `urdf = "arm.urdf"` (relative
-//! to the manifest) and optionally `tip = "link"`; the command line reads it.
+//! to the manifest) and optionally `tip = "link"`. [`robot_schema`] reads either,
+//! or a URDF on its own.
 //!
 //! ```toml
 //! name = "arm7"                  # the joint set's registry name
@@ -19,8 +20,10 @@
 //! kind = "wrench"                # wrench, force, torque, scalar, vector[k]
 //! ```
 
+use crate::model::{Chain, ModelError};
 use crate::state::{Entry, JointState, Schema, SensorKind};
 use serde::Deserialize;
+use std::path::{Path, PathBuf};
 
 /// A robot manifest.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -70,6 +73,7 @@ pub struct SensorSpec {
 
 /// Why a manifest is not valid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ManifestError {
     /// Not valid TOML, or fields of the wrong type.
     #[error("{0}")]
@@ -90,6 +94,79 @@ pub enum ManifestError {
     /// A name used twice.
     #[error("`{0}` is named twice in the manifest")]
     Duplicate(String),
+}
+
+/// Why a robot file gives no schema.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RobotError {
+    /// The file cannot be read.
+    #[error("cannot read `{}`", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The manifest is not valid.
+    #[error("`{}` is not a valid robot manifest", path.display())]
+    Manifest {
+        /// The manifest.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: ManifestError,
+    },
+    /// The URDF (given directly or named by a manifest) gives no chain.
+    #[error("`{}` gives no kinematic chain", path.display())]
+    Urdf {
+        /// The URDF.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: ModelError,
+    },
+}
+
+/// The schema of a robot file: a URDF (by its `.urdf` extension) or a TOML
+/// manifest, whose joints may come from the URDF it names.
+pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
+    let urdf = |file: &Path, tip: Option<&str>| {
+        Chain::from_urdf_file(file, None, tip).map_err(|source| RobotError::Urdf {
+            path: file.to_path_buf(),
+            source,
+        })
+    };
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+    {
+        return urdf(path, None).map(|c| c.schema());
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut m = Manifest::parse(&text).map_err(|source| RobotError::Manifest {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if let Some(file) = &m.urdf {
+        let file = path.parent().unwrap_or(Path::new("")).join(file);
+        let chain = urdf(&file, m.tip.as_deref())?;
+        m.joints = chain
+            .joints
+            .iter()
+            .map(|j| JointSpec {
+                name: j.name.clone(),
+                lower: Some(j.lower),
+                upper: Some(j.upper),
+                velocity: Some(j.velocity),
+            })
+            .collect();
+    }
+    Ok(m.schema())
 }
 
 /// Reads `wrench`, `force`, `torque`, `scalar`, `vector[k]`.

@@ -11,6 +11,7 @@ use super::ast::{File, Item, Span};
 use super::codes::Code;
 use super::diagnostic::{self, Diagnostic, FileId, Severity, Sources};
 use super::kinds::Param;
+use super::manifest::{RobotError, robot_schema};
 use super::parse;
 use super::program::Program;
 use super::value::Val;
@@ -22,11 +23,11 @@ pub trait Loader {
     /// The text of an included file.
     fn read(&self, path: &Path) -> std::io::Result<String>;
     /// The schema of a robot file (a manifest or a URDF); the error says why not.
-    fn robot(&self, path: &Path) -> Result<Schema, String>;
+    fn robot(&self, path: &Path) -> Result<Schema, RobotError>;
 }
 
-/// Reads files from disk; robots must be TOML manifests (the command line adds
-/// URDF through [`crate::model`]).
+/// Reads files from disk, and robots as TOML manifests or URDFs
+/// ([`robot_schema`]).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FsLoader;
 
@@ -35,15 +36,8 @@ impl Loader for FsLoader {
         std::fs::read_to_string(path)
     }
 
-    fn robot(&self, path: &Path) -> Result<Schema, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
-        let m = super::manifest::Manifest::parse(&text).map_err(|e| e.to_string())?;
-        match m.urdf {
-            Some(_) => {
-                Err("this manifest takes its joints from a URDF, which `vfc check` reads".into())
-            }
-            None => Ok(m.schema()),
-        }
+    fn robot(&self, path: &Path) -> Result<Schema, RobotError> {
+        robot_schema(path)
     }
 }
 
@@ -271,6 +265,11 @@ fn splice(
     }
 }
 
+/// The reason for `e`: its source (the robot error itself names only the file).
+fn cause(e: &RobotError) -> String {
+    std::error::Error::source(e).map_or_else(|| e.to_string(), |s| s.to_string())
+}
+
 /// The robot's schema: the option's, else the one the main file names.
 fn robot(
     items: &[(FileId, Item)],
@@ -325,7 +324,7 @@ fn robot(
                     code,
                     *file,
                     *span,
-                    format!("cannot load robot `{}`: {e}", target.display()),
+                    format!("cannot load robot `{}`: {}", target.display(), cause(&e)),
                 )
                 .label("this robot")
                 .help("name a TOML manifest or a URDF, relative to this file"),

@@ -1,0 +1,148 @@
+//! `controller-teleop7`: the anchor's full teleoperation loop through the
+//! controller. A 7-joint arm follows a goal frame (6 rows) under absolute joint
+//! limits (14 rows) and a plane keeping the tip above z = -0.02 m with one slack
+//! (cost 1, limit 0.01 m). Every cycle writes the joint positions, the tip's pose
+//! and Jacobian and the goal into the registry, then runs the controller's whole
+//! cycle (commands, safety check, reserve, allocate, fill, solve).
+
+use super::rng::Rng;
+use super::{Outcome, Runner, Workload};
+use nalgebra::{DMatrix, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use vfc::fixture::{Follow, FollowRows, JointLimits, LimitMode, Plane, Softness};
+use vfc::optimizer::BackendKind;
+use vfc::runtime::Controller;
+use vfc::state::{FrameId, JointState, JointsId, Registry};
+
+const N: usize = 7;
+const LIMIT: f64 = 2.5;
+
+struct Instance {
+    q: [f64; N],
+    tip: Isometry3<f64>,
+    jacobian: DMatrix<f64>,
+    goal: Isometry3<f64>,
+}
+
+/// The scenario's instances.
+pub struct Teleop {
+    instances: Vec<Instance>,
+}
+
+impl Teleop {
+    /// `count` random instances: J uniform(-1, 1), tip uniform(-0.05, 0.05)^3,
+    /// goal within 0.1 m and 0.1 rad of the tip, q within the limits.
+    pub fn new(count: usize, seed: u64) -> Self {
+        let mut rng = Rng::new(seed);
+        let small_rotation = |rng: &mut Rng, size: f64| {
+            UnitQuaternion::from_scaled_axis(Vector3::from_fn(|_, _| rng.uniform(-size, size)))
+        };
+        let instances = (0..count)
+            .map(|_| {
+                let q = [0.0; N].map(|_| rng.uniform(-0.9 * LIMIT, 0.9 * LIMIT));
+                let jacobian = DMatrix::from_fn(6, N, |_, _| rng.uniform(-1.0, 1.0));
+                let p = Vector3::from_fn(|_, _| rng.uniform(-0.05, 0.05));
+                let tip =
+                    Isometry3::from_parts(Translation3::from(p), small_rotation(&mut rng, 1.0));
+                let dp = Vector3::from_fn(|_, _| rng.uniform(-0.1, 0.1));
+                let goal = Isometry3::from_parts(
+                    Translation3::from(p + dp),
+                    small_rotation(&mut rng, 0.1) * tip.rotation,
+                );
+                Instance {
+                    q,
+                    tip,
+                    jacobian,
+                    goal,
+                }
+            })
+            .collect();
+        Self { instances }
+    }
+}
+
+struct TeleopRunner<'a> {
+    instances: &'a [Instance],
+    registry: Registry,
+    controller: Controller,
+    arm: JointsId,
+    tip: FrameId,
+    goal: FrameId,
+}
+
+impl Runner for TeleopRunner<'_> {
+    fn cycle(&mut self, i: usize) -> Outcome {
+        let inst = &self.instances[i];
+        self.registry
+            .joints_mut(self.arm)
+            .position
+            .copy_from_slice(&inst.q);
+        let tip = self.registry.frame_mut(self.tip);
+        tip.pose = inst.tip;
+        tip.jacobian.copy_from(&inst.jacobian);
+        self.registry.frame_mut(self.goal).pose = inst.goal;
+        self.registry.update_derived();
+        Outcome::of_controller(&mut self.controller, &self.registry)
+    }
+}
+
+impl Workload for Teleop {
+    fn name(&self) -> &str {
+        "controller-teleop7"
+    }
+
+    fn instances(&self) -> usize {
+        self.instances.len()
+    }
+
+    fn runner(&self, kind: BackendKind) -> Box<dyn Runner + '_> {
+        let mut registry = Registry::new();
+        let mut joints = JointState::new((1..=N).map(|i| format!("j{i}")));
+        for i in 0..N {
+            // The names are fresh and the limits valid, so this cannot fail.
+            let _ = joints.set_limits(i, -LIMIT, LIMIT, 2.0);
+        }
+        let arm = registry
+            .add_joints("arm", joints)
+            .expect("a fresh registry takes any name");
+        let tip = registry
+            .add_frame("tip", arm)
+            .expect("a fresh registry takes any name");
+        let goal = registry
+            .add_frame("goal", arm)
+            .expect("a fresh registry takes any name");
+        let mut controller = Controller::new(N, kind);
+        let follow = Follow {
+            current: tip,
+            goal,
+            rows: FollowRows::Both,
+            gain: 1.0,
+            weight: 1.0,
+        };
+        let limits = JointLimits {
+            joints: arm,
+            only: None,
+            mode: LimitMode::Absolute,
+            softness: Softness::Hard,
+        };
+        let plane = Plane {
+            frame: tip,
+            normal: Unit::new_normalize(Vector3::z()),
+            point: Vector3::new(0.0, 0.0, -0.02),
+            softness: Softness::Own {
+                cost: 1.0,
+                limit: 0.01,
+            },
+        };
+        controller.add("follow", Box::new(follow), true);
+        controller.add("limits", Box::new(limits), true);
+        controller.add("plane", Box::new(plane), true);
+        Box::new(TeleopRunner {
+            instances: &self.instances,
+            registry,
+            controller,
+            arm,
+            tip,
+            goal,
+        })
+    }
+}

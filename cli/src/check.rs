@@ -1,0 +1,167 @@
+//! `vfc check FILES... [--robot ROBOT] [--format human|json] [--deny warnings]`
+//! and `vfc explain CODE`.
+
+use std::io::IsTerminal;
+use std::path::Path;
+use std::process::ExitCode;
+use vfc::dsl::check::{CheckOptions, Checked, FsLoader, check_file};
+use vfc::dsl::codes::Code;
+use vfc::dsl::diagnostic::{Diagnostic, Severity, Sources};
+use vfc::dsl::manifest::robot_schema;
+use vfc::dsl::render;
+
+/// Output format of `vfc check`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// rustc-like text.
+    Human,
+    /// `{"diagnostics": [...]}`.
+    Json,
+}
+
+/// Checks every file; exit 0 clean, 1 on errors (or warnings under `deny`), 2
+/// on a usage or I/O error.
+pub fn run(
+    files: &[std::path::PathBuf],
+    robot: Option<&Path>,
+    format: Format,
+    deny_warnings: bool,
+) -> ExitCode {
+    let schema = match robot.map(robot_schema).transpose() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: cannot load robot: {}", crate::error_chain(&e));
+            return ExitCode::from(2);
+        }
+    };
+    let options = CheckOptions {
+        robot: schema,
+        loader: &FsLoader,
+    };
+    let mut io_error = false;
+    let mut failed = false;
+    let mut all_json = Vec::new();
+    let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    for file in files {
+        if !file.is_file() {
+            eprintln!("error: cannot read `{}`: no such file", file.display());
+            io_error = true;
+            continue;
+        }
+        let Checked {
+            program,
+            diagnostics,
+        } = check_file(file, &options);
+        failed |= fails(&diagnostics, deny_warnings);
+        match format {
+            Format::Human => {
+                eprint!(
+                    "{}",
+                    render::human(&diagnostics, &program.sources, color, 100)
+                );
+            }
+            Format::Json => {
+                if let Some(items) =
+                    render::json(&diagnostics, &program.sources)["diagnostics"].as_array()
+                {
+                    all_json.extend(items.iter().cloned());
+                }
+            }
+        }
+        if format == Format::Human {
+            summary(file, &diagnostics);
+        }
+    }
+    if format == Format::Json {
+        say!("{}", serde_json::json!({ "diagnostics": all_json }));
+    }
+    if io_error {
+        ExitCode::from(2)
+    } else if failed {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+fn fails(diagnostics: &[Diagnostic], deny_warnings: bool) -> bool {
+    diagnostics
+        .iter()
+        .any(|d| d.severity == Severity::Error || deny_warnings)
+}
+
+fn summary(file: &Path, diagnostics: &[Diagnostic]) {
+    let errors = diagnostics
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .count();
+    let warnings = diagnostics.len() - errors;
+    let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+    if diagnostics.is_empty() {
+        eprintln!("{}: ok", file.display());
+    } else {
+        eprintln!(
+            "{}: {}, {}",
+            file.display(),
+            plural(errors, "error"),
+            plural(warnings, "warning")
+        );
+    }
+}
+
+/// `vfc explain CODE`: the code's long explanation; exit 2 for an unknown code.
+pub fn explain(code: Option<&str>) -> ExitCode {
+    let Some(code) = code else {
+        for c in Code::ALL {
+            say!("{}  {}", c.as_str(), c.summary());
+        }
+        return ExitCode::SUCCESS;
+    };
+    match code.parse::<Code>() {
+        Ok(c) => {
+            say!("{}", c.explain().trim_end());
+            ExitCode::SUCCESS
+        }
+        Err(()) => {
+            eprintln!("error: `{code}` is not a diagnostic code; `vfc explain` lists them");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// `vfc fmt FILES [--check]`.
+pub fn fmt(files: &[std::path::PathBuf], check_only: bool) -> ExitCode {
+    let mut code = 0u8;
+    for file in files {
+        let text = match std::fs::read_to_string(file) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("error: cannot read `{}`: {e}", file.display());
+                code = 2;
+                continue;
+            }
+        };
+        match vfc::dsl::format::format(&text) {
+            Ok(formatted) if formatted == text => {}
+            Ok(_) if check_only => {
+                eprintln!("{}: not formatted", file.display());
+                code = code.max(1);
+            }
+            Ok(formatted) => {
+                if let Err(e) = std::fs::write(file, formatted) {
+                    eprintln!("error: cannot write `{}`: {e}", file.display());
+                    code = 2;
+                } else {
+                    eprintln!("{}: formatted", file.display());
+                }
+            }
+            Err(d) => {
+                let mut sources = Sources::default();
+                sources.add(file, text);
+                eprint!("{}", render::human(&[*d], &sources, false, 100));
+                code = code.max(1);
+            }
+        }
+    }
+    ExitCode::from(code)
+}

@@ -1,0 +1,218 @@
+//! The `vfc` command line: argument definitions and one module per command.
+//! `src/main.rs` only installs the counting allocator and calls [`main`].
+
+/// `println!` that ignores a closed standard output (`vfc ... | head`) instead of
+/// panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// An error and its sources, joined by `: ` (`cannot read `x`: no such file`).
+pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut next = e.source();
+    while let Some(source) = next {
+        out += ": ";
+        out += &source.to_string();
+        next = source.source();
+    }
+    out
+}
+
+pub mod bench;
+pub mod check;
+pub mod robot;
+pub mod run;
+pub mod solve;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use vfc::optimizer::BackendKind;
+
+/// Virtual fixtures for robot control.
+#[derive(Debug, Parser)]
+#[command(name = "vfc", version, about)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Solve one problem given in the JSON tableau form; print the result as JSON.
+    ///
+    /// Exit code 0 when solved (optimal, infeasible, empty), 1 for a malformed
+    /// problem, 2 for a usage or I/O error.
+    Solve {
+        /// The problem file (`-` for standard input).
+        file: PathBuf,
+        /// The solver backend.
+        #[arg(long, default_value = "dense")]
+        backend: BackendKind,
+    },
+    /// Print a URDF chain's joints and limits, and its tip pose and Jacobian at q.
+    ///
+    /// Exit code 1 for a malformed URDF or an impossible chain, 2 for a usage or
+    /// I/O error (a bad --q, a missing file).
+    Robot {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// The chain's tip link (default: down the most actuated branch).
+        #[arg(long)]
+        tip: Option<String>,
+        /// The chain's base link (default: the root link).
+        #[arg(long)]
+        base: Option<String>,
+        /// Joint positions, comma-separated, in chain order (default: zeros).
+        #[arg(long, allow_hyphen_values = true)]
+        q: Option<String>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a scenario: a controller loaded from .vf files against a simulated robot.
+    ///
+    /// Prints a summary, writes a CSV log (next to the scenario unless --csv) and
+    /// with --plot an SVG. Exit code 0 when every cycle was optimal, 1 when some
+    /// were not or a .vf file did not load, 2 for a usage or I/O error.
+    Run {
+        /// The TOML scenario.
+        scenario: PathBuf,
+        /// Write an SVG plot (next to the scenario, or to the path given).
+        #[arg(long)]
+        #[allow(clippy::option_option)]
+        plot: Option<Option<PathBuf>>,
+        /// Where to write the CSV log.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// The solver backend.
+        #[arg(long, default_value = "dense")]
+        backend: BackendKind,
+    },
+    /// Check .vf files: names, types, units, dimensions, constants.
+    ///
+    /// Exit code 0 when clean, 1 on errors (or warnings under --deny warnings),
+    /// 2 on a usage or I/O error.
+    Check {
+        /// The files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// The robot: a TOML manifest or a URDF (overrides the files' `robot`).
+        #[arg(long)]
+        robot: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "human")]
+        format: check::Format,
+        /// `--deny warnings` makes warnings fail the check.
+        #[arg(long, value_parser = ["warnings"])]
+        deny: Option<String>,
+    },
+    /// Rewrite .vf files in the canonical layout (comments kept).
+    ///
+    /// Exit code 0 when done (or, with --check, when every file is formatted),
+    /// 1 for a syntax error or, with --check, a file that would change, 2 for an
+    /// I/O error.
+    Fmt {
+        /// The files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Only report files that are not formatted; change nothing.
+        #[arg(long)]
+        check: bool,
+    },
+    /// Print the long explanation of a diagnostic code (all codes without one).
+    Explain {
+        /// The code, such as E0101.
+        code: Option<String>,
+    },
+    /// Run the built-in benchmark suite on both backends.
+    Bench {
+        /// Print one JSON array instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Instances per scenario.
+        #[arg(long, default_value_t = 1000)]
+        instances: usize,
+        /// Timed cycles per scenario for the dense backend.
+        #[arg(long, default_value_t = 50_000)]
+        cycles: usize,
+        /// Only run scenarios whose name contains this text.
+        #[arg(long)]
+        only: Option<String>,
+    },
+}
+
+/// Parses the arguments and runs the command.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            // clap's own exit code is 2 for usage errors and 0 for --help/--version.
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+    };
+    match cli.command {
+        Command::Solve { file, backend } => solve::run(&file, backend),
+        Command::Robot {
+            urdf,
+            tip,
+            base,
+            q,
+            json,
+        } => robot::run(&urdf, base.as_deref(), tip.as_deref(), q.as_deref(), json),
+        Command::Run {
+            scenario,
+            plot,
+            csv,
+            backend,
+        } => run::run(&scenario, backend, csv.as_deref(), plot),
+        Command::Check {
+            files,
+            robot,
+            format,
+            deny,
+        } => check::run(&files, robot.as_deref(), format, deny.is_some()),
+        Command::Explain { code } => check::explain(code.as_deref()),
+        Command::Fmt { files, check } => check::fmt(&files, check),
+        Command::Bench {
+            json,
+            instances,
+            cycles,
+            only,
+        } => {
+            let options = bench::BenchOptions {
+                instances: instances.max(1),
+                dense_cycles: cycles,
+                clarabel_passes: 1,
+            };
+            let selected = |name: &str| only.as_deref().is_none_or(|o| name.contains(o));
+            let mut rows: Vec<_> = bench::suite(options.instances)
+                .iter()
+                .filter(|s| selected(s.name()))
+                .flat_map(|s| bench::run_scenario(s.as_ref(), options))
+                .collect();
+            if selected("check-1000") {
+                rows.push(bench::check::run(1000, 50));
+            }
+            if json {
+                match serde_json::to_string_pretty(&rows) {
+                    Ok(text) => say!("{text}"),
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        return ExitCode::from(2);
+                    }
+                }
+            } else {
+                say!("{}", bench::table(&rows).trim_end());
+            }
+            ExitCode::SUCCESS
+        }
+    }
+}

@@ -1,9 +1,0 @@
-//! The `vfc` command. It installs the counting allocator, whose per-thread count
-//! `vfc bench` reports as allocations per cycle, and hands over to the library.
-
-#[global_allocator]
-static ALLOCATOR: vfc::alloc_counter::CountingAllocator = vfc::alloc_counter::CountingAllocator;
-
-fn main() -> std::process::ExitCode {
-    vfc::cli::main()
-}

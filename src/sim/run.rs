@@ -1,0 +1,265 @@
+//! The simulation loop of `vfc run`: a simulated robot, its goal and sensor, a
+//! controller loaded from the scenario's `.vf` files, and a log of every cycle.
+
+use super::scenario::Scenario;
+use super::{Goal, SimRobot};
+use crate::dsl::ast::Role;
+use crate::dsl::program::CompiledFixture;
+use crate::model::Chain;
+use crate::optimizer::BackendKind;
+use crate::runtime::{Controller, LoadError, Mode};
+use crate::state::{Registry, SensorKind};
+use nalgebra::{Isometry3, Vector3};
+use std::time::Instant;
+
+/// One cycle of the log.
+#[derive(Debug, Clone)]
+pub struct Record {
+    /// Time, s.
+    pub t: f64,
+    /// The solution's status (`refused` for a refused cycle).
+    pub status: &'static str,
+    /// Kinematics update plus controller cycle, µs.
+    pub cycle_us: f64,
+    /// Joint positions at the start of the cycle.
+    pub q: Vec<f64>,
+    /// Tip position, m.
+    pub tip: Vector3<f64>,
+    /// Tip z axis (the tool's shaft).
+    pub tip_z: Vector3<f64>,
+    /// Goal position, m.
+    pub goal: Option<Vector3<f64>>,
+    /// Per constraint column: the smallest room `b` of its rows (row units;
+    /// negative: violated at the start of the cycle). NaN when inactive.
+    pub rooms: Vec<f64>,
+    /// Per slack column: the largest slack value.
+    pub slacks: Vec<f64>,
+}
+
+/// A whole run.
+#[derive(Debug, Clone)]
+pub struct RunLog {
+    /// Names of the constraint fixtures, in the order of [`Record::rooms`].
+    pub room_columns: Vec<String>,
+    /// Names of the fixtures with own slacks and of the slack groups, in the
+    /// order of [`Record::slacks`].
+    pub slack_columns: Vec<String>,
+    /// Joint names and limits.
+    pub joints: Vec<(String, f64, f64)>,
+    /// The compiled fixtures (for drawing their geometry).
+    pub fixtures: Vec<CompiledFixture>,
+    /// Static frames of the scenario.
+    pub frames: Vec<(String, Isometry3<f64>)>,
+    /// Every cycle.
+    pub records: Vec<Record>,
+    /// The worst violation of a hard constraint row at the start of a cycle
+    /// (row units) and the fixture it belongs to.
+    pub worst: (f64, String),
+}
+
+/// Why a run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The robot model or start is unusable.
+    #[error("{0}")]
+    Setup(String),
+    /// A `.vf` file did not load.
+    #[error("{0}")]
+    Load(#[from] LoadError),
+}
+
+fn setup<E: std::fmt::Display>(what: &str) -> impl Fn(E) -> RunError + '_ {
+    move |e| RunError::Setup(format!("{what}: {e}"))
+}
+
+/// Runs the scenario; `progress(done, total)` is called as cycles complete.
+pub fn simulate(
+    s: &Scenario,
+    backend: BackendKind,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<RunLog, RunError> {
+    let chain = Chain::from_urdf_file(&s.urdf, s.base.as_deref(), s.tip.as_deref())
+        .map_err(setup("robot"))?;
+    let dt = 1.0 / s.rate;
+    let mut robot = SimRobot::new(chain, &s.q0, dt).map_err(setup("`q0` (joint positions, SI)"))?;
+    let mut registry = Registry::new();
+    let (joints, tip) = robot
+        .register(&mut registry, Chain::JOINT_SET, "tip")
+        .map_err(setup("registry"))?;
+    for (name, pose) in &s.frames {
+        let f = registry.add_frame(name, joints).map_err(setup("frames"))?;
+        registry.frame_mut(f).pose = *pose;
+    }
+    let start = registry.frame(tip).pose;
+    let goal = match &s.goal {
+        Some(g) => {
+            let id = registry
+                .add_frame(&g.frame, joints)
+                .map_err(setup("goal"))?;
+            let moving = Goal {
+                path: g.path.clone(),
+                orientation: g.orientation.unwrap_or(start.rotation),
+            };
+            Some((id, moving))
+        }
+        None => None,
+    };
+    let sensor = match &s.force {
+        Some(f) => Some((
+            registry
+                .add_sensor(&f.sensor, SensorKind::Wrench)
+                .map_err(setup("sensor"))?,
+            f,
+        )),
+        None => None,
+    };
+    let mut controller = Controller::new(robot.chain.dofs(), backend);
+    controller.mode = s.mode;
+    let mut fixtures = Vec::new();
+    for file in &s.fixtures {
+        fixtures.extend(controller.load_file(file, &registry)?.fixtures);
+    }
+    let params = controller.parameters();
+    if let Some(unknown) = s.sets.iter().find(|p| params.get(&p.param).is_none()) {
+        let declared = params.names();
+        return Err(RunError::Setup(format!(
+            "`set`: the .vf files declare no runtime parameter `{}` (they declare: {})",
+            unknown.param,
+            if declared.is_empty() {
+                "none".into()
+            } else {
+                declared.join(", ")
+            }
+        )));
+    }
+    let mut next_set = 0;
+    let room_columns: Vec<String> = fixtures
+        .iter()
+        .filter(|f| f.role() == Role::Constraint)
+        .map(|f| f.name.clone())
+        .collect();
+    let mut slack_columns: Vec<String> = fixtures
+        .iter()
+        .filter(|f| {
+            f.args
+                .get("soft")
+                .is_some_and(|a| matches!(a.val, crate::dsl::value::Val::OwnSlacks { .. }))
+        })
+        .map(|f| f.name.clone())
+        .collect();
+    for f in &fixtures {
+        if let Some(crate::dsl::value::Val::Group(g, ..)) = f.args.get("soft").map(|a| &a.val)
+            && !slack_columns.contains(g)
+        {
+            slack_columns.push(g.clone());
+        }
+    }
+    let mut log = RunLog {
+        room_columns,
+        slack_columns,
+        joints: robot
+            .chain
+            .joints
+            .iter()
+            .map(|j| (j.name.clone(), j.lower, j.upper))
+            .collect(),
+        fixtures,
+        frames: s.frames.clone(),
+        records: Vec::with_capacity(s.cycles.min(100_000)),
+        worst: (0.0, String::new()),
+    };
+    for k in 0..s.cycles {
+        let t = k as f64 * dt;
+        // Scripted sets, as from a user interface: from this cycle on.
+        while let Some(p) = s.sets.get(next_set).filter(|p| p.at <= t + 1e-9 * dt) {
+            params.set(&p.param, &p.value).map_err(|e| {
+                RunError::Setup(format!("`set` {} = \"{}\" at {t} s: {e}", p.param, p.value))
+            })?;
+            next_set += 1;
+        }
+        if let Some((id, g)) = &goal {
+            registry.frame_mut(*id).pose = g.pose(t);
+        }
+        let started = Instant::now();
+        robot.write(&mut registry);
+        if let Some((id, f)) = &sensor {
+            let p = registry.frame(tip).pose.translation.vector;
+            let mut w = f.profile.at(t);
+            if let Some(c) = &f.contact {
+                w += c.wrench(&p);
+            }
+            registry
+                .sensor_mut(*id)
+                .values
+                .copy_from_slice(w.as_slice());
+        }
+        registry.update_derived();
+        let result = controller.cycle(&registry);
+        let cycle_us = started.elapsed().as_secs_f64() * 1e6;
+        let outcome = result.map(|sol| (sol.status.name(), sol.status.is_optimal(), sol.x.clone()));
+        let tip_pose = registry.frame(tip).pose;
+        let mut record = Record {
+            t,
+            status: "refused",
+            cycle_us,
+            q: robot.q.as_slice().to_vec(),
+            tip: tip_pose.translation.vector,
+            tip_z: tip_pose.rotation * Vector3::z(),
+            goal: goal
+                .as_ref()
+                .map(|(id, _)| registry.frame(*id).pose.translation.vector),
+            rooms: vec![f64::NAN; log.room_columns.len()],
+            slacks: vec![0.0; log.slack_columns.len()],
+        };
+        match outcome {
+            Ok((status, optimal, x)) => {
+                record.status = status;
+                observe(&controller, &mut log, &mut record);
+                if optimal {
+                    // In velocity mode the solution is dq / dt.
+                    let dq = match s.mode {
+                        Mode::Position => x,
+                        Mode::Velocity { dt } => x * dt,
+                    };
+                    robot.step(&dq);
+                } else {
+                    robot.hold();
+                }
+            }
+            Err(_) => robot.hold(),
+        }
+        log.records.push(record);
+        progress(k + 1, s.cycles);
+    }
+    Ok(log)
+}
+
+/// Rooms, slacks and the worst hard violation of the last cycle.
+fn observe(controller: &Controller, log: &mut RunLog, record: &mut Record) {
+    let t = controller.optimizer().tableau();
+    for r in controller.report() {
+        let o = r.offsets;
+        let rows = o.inequality..o.inequality + o.size.inequality;
+        if let Some(col) = log.room_columns.iter().position(|c| c == r.name) {
+            record.rooms[col] = rows.clone().map(|i| t.b[i]).fold(f64::INFINITY, f64::min);
+        }
+        if let Some(col) = log.slack_columns.iter().position(|c| c == r.name) {
+            record.slacks[col] = r.slacks().iter().copied().fold(0.0, f64::max);
+        }
+        let hard = rows
+            .filter(|&i| t.as_.row(i).iter().all(|v| *v == 0.0))
+            .map(|i| -t.b[i]);
+        let equal = (o.equality..o.equality + o.size.equality)
+            .filter(|&i| t.es.row(i).iter().all(|v| *v == 0.0))
+            .map(|i| t.f[i].abs());
+        let worst = hard.chain(equal).fold(0.0, f64::max);
+        if worst > log.worst.0 {
+            log.worst = (worst, r.name.to_string());
+        }
+    }
+    for (name, values) in controller.slack_group_values() {
+        if let Some(col) = log.slack_columns.iter().position(|c| c == name) {
+            record.slacks[col] = values.iter().copied().fold(0.0, f64::max);
+        }
+    }
+}

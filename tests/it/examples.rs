@@ -1,0 +1,184 @@
+//! Every example runs (at reduced length where the claim allows) and does what
+//! its README claims, measured on the simulated robot's true kinematics.
+
+use nalgebra::Vector3;
+use std::path::Path;
+use vfc::optimizer::BackendKind;
+use vfc::sim::{RunLog, Scenario, simulate};
+
+fn run(example: &str, cycles: Option<usize>) -> RunLog {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(example)
+        .join("scenario.toml");
+    let mut s = Scenario::read(&file).unwrap_or_else(|e| panic!("{e}"));
+    if let Some(c) = cycles {
+        s.cycles = c;
+    }
+    let log = simulate(&s, BackendKind::Dense, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    assert!(
+        log.records.iter().all(|r| r.status == "optimal"),
+        "{example}: a cycle was not optimal"
+    );
+    log
+}
+
+#[test]
+fn teleoperation_never_crosses_the_table_and_reaches_the_goal() {
+    let log = run("teleop_plane", None);
+    let lowest = log
+        .records
+        .iter()
+        .map(|r| r.tip.z)
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest >= 0.10 - 1e-4, "the tip went to z = {lowest}");
+    assert!(
+        lowest <= 0.10 + 1e-4,
+        "the tip reached the table ({lowest})"
+    );
+    let at = |t: f64| log.records.iter().find(|r| r.t >= t).unwrap();
+    let sliding = at(3.0);
+    assert!(
+        (sliding.tip.z - 0.10).abs() < 2e-4,
+        "slides on the table at 3 s: {}",
+        sliding.tip.z
+    );
+    let last = log.records.last().unwrap();
+    assert!(
+        (last.tip - last.goal.unwrap()).norm() < 1e-3,
+        "reaches the goal"
+    );
+}
+
+#[test]
+fn cooperative_control_moves_with_the_force_and_stops_above_the_table() {
+    let log = run("cooperative", Some(2600));
+    let start = log.records[0].tip;
+    let lowest = log
+        .records
+        .iter()
+        .map(|r| r.tip.z)
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest >= 0.12 - 1e-4, "the virtual plane holds: {lowest}");
+    assert!(lowest < 0.12 + 1e-3, "the push brought the tool down to it");
+    let last = log.records.last().unwrap().tip;
+    assert!(
+        last.x < start.x - 0.01 && last.y > start.y + 0.01,
+        "moved along the sideways push: {last:?}"
+    );
+    // 5 cm/s at most: 0.1 mm per 2 ms cycle, per axis.
+    let fastest = log
+        .records
+        .windows(2)
+        .map(|w| (w[1].tip - w[0].tip).amax())
+        .fold(0.0, f64::max);
+    assert!(fastest <= 1e-4 + 2e-6, "speed cap: {fastest}");
+}
+
+#[test]
+fn the_tool_shaft_stays_through_the_port_while_following_the_goal() {
+    let log = run("rcm", Some(2500));
+    let port = Vector3::new(0.6035, 0.0, 0.27);
+    let worst = log
+        .records
+        .iter()
+        .map(|r| {
+            let d = port - r.tip;
+            (d - r.tip_z * d.dot(&r.tip_z)).norm()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-3, "RCM error {worst} m");
+    let tracking = log.records[500..]
+        .iter()
+        .map(|r| (r.tip - r.goal.unwrap()).norm())
+        .fold(0.0, f64::max);
+    assert!(tracking < 3e-3, "follows the goal within 3 mm: {tracking}");
+}
+
+#[test]
+fn the_tip_stays_inside_the_ball_and_the_box() {
+    let log = run("workspace", Some(2000));
+    let center = Vector3::new(0.55, 0.0, 0.22);
+    for r in &log.records {
+        let d = r.tip - center;
+        assert!(
+            d.norm() <= 0.10 + 1e-4,
+            "outside the ball at {}: {}",
+            r.t,
+            d.norm()
+        );
+        assert!(
+            d.x.abs() <= 0.20 + 1e-4 && d.y.abs() <= 0.06 + 1e-4,
+            "outside the box at {}",
+            r.t
+        );
+    }
+    let reach = log
+        .records
+        .iter()
+        .map(|r| (r.tip - center).norm())
+        .fold(0.0, f64::max);
+    assert!(reach > 0.095, "pressed against the ball: {reach}");
+}
+
+#[test]
+fn the_shared_slack_bounds_how_far_the_corner_is_entered() {
+    let log = run("shared_slack", None);
+    let deepest_table = log
+        .records
+        .iter()
+        .map(|r| 0.12 - r.tip.z)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let deepest_wall = log
+        .records
+        .iter()
+        .map(|r| r.tip.x - 0.65)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        deepest_table <= 0.005 + 1e-4 && deepest_wall <= 0.005 + 1e-4,
+        "{deepest_table} {deepest_wall}"
+    );
+    assert!(
+        deepest_table > 1e-3 && deepest_wall > 1e-3,
+        "both planes were entered: {deepest_table} {deepest_wall}"
+    );
+    let col = log
+        .slack_columns
+        .iter()
+        .position(|c| c == "margin")
+        .unwrap();
+    let slack = log
+        .records
+        .iter()
+        .map(|r| r.slacks[col])
+        .fold(0.0, f64::max);
+    assert!(
+        slack > 1e-3 && slack <= 0.005 + 1e-9,
+        "the group's one slack carries it: {slack}"
+    );
+    let last = log.records.last().unwrap();
+    assert!((last.tip - last.goal.unwrap()).norm() < 1e-3);
+}
+
+#[test]
+fn every_example_has_a_readme_with_its_plot() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    for e in [
+        "teleop_plane",
+        "cooperative",
+        "rcm",
+        "workspace",
+        "shared_slack",
+    ] {
+        let readme = std::fs::read_to_string(dir.join(e).join("README.md"))
+            .unwrap_or_else(|_| panic!("{e}: README"));
+        assert!(
+            readme.contains("scenario.svg"),
+            "{e}: the README shows the plot"
+        );
+        assert!(
+            dir.join(e).join("scenario.svg").exists(),
+            "{e}: plot committed"
+        );
+    }
+}

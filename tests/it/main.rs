@@ -1,0 +1,23 @@
+//! The library's integration tests, in one binary (one link instead of fifteen).
+//! The counting allocator is installed here for the allocation checks; its
+//! counts are per thread, so tests running side by side do not disturb them.
+
+#[global_allocator]
+static ALLOC: vfc::alloc_counter::CountingAllocator = vfc::alloc_counter::CountingAllocator;
+
+mod common;
+
+mod degenerate;
+mod dsl_load;
+mod dsl_proptest;
+mod examples;
+mod fixture_geometry;
+mod fixture_more;
+mod fixtures;
+mod infeasible;
+mod kkt_proptest;
+mod known_answer;
+mod malformed;
+mod planar_arm;
+mod state;
+mod urdf;

@@ -1,0 +1,235 @@
+//! Kinematics from the project's URDFs (`fixtures/robots/`, written from the
+//! robots' published parameters): Jacobians against finite differences of
+//! forward kinematics, poses against those parameters, clear errors.
+
+use nalgebra::{DMatrix, Vector3};
+use std::path::PathBuf;
+use vfc::alloc_counter::allocations;
+use vfc::model::{Chain, ModelError};
+use vfc::state::Frame;
+
+fn robot(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/robots")
+        .join(name)
+}
+
+fn fd_jacobian(chain: &mut Chain, q: &[f64]) -> DMatrix<f64> {
+    let h = 1e-7;
+    let mut j = DMatrix::zeros(6, q.len());
+    for c in 0..q.len() {
+        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+        qp[c] += h;
+        qm[c] -= h;
+        let (tp, tm) = (chain.pose(&qp), chain.pose(&qm));
+        let v = (tp.translation.vector - tm.translation.vector) / (2.0 * h);
+        let w = (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
+        for r in 0..3 {
+            j[(r, c)] = v[r];
+            j[(3 + r, c)] = w[r];
+        }
+    }
+    j
+}
+
+#[test]
+fn jacobians_match_finite_differences_on_the_project_robots() {
+    let mut rng = crate::common::rng::Rng::new(3);
+    for (file, dofs) in [("panda.urdf", 7), ("ur5.urdf", 6), ("lbr7.urdf", 7)] {
+        let mut chain = Chain::from_urdf_file(&robot(file), None, None).unwrap();
+        assert_eq!(
+            chain.dofs(),
+            dofs,
+            "{file}: chain {} -> {}",
+            chain.base,
+            chain.tip
+        );
+        for _ in 0..5 {
+            let q: Vec<f64> = chain
+                .joints
+                .iter()
+                .map(|j| {
+                    let (lo, hi) = (j.lower.max(-3.0), j.upper.min(3.0));
+                    rng.uniform(lo, hi)
+                })
+                .collect();
+            let mut frame = Frame::new(dofs);
+            chain.update(&q, &[], &mut frame);
+            let fd = fd_jacobian(&mut chain, &q);
+            let err = (&frame.jacobian - &fd).amax();
+            assert!(err < 1e-6, "{file}: |J - FD| = {err:e}");
+        }
+    }
+}
+
+#[test]
+fn panda_flange_at_zero_is_where_its_published_parameters_put_it() {
+    // Franka's published parameters: d1 = 0.333, d3 = 0.316, a4 = 0.0825,
+    // d5 = 0.384, a7 = 0.088, flange 0.107 below link 7 (all in m). At q = 0 the
+    // a4 offsets cancel: the flange is at (a7, 0, d1 + d3 + d5 - 0.107).
+    let mut chain = Chain::from_urdf_file(
+        &robot("panda.urdf"),
+        Some("panda_link0"),
+        Some("panda_link8"),
+    )
+    .unwrap();
+    let p = chain.pose(&[0.0; 7]).translation.vector;
+    assert!((p - Vector3::new(0.088, 0.0, 0.926)).norm() < 1e-9, "{p}");
+    // With joint 4 at -pi/2 the forearm turns to +x: x = a4 + d5 - 0.107 and
+    // z = d1 + d3 + a4 - a7.
+    let mut q = [0.0; 7];
+    q[3] = -std::f64::consts::FRAC_PI_2;
+    let p = chain.pose(&q).translation.vector;
+    let want = Vector3::new(0.0825 + 0.384 - 0.107, 0.0, 0.333 + 0.316 + 0.0825 - 0.088);
+    assert!((p - want).norm() < 1e-9, "{p}");
+}
+
+#[test]
+fn ur5_tool_at_zero_is_where_its_published_parameters_put_it() {
+    // UR5 DH parameters: d1 = 0.089159, a2 = -0.425, a3 = -0.39225, d4 = 0.10915,
+    // d5 = 0.09465, d6 = 0.0823. At q = 0 in base_link (x pointing away from the
+    // arm), tool0 is at (-(a2 + a3), d4 + d6, d1 - d5).
+    let mut chain =
+        Chain::from_urdf_file(&robot("ur5.urdf"), Some("base_link"), Some("tool0")).unwrap();
+    let p = chain.pose(&[0.0; 6]).translation.vector;
+    let want = Vector3::new(0.425 + 0.39225, 0.10915 + 0.0823, 0.089159 - 0.09465);
+    assert!((p - want).norm() < 1e-8, "{p}");
+}
+
+#[test]
+fn limits_come_from_the_file() {
+    let chain = Chain::from_urdf_file(&robot("panda.urdf"), None, Some("panda_link8")).unwrap();
+    let j1 = &chain.joints[0];
+    assert_eq!(j1.name, "panda_joint1");
+    assert!((j1.upper - 2.8973).abs() < 1e-9 && (j1.lower + 2.8973).abs() < 1e-9);
+    assert!((j1.velocity - 2.175).abs() < 1e-9);
+    let js = chain.joint_state().unwrap();
+    assert_eq!(js.len(), 7);
+}
+
+#[test]
+fn bad_chains_and_files_give_clear_errors() {
+    let err = Chain::from_urdf_file(&robot("panda.urdf"), None, Some("panda_nose")).unwrap_err();
+    assert!(
+        matches!(&err, ModelError::UnknownLink { name, known } if name == "panda_nose" && known.contains("panda_link3")),
+        "{err}"
+    );
+    let err = Chain::from_urdf_file(
+        &robot("panda.urdf"),
+        Some("panda_link5"),
+        Some("panda_link2"),
+    )
+    .unwrap_err();
+    assert!(matches!(err, ModelError::NotBelow { .. }), "{err}");
+    assert!(matches!(
+        Chain::from_urdf_str("<robot name='x'><link", None, None),
+        Err(ModelError::Urdf(_))
+    ));
+    assert!(matches!(
+        Chain::from_urdf_file(&robot("missing.urdf"), None, None),
+        Err(ModelError::Urdf(_))
+    ));
+    let cycle = r#"<robot name="c"><link name="a"/><link name="b"/>
+        <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+        <joint name="j2" type="revolute"><parent link="b"/><child link="a"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+    assert!(
+        Chain::from_urdf_str(cycle, Some("a"), Some("b")).is_ok()
+            || Chain::from_urdf_str(cycle, None, None).is_err()
+    );
+}
+
+#[test]
+fn updating_the_frame_allocates_nothing() {
+    let mut chain = Chain::from_urdf_file(&robot("panda.urdf"), None, None).unwrap();
+    let mut frame = Frame::new(7);
+    chain.update(&[0.1; 7], &[0.0; 7], &mut frame);
+    let before = allocations();
+    for k in 0..100 {
+        let q = [0.01 * k as f64; 7];
+        chain.update(&q, &[0.1; 7], &mut frame);
+    }
+    assert_eq!(allocations() - before, 0);
+    let twist = &frame.jacobian * nalgebra::DVector::from_element(7, 0.1);
+    assert!((frame.linear_velocity - Vector3::new(twist[0], twist[1], twist[2])).norm() < 1e-12);
+}
+
+#[test]
+fn the_examples_robot_matches_its_published_parameters_and_finite_differences() {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.urdf");
+    let mut chain = Chain::from_urdf_file(&file, None, None).unwrap();
+    assert_eq!(
+        (chain.base.as_str(), chain.tip.as_str(), chain.dofs()),
+        ("base", "tool", 7)
+    );
+    // Straight up: 0.340 + 0.400 + 0.400 + 0.126 m to the flange, plus the 10 cm tool.
+    let zero = chain.pose(&[0.0; 7]);
+    assert!((zero.translation.vector - Vector3::new(0.0, 0.0, 1.366)).norm() < 1e-12);
+    // The examples' start: shoulder 40 deg, elbow -80 deg (about -y), wrist 60 deg, so
+    // the upper arm leans 40 deg, the forearm 120 deg and the tool 180 deg from vertical.
+    let d = std::f64::consts::PI / 180.0;
+    let q0 = [0.0, 40.0 * d, 0.0, -80.0 * d, 0.0, 60.0 * d, 0.0];
+    let p = chain.pose(&q0);
+    let lean = |a: f64| Vector3::new((a * d).sin(), 0.0, (a * d).cos());
+    let want =
+        Vector3::new(0.0, 0.0, 0.34) + lean(40.0) * 0.4 + lean(120.0) * 0.4 + lean(180.0) * 0.226;
+    assert!(
+        (p.translation.vector - want).norm() < 1e-9,
+        "{:?} vs {want:?}",
+        p.translation.vector
+    );
+    assert!(
+        (p.rotation * Vector3::z() + Vector3::z()).norm() < 1e-9,
+        "the tool points down"
+    );
+    let limits: Vec<f64> = chain.joints.iter().map(|j| (j.upper / d).round()).collect();
+    assert_eq!(limits, [170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0]);
+    let mut frame = Frame::new(7);
+    chain.update(&q0, &[], &mut frame);
+    assert!((&frame.jacobian - fd_jacobian(&mut chain, &q0)).amax() < 1e-6);
+}
+
+#[test]
+fn the_simulated_robot_steps_within_its_limits_and_writes_the_registry_without_allocating() {
+    use vfc::sim::{SimError, SimRobot};
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.urdf");
+    let chain = Chain::from_urdf_file(&file, None, None).unwrap();
+    assert!(matches!(
+        SimRobot::new(chain.clone(), &[0.0; 3], 0.002),
+        Err(SimError::Size {
+            expected: 7,
+            found: 3
+        })
+    ));
+    assert!(matches!(
+        SimRobot::new(chain.clone(), &[0.0; 7], 0.0),
+        Err(SimError::Rate(_))
+    ));
+    assert!(matches!(
+        SimRobot::new(chain.clone(), &[f64::NAN; 7], 0.002),
+        Err(SimError::OutOfRange { .. })
+    ));
+    let mut robot =
+        SimRobot::new(chain.clone(), &[0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.002).unwrap();
+    let mut reg = vfc::state::Registry::new();
+    let (joints, tip) = robot.register(&mut reg, "joints", "tip").unwrap();
+    let dq = nalgebra::DVector::from_vec(vec![0.01, 0.2, f64::NAN, 0.0, 0.0, 0.0, -0.01]);
+    let before = allocations();
+    let clamped = robot.step(&dq);
+    robot.write(&mut reg);
+    assert_eq!(allocations() - before, 0);
+    assert_eq!(clamped, 1, "a2 stops at its upper limit");
+    let upper = chain.joints[1].upper;
+    assert_eq!(reg.joints(joints).position[1], upper);
+    assert_eq!(
+        reg.joints(joints).position[2],
+        0.0,
+        "a NaN increment is not applied"
+    );
+    assert!(
+        (reg.joints(joints).velocity[0] - 5.0).abs() < 1e-9,
+        "0.01 rad in 2 ms"
+    );
+    let mut chain = chain;
+    let pose = chain.pose(robot.q.as_slice());
+    assert!((reg.frame(tip).pose.translation.vector - pose.translation.vector).norm() < 1e-15);
+}
