@@ -122,7 +122,7 @@ pub fn explain(code: Option<&str>) -> ExitCode {
             say!("{}", c.explain().trim_end());
             ExitCode::SUCCESS
         }
-        Err(()) => {
+        Err(_) => {
             eprintln!("error: `{code}` is not a diagnostic code; `vfc explain` lists them");
             ExitCode::from(2)
         }

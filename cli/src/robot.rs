@@ -4,16 +4,8 @@
 use serde_json::{Value, json};
 use std::path::Path;
 use std::process::ExitCode;
-use vfc::model::{Chain, JointKind};
+use vfc::model::Chain;
 use vfc::state::Frame;
-
-fn kind(k: JointKind) -> &'static str {
-    match k {
-        JointKind::Revolute => "revolute",
-        JointKind::Continuous => "continuous",
-        JointKind::Prismatic => "prismatic",
-    }
-}
 
 fn finite_or_null(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
@@ -28,7 +20,7 @@ pub fn report(chain: &mut Chain, q: &[f64]) -> Value {
         .joints
         .iter()
         .map(|j| {
-            json!({"name": j.name, "type": kind(j.kind), "lower": finite_or_null(j.lower),
+            json!({"name": j.name, "type": j.kind.name(), "lower": finite_or_null(j.lower),
                    "upper": finite_or_null(j.upper), "velocity": finite_or_null(j.velocity)})
         })
         .collect();
@@ -109,7 +101,7 @@ pub fn run(
         say!(
             "  {:<24} {:<10} [{:>9.4}, {:>9.4}]  vmax {:.3}",
             j.name,
-            kind(j.kind),
+            j.kind.name(),
             j.lower,
             j.upper,
             j.velocity

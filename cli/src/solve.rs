@@ -33,13 +33,8 @@ pub fn result_json(sol: &Solution) -> Value {
 }
 
 fn row_json(row: Row) -> Value {
-    let (block, index) = match row {
-        Row::Inequality(i) => ("Ax", i),
-        Row::Equality(i) => ("Ex", i),
-        Row::SlackLower(j) => ("Ls", j),
-        Row::SlackUpper(j) => ("Us", j),
-    };
-    json!({"block": block, "row": index})
+    let (block, index) = row.matrix_row();
+    json!({"block": block.symbol(), "row": index})
 }
 
 fn malformed_json(e: &ProblemError) -> Value {

@@ -34,6 +34,7 @@ pub struct Name {
 /// A value as written: a number with an optional unit, a vector `( .. )`, a list
 /// `[ .. ]`, a string or a name.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ValueKind {
     /// A number in the unit written after it (none: a plain number).
     Number {
@@ -140,6 +141,7 @@ pub struct SlackDecl {
 
 /// One top-level item.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Item {
     /// `robot "path";`
     Robot {

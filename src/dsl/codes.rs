@@ -8,6 +8,7 @@ macro_rules! codes {
     ($($variant:ident = $code:literal, $severity:ident, $summary:literal;)*) => {
         /// A diagnostic code.
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        #[non_exhaustive]
         pub enum Code {
             $(#[doc = $summary] $variant,)*
         }
@@ -73,14 +74,20 @@ codes! {
     Unused = "W0002", Warning, "a declaration, constant or parameter nothing uses";
 }
 
+/// A text that names no diagnostic code.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}` is not a diagnostic code; codes look like E0101 or W0002")]
+pub struct UnknownCode(pub String);
+
 impl std::str::FromStr for Code {
-    type Err = ();
+    type Err = UnknownCode;
 
     /// Reads `E0101` (case-insensitive; `0101` and `e101` too).
-    fn from_str(text: &str) -> Result<Self, ()> {
+    fn from_str(text: &str) -> Result<Self, UnknownCode> {
+        let unknown = || UnknownCode(text.to_string());
         let t = text.trim().to_ascii_uppercase();
         let digits = t.trim_start_matches(['E', 'W']);
-        let number: u32 = digits.parse().map_err(|_| ())?;
+        let number: u32 = digits.parse().map_err(|_| unknown())?;
         let warning = t.starts_with('W');
         Code::ALL
             .iter()
@@ -90,7 +97,7 @@ impl std::str::FromStr for Code {
                 s[1..].parse::<u32>() == Ok(number)
                     && (s.starts_with('W') == warning || !t.starts_with(['E', 'W']))
             })
-            .ok_or(())
+            .ok_or_else(unknown)
     }
 }
 

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 /// Error or warning.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[non_exhaustive]
 pub enum Severity {
     /// Stops the file from loading.
     Error,
@@ -26,7 +27,14 @@ impl Severity {
 
 /// Index of a file in a [`Sources`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default)]
-pub struct FileId(pub usize);
+pub struct FileId(pub(crate) usize);
+
+impl FileId {
+    /// Its position in the [`Sources`] (0: the main file).
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
 
 /// A labelled span.
 #[derive(Debug, Clone, PartialEq)]

@@ -142,6 +142,7 @@ pub struct Unit {
 
 /// Why a unit expression could not be read.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum UnitError {
     /// A name that is not a unit.
     #[error(

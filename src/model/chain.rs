@@ -22,6 +22,7 @@ use std::path::Path;
 
 /// How a chain joint moves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum JointKind {
     /// Rotation within limits.
     Revolute,
@@ -29,6 +30,17 @@ pub enum JointKind {
     Continuous,
     /// Translation along the axis.
     Prismatic,
+}
+
+impl JointKind {
+    /// The URDF word: `revolute`, `continuous` or `prismatic`.
+    pub fn name(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
 }
 
 /// One actuated joint of the chain, with the fixed transforms before it folded
@@ -53,6 +65,7 @@ pub struct ChainJoint {
 
 /// Why a URDF chain could not be built.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// The file could not be read or parsed.
     #[error("cannot read URDF: {0}")]

@@ -27,6 +27,7 @@ pub trait Backend: Send {
 
 /// The available backends.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum BackendKind {
     /// The exact dense dual active-set method (default).
     #[default]
@@ -62,15 +63,17 @@ impl fmt::Display for BackendKind {
     }
 }
 
+/// A text that names no backend.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown backend `{0}`; expected `dense` or `clarabel`")]
+pub struct UnknownBackend(pub String);
+
 impl FromStr for BackendKind {
-    type Err = String;
+    type Err = UnknownBackend;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "dense" => Ok(BackendKind::Dense),
-            "clarabel" => Ok(BackendKind::Clarabel),
-            other => Err(format!(
-                "unknown backend `{other}`; expected `dense` or `clarabel`"
-            )),
-        }
+        BackendKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| UnknownBackend(s.to_string()))
     }
 }

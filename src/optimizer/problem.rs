@@ -18,7 +18,7 @@
 use super::status::Block;
 use super::tableau::{Reservation, Tableau};
 use nalgebra::{DMatrix, DVector};
-use serde_json::{Map, Value, json};
+use serde_json::{Map, Value};
 
 /// Largest `n + ns` accepted from a file: the dense backend needs `(n + ns)^2`
 /// doubles of workspace.
@@ -321,27 +321,88 @@ fn limits(
     Ok(out)
 }
 
-/// The tableau in the same JSON form (`null` for an infinite limit or a
-/// non-finite entry), so that `vfc solve` re-solves it.
-pub fn to_json(t: &Tableau) -> Value {
-    fn num(v: f64) -> Value {
-        if v.is_finite() { json!(v) } else { Value::Null }
-    }
-    fn rows(m: &DMatrix<f64>) -> Value {
-        Value::Array(
+/// A tableau in the JSON form above (`None`, written `null`, for an infinite
+/// limit or a non-finite entry): what [`crate::runtime::Controller::dump`]
+/// returns, so that `vfc solve` re-solves any cycle offline. Its `Display` is
+/// the JSON text.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct Problem {
+    /// Joints (columns of the `x` blocks).
+    pub n: usize,
+    /// Slack variables (columns of the `s` blocks).
+    pub ns: usize,
+    /// Objective rows on the joints, row by row.
+    #[serde(rename = "Cx")]
+    pub cx: Vec<Vec<Option<f64>>>,
+    /// Objective targets.
+    pub d: Vec<Option<f64>>,
+    /// Slack cost rows.
+    #[serde(rename = "Cs")]
+    pub cs: Vec<Vec<Option<f64>>>,
+    /// Inequality rows on the joints.
+    #[serde(rename = "Ax")]
+    pub ax: Vec<Vec<Option<f64>>>,
+    /// Inequality rows on the slacks.
+    #[serde(rename = "As")]
+    pub as_: Vec<Vec<Option<f64>>>,
+    /// Inequality bounds.
+    pub b: Vec<Option<f64>>,
+    /// Equality rows on the joints.
+    #[serde(rename = "Ex")]
+    pub ex: Vec<Vec<Option<f64>>>,
+    /// Equality rows on the slacks.
+    #[serde(rename = "Es")]
+    pub es: Vec<Vec<Option<f64>>>,
+    /// Equality right-hand sides.
+    pub f: Vec<Option<f64>>,
+    /// Slack lower limits (`None`: unlimited).
+    #[serde(rename = "Ls")]
+    pub ls: Vec<Option<f64>>,
+    /// Slack upper limits (`None`: unlimited).
+    #[serde(rename = "Us")]
+    pub us: Vec<Option<f64>>,
+}
+
+impl Problem {
+    /// The tableau's blocks in the JSON form.
+    pub fn of(t: &Tableau) -> Self {
+        fn num(v: f64) -> Option<f64> {
+            v.is_finite().then_some(v)
+        }
+        fn rows(m: &DMatrix<f64>) -> Vec<Vec<Option<f64>>> {
             (0..m.nrows())
-                .map(|i| Value::Array(m.row(i).iter().map(|&v| num(v)).collect()))
-                .collect(),
-        )
+                .map(|i| m.row(i).iter().map(|&v| num(v)).collect())
+                .collect()
+        }
+        fn vec(v: &DVector<f64>) -> Vec<Option<f64>> {
+            v.iter().map(|&x| num(x)).collect()
+        }
+        Self {
+            n: t.n(),
+            ns: t.dims().ns(),
+            cx: rows(&t.cx),
+            d: vec(&t.d),
+            cs: rows(&t.cs),
+            ax: rows(&t.ax),
+            as_: rows(&t.as_),
+            b: vec(&t.b),
+            ex: rows(&t.ex),
+            es: rows(&t.es),
+            f: vec(&t.f),
+            ls: vec(&t.ls),
+            us: vec(&t.us),
+        }
     }
-    fn vec(v: &DVector<f64>) -> Value {
-        Value::Array(v.iter().map(|&x| num(x)).collect())
+
+    /// The JSON value (keys in the order above).
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("a problem is plain numbers and arrays")
     }
-    json!({
-        "n": t.n(), "ns": t.dims().ns(),
-        "Cx": rows(&t.cx), "d": vec(&t.d), "Cs": rows(&t.cs),
-        "Ax": rows(&t.ax), "As": rows(&t.as_), "b": vec(&t.b),
-        "Ex": rows(&t.ex), "Es": rows(&t.es), "f": vec(&t.f),
-        "Ls": vec(&t.ls), "Us": vec(&t.us),
-    })
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.to_json().to_string())
+    }
 }

@@ -6,6 +6,7 @@ use std::fmt;
 
 /// A block of the tableau, named after the seed's symbols.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Block {
     /// Objective matrix on the joints.
     Cx,
@@ -58,6 +59,7 @@ impl fmt::Display for Block {
 
 /// What is wrong with a malformed entry.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Defect {
     /// A NaN entry.
     NaN,
@@ -122,6 +124,7 @@ fn defect_text(d: &Defect) -> String {
 
 /// Which constraints cannot hold together.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Infeasibility {
     /// The equalities alone contradict each other.
     Equality,
@@ -159,6 +162,7 @@ impl Infeasibility {
 
 /// A constraint row of the tableau.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Row {
     /// Row `i` of `Ax x + As s <= b`.
     Inequality(usize),
@@ -171,6 +175,17 @@ pub enum Row {
 }
 
 impl Row {
+    /// The block that names this row in the problem JSON (`Ax`, `Ex`, `Ls` or
+    /// `Us`) and its index there.
+    pub fn matrix_row(self) -> (Block, usize) {
+        match self {
+            Row::Inequality(i) => (Block::Ax, i),
+            Row::Equality(i) => (Block::Ex, i),
+            Row::SlackLower(j) => (Block::Ls, j),
+            Row::SlackUpper(j) => (Block::Us, j),
+        }
+    }
+
     /// The block that holds this row's bound (`b`, `f`, `Ls` or `Us`) and its index.
     pub fn block_row(self) -> (Block, usize) {
         match self {
@@ -184,6 +199,7 @@ impl Row {
 
 /// The outcome of a solve.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
 pub enum Status {
     /// Not solved yet.
     #[default]

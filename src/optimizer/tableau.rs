@@ -175,6 +175,7 @@ impl PieceOffsets {
 
 /// Why the tableau refused a [`Tableau::piece`] call.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
 pub enum PieceError {
     /// The pieces handed out would exceed what was reserved before `allocate`.
     #[error(

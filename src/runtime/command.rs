@@ -15,11 +15,13 @@ use std::sync::{Arc, Mutex, TryLockError};
 
 /// A change to the fixture set.
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum Command {
     /// Adds a fixture at the end of the order, active or not.
     Add {
         /// Its name, unique in the set (shared, so that the cycle allocates
-        /// nothing for it).
+        /// nothing for it). A name already in the set refuses the command
+        /// ([`Controller::refused_commands`](super::Controller::refused_commands)).
         name: Arc<str>,
         /// The bound fixture.
         fixture: Box<dyn Fixture>,
@@ -34,11 +36,34 @@ pub enum Command {
     Deactivate(FixtureId),
     /// Replaces a fixture's parameters (the same kind, rebound).
     Update(FixtureId, Box<dyn Fixture>),
-    /// Replaces the whole set, in the given order.
+    /// Replaces the whole set, in the given order. A set that names a fixture
+    /// twice is refused, and the old set stays.
     Replace(Vec<(Arc<str>, Box<dyn Fixture>, bool)>),
     /// Several commands applied together, before the same cycle (a runtime
     /// parameter change that rebuilds several fixtures).
     Batch(Vec<Command>),
+}
+
+/// Why a command was not queued; it comes back unapplied.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SendError {
+    /// The queue holds as many commands as it can; the controller has not run a
+    /// cycle since. Send again after the next cycle.
+    #[error("the controller's command queue is full; send again after its next cycle")]
+    Full(Command),
+    /// The controller is gone.
+    #[error("the controller this sender belongs to no longer exists")]
+    Disconnected(Command),
+}
+
+impl SendError {
+    /// The command that was not sent.
+    pub fn into_command(self) -> Command {
+        match self {
+            SendError::Full(c) | SendError::Disconnected(c) => c,
+        }
+    }
 }
 
 /// What a cycle took out of the fixture set, on its way back to be dropped
@@ -68,10 +93,11 @@ impl CommandSender {
     /// the queue is full or the controller is gone. First drops what earlier
     /// commands took out of the fixture set.
     #[allow(clippy::result_large_err)]
-    pub fn send(&self, command: Command) -> Result<(), Command> {
+    pub fn send(&self, command: Command) -> Result<(), SendError> {
         self.reclaim();
         self.queue.try_send(command).map_err(|e| match e {
-            TrySendError::Full(c) | TrySendError::Disconnected(c) => c,
+            TrySendError::Full(c) => SendError::Full(c),
+            TrySendError::Disconnected(c) => SendError::Disconnected(c),
         })
     }
 

@@ -27,6 +27,7 @@ pub struct FixtureId(u32);
 
 /// What the optimizer's variables are.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
 pub enum Mode {
     /// Joint increments of this cycle, `x = dq` (rad or m).
     #[default]
@@ -41,6 +42,7 @@ pub enum Mode {
 
 /// What a cycle whose problem has no solution does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum OnInfeasible {
     /// Hold still: `x = 0` (the status says why).
     #[default]
@@ -52,6 +54,7 @@ pub enum OnInfeasible {
 
 /// Why a cycle was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ControllerError {
     /// The robot state failed the safety check; the command is hold-still.
     #[error("safety check refused the cycle: {0}")]
@@ -62,6 +65,9 @@ pub enum ControllerError {
     /// A fixture filled more rows than it reserved.
     #[error("fixture `{0}` asked for a piece beyond what it reserved")]
     Piece(Arc<str>),
+    /// A fixture name that is already in the set.
+    #[error("a fixture named `{0}` is already in the set; fixture names are unique")]
+    DuplicateName(Arc<str>),
     /// A slack group (by index) asked for more than it reserved.
     #[error("slack group {0} asked for a piece beyond what it reserved")]
     GroupPiece(usize),
@@ -95,6 +101,7 @@ pub struct Controller {
     /// Where applied commands hand back what they take out (see `command.rs`).
     retire: SyncSender<Retired>,
     next_id: u32,
+    refused_commands: usize,
     fallback: Option<ClarabelSolver>,
     /// Tolerance of the safety check on joint limits (rad or m).
     pub limit_tolerance: f64,
@@ -137,6 +144,7 @@ impl Controller {
             sender,
             retire,
             next_id: 0,
+            refused_commands: 0,
             fallback: None,
             limit_tolerance: 1e-9,
             mode: Mode::default(),
@@ -191,12 +199,34 @@ impl Controller {
     }
 
     /// Adds a fixture at the end of the order (outside the cycle; from another
-    /// thread use [`Command::Add`]).
-    pub fn add(&mut self, name: &str, fixture: Box<dyn Fixture>, active: bool) -> FixtureId {
-        self.push(name.into(), fixture, active)
+    /// thread use [`Command::Add`]). Names are unique: a name already in the
+    /// set is [`ControllerError::DuplicateName`], and nothing changes.
+    pub fn add(
+        &mut self,
+        name: &str,
+        fixture: Box<dyn Fixture>,
+        active: bool,
+    ) -> Result<FixtureId, ControllerError> {
+        if self.id(name).is_some() {
+            return Err(ControllerError::DuplicateName(name.into()));
+        }
+        Ok(self.push(name.into(), fixture, active))
     }
 
-    fn push(&mut self, name: Arc<str>, fixture: Box<dyn Fixture>, active: bool) -> FixtureId {
+    /// Commands refused when applied since the controller was made: a
+    /// [`Command::Add`] whose name is already in the set, or a
+    /// [`Command::Replace`] that names a fixture twice. A refused command
+    /// changes nothing; its fixtures go back to the senders to be dropped.
+    pub fn refused_commands(&self) -> usize {
+        self.refused_commands
+    }
+
+    pub(super) fn push(
+        &mut self,
+        name: Arc<str>,
+        fixture: Box<dyn Fixture>,
+        active: bool,
+    ) -> FixtureId {
         let id = FixtureId(self.next_id);
         self.next_id += 1;
         self.fixtures.push(Slot {
@@ -235,7 +265,13 @@ impl Controller {
                 fixture,
                 active,
             } => {
-                self.push(name, fixture, active);
+                if self.id(&name).is_some() {
+                    self.refused_commands += 1;
+                    retire(&self.retire, Retired::Name(name));
+                    retire(&self.retire, Retired::Fixture(fixture));
+                } else {
+                    self.push(name, fixture, active);
+                }
             }
             Command::Remove(id) => {
                 if let Some(i) = self.slot(id) {
@@ -256,6 +292,15 @@ impl Controller {
                     None => fixture,
                 };
                 retire(&self.retire, Retired::Fixture(old));
+            }
+            Command::Replace(set)
+                if set
+                    .iter()
+                    .enumerate()
+                    .any(|(i, (a, ..))| set[..i].iter().any(|(b, ..)| a == b)) =>
+            {
+                self.refused_commands += 1;
+                retire(&self.retire, Retired::Set(set));
             }
             Command::Replace(mut set) => {
                 for slot in self.fixtures.drain(..) {
@@ -375,8 +420,8 @@ impl Controller {
     }
 
     /// The last cycle's tableau in the JSON form `vfc solve` reads.
-    pub fn dump(&self) -> serde_json::Value {
-        problem::to_json(self.optimizer.tableau())
+    pub fn dump(&self) -> problem::Problem {
+        problem::Problem::of(self.optimizer.tableau())
     }
 
     /// The optimizer, with the last cycle's tableau and solution.

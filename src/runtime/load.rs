@@ -143,7 +143,8 @@ impl Controller {
                 }
                 None => {
                     loaded.added.push(spec.name.clone());
-                    self.add(&spec.name, fixture, active)
+                    // Not in the set (looked up above), so the name is unique.
+                    self.push(spec.name.as_str().into(), fixture, active)
                 }
             };
             loaded.fixtures.push(spec.clone());

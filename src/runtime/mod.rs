@@ -6,7 +6,7 @@ mod load;
 mod parameters;
 mod report;
 
-pub use command::{Command, CommandSender};
+pub use command::{Command, CommandSender, SendError};
 pub use controller::{Controller, ControllerError, FixtureId, Mode, OnInfeasible};
 pub use load::{LoadError, Loaded};
 pub use parameters::{ParameterError, Parameters};

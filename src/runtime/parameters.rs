@@ -7,7 +7,7 @@
 //! swaps them in, without lookups or allocation of its own. The table is behind
 //! a mutex that only setters take; the cycle never touches it.
 
-use super::command::{Command, CommandSender};
+use super::command::{Command, CommandSender, SendError};
 use super::controller::FixtureId;
 use crate::dsl::check::eval_value;
 use crate::dsl::diagnostic::FileId;
@@ -18,6 +18,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 
 /// Why a parameter could not be set. Nothing changed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ParameterError {
     /// No loaded file declares it.
     #[error("no runtime parameter `{name}`; the loaded files declare {known}")]
@@ -56,8 +57,11 @@ pub enum ParameterError {
         message: String,
     },
     /// The command queue is full; try again after the next cycle.
-    #[error("the controller's command queue is full")]
+    #[error("the controller's command queue is full; set it again after the next cycle")]
     QueueFull,
+    /// The controller these parameters belong to is gone.
+    #[error("the controller these parameters belong to no longer exists")]
+    Disconnected,
 }
 
 #[derive(Debug, Default)]
@@ -219,7 +223,10 @@ impl Parameters {
         if !commands.is_empty() {
             self.sender
                 .send(Command::Batch(commands))
-                .map_err(|_| ParameterError::QueueFull)?;
+                .map_err(|e| match e {
+                    SendError::Full(_) => ParameterError::QueueFull,
+                    _ => ParameterError::Disconnected,
+                })?;
         }
         for (k, f) in rebuilt {
             t.fixtures[k].1 = f;

@@ -11,6 +11,7 @@ use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// How a goal moves.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Path {
     /// Through the points in equal times over `duration` seconds, then still.
     Waypoints {

@@ -26,6 +26,7 @@ pub struct SimRobot {
 
 /// Why a simulated robot could not be set up.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum SimError {
     /// The initial positions do not fit the chain.
     #[error("the initial q has {found} values, and the chain has {expected} joints")]

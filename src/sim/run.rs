@@ -59,6 +59,7 @@ pub struct RunLog {
 
 /// Why a run could not start.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RunError {
     /// The robot model or start is unusable.
     #[error("{0}")]

@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 /// What went wrong with a registration, a lookup or the state's values.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum StateError {
     /// A second entry with a name already taken.
     #[error(
@@ -96,6 +97,7 @@ pub enum StateError {
 
 /// The value of a joint, frame or sensor that is not finite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Field {
     /// A joint position.
     Position,
@@ -134,6 +136,7 @@ impl fmt::Display for Field {
 
 /// What has the wrong size in a [`StateError::Shape`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Part {
     /// A frame's Jacobian, which must be `6 x joints`.
     Jacobian,

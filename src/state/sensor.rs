@@ -5,6 +5,7 @@ use std::fmt;
 
 /// What a sensor measures, and so how many values it has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum SensorKind {
     /// Force then torque, `[fx fy fz tx ty tz]` in N and N m (6 values).
     Wrench,

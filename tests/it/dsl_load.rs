@@ -80,7 +80,8 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
             weight: 10.0,
         }),
         true,
-    );
+    )
+    .unwrap();
     let comply = Compliance {
         frame: tip,
         sensor: reg.sensor_id("wrench").unwrap(),
@@ -89,7 +90,7 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
         torque_gain: 0.01,
         weight: 1.0,
     };
-    c.add("comply", Box::new(comply), true);
+    c.add("comply", Box::new(comply), true).unwrap();
     let home = Posture {
         joints: arm,
         only: Some(vec![0, 2]),
@@ -97,7 +98,7 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
         gain: 0.2,
         weight: 0.01,
     };
-    c.add("home", Box::new(home), true);
+    c.add("home", Box::new(home), true).unwrap();
     c.add(
         "limits",
         Box::new(JointLimits {
@@ -107,7 +108,8 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     let steps = JointLimits {
         joints: arm,
         only: Some(vec![0, 1]),
@@ -120,7 +122,7 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
             limit: deg,
         },
     };
-    c.add("steps", Box::new(steps), true);
+    c.add("steps", Box::new(steps), true).unwrap();
     let floor = Plane {
         frame: tip,
         normal: Unit::new_normalize(Vector3::z()),
@@ -134,7 +136,8 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
             gain: 0.5,
         }),
         true,
-    );
+    )
+    .unwrap();
     let ball = Sphere {
         frame: tip,
         center: Vector3::new(0.4, 0.0, 0.4),
@@ -142,7 +145,7 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
         side: Side::Inside,
         softness: Softness::Hard,
     };
-    c.add("ball", Box::new(ball), true);
+    c.add("ball", Box::new(ball), true).unwrap();
     let pillar = Cylinder {
         frame: tip,
         point: Vector3::new(0.9, 0.0, 0.0),
@@ -151,7 +154,7 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
         side: Side::Outside,
         softness: Softness::Hard,
     };
-    c.add("pillar", Box::new(pillar), true);
+    c.add("pillar", Box::new(pillar), true).unwrap();
     let cone = Cone {
         frame: tip,
         tool_axis: Unit::new_normalize(Vector3::z()),
@@ -159,7 +162,7 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
         angle: 170.0 * deg,
         softness: Softness::Hard,
     };
-    c.add("cone", Box::new(cone), true);
+    c.add("cone", Box::new(cone), true).unwrap();
     c.add(
         "box",
         Box::new(BoxRegion {
@@ -169,7 +172,8 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     c.add(
         "port",
         Box::new(Rcm {
@@ -180,18 +184,20 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     c.add(
         "cart",
         Box::new(CartesianLimits::cap(tip, 0.02, 5.0 * deg)),
         true,
-    );
+    )
+    .unwrap();
     c
 }
 
 fn tableau_after_cycle(c: &mut Controller, reg: &Registry) -> serde_json::Value {
     c.cycle(reg).expect("cycle");
-    c.dump()
+    c.dump().to_json()
 }
 
 fn close(a: &serde_json::Value, b: &serde_json::Value) -> bool {

@@ -209,7 +209,8 @@ fn rcm_keeps_the_shaft_within_a_millimetre_while_following() {
             pose0.rotation,
         );
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add("follow", chain::follow(tip, goal, 0.1), true);
+    ctl.add("follow", chain::follow(tip, goal, 0.1), true)
+        .unwrap();
     ctl.add(
         "rcm",
         Box::new(Rcm {
@@ -220,8 +221,9 @@ fn rcm_keeps_the_shaft_within_a_millimetre_while_following() {
             softness: Softness::Hard,
         }),
         true,
-    );
-    ctl.add("steps", step_limits(&reg, 0.005), true);
+    )
+    .unwrap();
+    ctl.add("steps", step_limits(&reg, 0.005), true).unwrap();
     let mut worst: f64 = 0.0;
     run(&mut ctl, &mut reg, 300, |reg| {
         let f = reg.frame(tip);
@@ -254,8 +256,9 @@ fn compliance_moves_along_the_applied_force() {
             weight: 1.0,
         }),
         true,
-    );
-    ctl.add("steps", step_limits(&reg, 0.01), true);
+    )
+    .unwrap();
+    ctl.add("steps", step_limits(&reg, 0.01), true).unwrap();
     let start = tip_pos(&Q0);
     run(&mut ctl, &mut reg, 20, |_| {});
     let moved = reg.frame(tip).pose.translation.vector - start;
@@ -276,7 +279,8 @@ fn the_tip_stays_inside_a_spherical_workspace() {
     reg.frame_mut(goal).pose = Isometry3::translation(start.x + 0.3, start.y, start.z);
     let center = start;
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add("follow", chain::follow(tip, goal, 0.2), true);
+    ctl.add("follow", chain::follow(tip, goal, 0.2), true)
+        .unwrap();
     ctl.add(
         "ball",
         Box::new(Sphere {
@@ -287,8 +291,9 @@ fn the_tip_stays_inside_a_spherical_workspace() {
             softness: Softness::Hard,
         }),
         true,
-    );
-    ctl.add("steps", step_limits(&reg, 0.01), true);
+    )
+    .unwrap();
+    ctl.add("steps", step_limits(&reg, 0.01), true).unwrap();
     let mut farthest: f64 = 0.0;
     run(&mut ctl, &mut reg, 200, |reg| {
         farthest = farthest.max((reg.frame(tip).pose.translation.vector - center).norm())

@@ -148,7 +148,8 @@ fn the_tip_slides_along_an_axis_with_a_fixed_orientation_and_a_speed_cap() {
         start.translation.z,
     );
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add("follow", chain::follow(tip, goal, 0.2), true);
+    ctl.add("follow", chain::follow(tip, goal, 0.2), true)
+        .unwrap();
     ctl.add(
         "axis",
         Box::new(StayOnAxis {
@@ -157,7 +158,8 @@ fn the_tip_slides_along_an_axis_with_a_fixed_orientation_and_a_speed_cap() {
             axis,
         }),
         true,
-    );
+    )
+    .unwrap();
     ctl.add(
         "orientation",
         Box::new(FixOrientation {
@@ -166,13 +168,15 @@ fn the_tip_slides_along_an_axis_with_a_fixed_orientation_and_a_speed_cap() {
             gain: 1.0,
         }),
         true,
-    );
+    )
+    .unwrap();
     ctl.add(
         "speed",
         Box::new(CartesianLimits::cap(tip, 0.001, f64::INFINITY)),
         true,
-    );
-    ctl.add("steps", steps(arm), true);
+    )
+    .unwrap();
+    ctl.add("steps", steps(arm), true).unwrap();
     let mut last = start.translation.vector;
     let (mut off_axis, mut turned, mut fastest): (f64, f64, f64) = (0.0, 0.0, 0.0);
     run(&mut ctl, &mut reg, 150, |reg| {
@@ -211,9 +215,10 @@ fn the_tip_does_not_enter_a_mesh() {
     };
     reg.frame_mut(goal).pose = Isometry3::translation(p0.x + 0.02, p0.y, p0.z - 0.1);
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add("follow", chain::follow(tip, goal, 0.2), true);
-    ctl.add("mesh", Box::new(mesh), true);
-    ctl.add("steps", steps(arm), true);
+    ctl.add("follow", chain::follow(tip, goal, 0.2), true)
+        .unwrap();
+    ctl.add("mesh", Box::new(mesh), true).unwrap();
+    ctl.add("steps", steps(arm), true).unwrap();
     let mut lowest = f64::INFINITY;
     run(&mut ctl, &mut reg, 200, |reg| {
         lowest = lowest.min(reg.frame(tip).pose.translation.vector.z)

@@ -143,7 +143,7 @@ fn teleop(softness: Softness) -> (Controller, vfc::state::Registry, Vec<f64>, f6
         gain: 0.2,
         weight: 1.0,
     };
-    ctl.add("follow", Box::new(follow), true);
+    ctl.add("follow", Box::new(follow), true).unwrap();
     ctl.add(
         "limits",
         Box::new(JointLimits {
@@ -153,7 +153,8 @@ fn teleop(softness: Softness) -> (Controller, vfc::state::Registry, Vec<f64>, f6
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     ctl.add(
         "velocity",
         Box::new(JointLimits {
@@ -163,14 +164,15 @@ fn teleop(softness: Softness) -> (Controller, vfc::state::Registry, Vec<f64>, f6
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     let plane = Plane {
         frame: tip,
         normal: Unit::new_normalize(Vector3::z()),
         point: Vector3::new(0.0, 0.0, floor),
         softness,
     };
-    ctl.add("floor", Box::new(plane), true);
+    ctl.add("floor", Box::new(plane), true).unwrap();
     (ctl, reg, q, floor)
 }
 
@@ -228,7 +230,8 @@ fn a_slack_group_shared_by_two_planes_is_reserved_once() {
                 softness: Softness::Hard,
             }),
             true,
-        );
+        )
+        .unwrap();
         for (name, normal) in [("a", Vector3::z()), ("b", Vector3::new(0.0, 0.3, 1.0))] {
             let point = Vector3::new(0.0, 0.0, z + above);
             let p = Plane {
@@ -237,7 +240,7 @@ fn a_slack_group_shared_by_two_planes_is_reserved_once() {
                 point,
                 softness: Softness::Group(group),
             };
-            ctl.add(name, Box::new(p), true);
+            ctl.add(name, Box::new(p), true).unwrap();
         }
         let sol = ctl.cycle(&reg).unwrap().clone();
         let t = ctl.optimizer().tableau();
@@ -381,6 +384,72 @@ fn a_dumped_cycle_resolves_offline_to_the_same_command() {
 }
 
 #[test]
+fn fixture_names_are_unique_directly_and_through_commands() {
+    let (mut ctl, mut reg, mut q, _) = teleop(Softness::Hard);
+    let follow = ctl.id("follow").unwrap();
+    let tip = reg.frame_id("tip").unwrap();
+    let spare = || -> Box<dyn vfc::fixture::Fixture> {
+        Box::new(Plane {
+            frame: tip,
+            normal: Unit::new_normalize(Vector3::z()),
+            point: Vector3::new(0.0, 0.0, -5.0),
+            softness: Softness::Hard,
+        })
+    };
+    let err = ctl.add("follow", spare(), true).unwrap_err();
+    assert!(
+        matches!(&err, ControllerError::DuplicateName(n) if &**n == "follow"),
+        "{err}"
+    );
+    assert_eq!(ctl.id("follow"), Some(follow), "the first one stays");
+
+    // Through the queue: the add and a set naming `a` twice are refused when
+    // applied; an add under a new name goes through.
+    let sender = ctl.sender();
+    let add = |name: &str| Command::Add {
+        name: name.into(),
+        fixture: spare(),
+        active: true,
+    };
+    sender.send(add("follow")).unwrap();
+    sender.send(add("deep floor")).unwrap();
+    sender
+        .send(Command::Replace(vec![
+            ("a".into(), spare(), true),
+            ("a".into(), spare(), true),
+        ]))
+        .unwrap();
+    run(&mut ctl, &mut reg, &mut q, 1);
+    assert_eq!(ctl.refused_commands(), 2);
+    assert_eq!(ctl.id("follow"), Some(follow));
+    assert!(ctl.id("deep floor").is_some());
+    assert!(ctl.id("a").is_none(), "the old set stays");
+}
+
+#[test]
+fn a_send_says_whether_the_queue_is_full_or_the_controller_gone() {
+    let (ctl, ..) = teleop(Softness::Hard);
+    let follow = ctl.id("follow").unwrap();
+    let sender = ctl.sender();
+    let mut sent = 0;
+    let full = loop {
+        match sender.send(Command::Deactivate(follow)) {
+            Ok(()) => sent += 1,
+            Err(e) => break e,
+        }
+    };
+    assert!(sent > 0);
+    assert!(matches!(full, vfc::runtime::SendError::Full(_)), "{full}");
+    assert!(matches!(full.into_command(), Command::Deactivate(id) if id == follow));
+    drop(ctl);
+    let gone = sender.send(Command::Activate(follow)).unwrap_err();
+    assert!(
+        matches!(gone, vfc::runtime::SendError::Disconnected(_)),
+        "{gone}"
+    );
+}
+
+#[test]
 fn fallback_policy_resolves_with_clarabel() {
     let (mut reg, arm, tip, _) = chain::registry();
     chain::set_q(&mut reg, arm, tip, &Q0);
@@ -395,7 +464,8 @@ fn fallback_policy_resolves_with_clarabel() {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     let z = reg.frame(tip).pose.translation.vector.z;
     ctl.add(
         "up",
@@ -406,7 +476,8 @@ fn fallback_policy_resolves_with_clarabel() {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     let sol = ctl.cycle(&reg).unwrap();
     assert!(matches!(sol.status, vfc::optimizer::Status::Infeasible(_)));
     assert!(sol.x.iter().all(|v| *v == 0.0));
@@ -425,7 +496,8 @@ fn an_approach_gain_slows_the_arm_down_towards_the_plane() {
     let floor = start.z - 0.05;
     reg.frame_mut(goal).pose = Isometry3::translation(start.x, start.y, start.z - 0.2);
     let mut ctl = Controller::new(N, BackendKind::Dense);
-    ctl.add("follow", chain::follow(tip, goal, 1.0), true);
+    ctl.add("follow", chain::follow(tip, goal, 1.0), true)
+        .unwrap();
     let plane = Plane {
         frame: tip,
         normal: Unit::new_normalize(Vector3::z()),
@@ -439,7 +511,8 @@ fn an_approach_gain_slows_the_arm_down_towards_the_plane() {
             gain: 0.5,
         }),
         true,
-    );
+    )
+    .unwrap();
     let mut gaps = Vec::new();
     for _ in 0..6 {
         chain::set_q(&mut reg, arm, tip, &q);
@@ -474,7 +547,7 @@ fn a_slack_group_of_another_controller_is_an_error() {
         point: Vector3::zeros(),
         softness: Softness::Group(foreign),
     };
-    ctl.add("plane", Box::new(plane), true);
+    ctl.add("plane", Box::new(plane), true).unwrap();
     let err = ctl.cycle(&reg).unwrap_err();
     assert_eq!(err, ControllerError::UnknownGroup("plane".into()));
     assert_eq!(
@@ -503,7 +576,8 @@ fn a_group_smaller_than_the_rows_couples_only_the_rows_it_has() {
             softness: Softness::Group(group),
         }),
         true,
-    );
+    )
+    .unwrap();
     let sol = ctl.cycle(&reg).unwrap().clone();
     assert!(sol.status.is_optimal());
     let t = ctl.optimizer().tableau();

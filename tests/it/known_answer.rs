@@ -41,7 +41,7 @@ fn anchor_problem_from_json_matches_the_library_tableau() {
     assert_eq!(parsed.ls[0], f64::NEG_INFINITY);
     assert_eq!(parsed.us[0], 1.0);
     // The dump form parses back to the same tableau.
-    let again = problem::parse(&problem::to_json(&parsed).to_string()).unwrap();
+    let again = problem::parse(&problem::Problem::of(&parsed).to_string()).unwrap();
     assert_eq!(again.b, parsed.b);
     assert_eq!(again.ls[0], f64::NEG_INFINITY);
 }

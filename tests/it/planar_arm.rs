@@ -61,7 +61,8 @@ fn follow_converges_within_the_joint_limits() {
     let mut q = vec![0.3, 0.6, -0.4];
     reg.frame_mut(goal).pose = Isometry3::translation(0.2, 0.6, 0.0);
     let mut ctl = Controller::new(3, BackendKind::Dense);
-    ctl.add("follow", chain::follow(tip, goal, 0.3), true);
+    ctl.add("follow", chain::follow(tip, goal, 0.3), true)
+        .unwrap();
     ctl.add(
         "limits",
         Box::new(JointLimits {
@@ -71,7 +72,8 @@ fn follow_converges_within_the_joint_limits() {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     ctl.add(
         "speed",
         Box::new(JointLimits {
@@ -81,7 +83,8 @@ fn follow_converges_within_the_joint_limits() {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     for _ in 0..400 {
         set(&mut reg, arm, tip, &q);
         let sol = ctl.cycle(&reg).unwrap();
@@ -109,7 +112,8 @@ fn a_tracked_surface_plane_is_respected() {
     let mut q = vec![0.2, 0.3, 0.2];
     assert!(planar(&q).0.x > 0.5);
     let mut ctl = Controller::new(3, BackendKind::Dense);
-    ctl.add("follow", chain::follow(tip, goal, 0.3), true);
+    ctl.add("follow", chain::follow(tip, goal, 0.3), true)
+        .unwrap();
     ctl.add(
         "wall",
         Box::new(FramePlane {
@@ -118,7 +122,8 @@ fn a_tracked_surface_plane_is_respected() {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     ctl.add(
         "speed",
         Box::new(JointLimits {
@@ -128,7 +133,8 @@ fn a_tracked_surface_plane_is_respected() {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     let mut lowest = f64::INFINITY;
     for _ in 0..300 {
         set(&mut reg, arm, tip, &q);
@@ -149,7 +155,9 @@ fn commands_sent_while_cycles_run_take_effect_between_cycles() {
     set(&mut reg, arm, tip, &q);
     reg.frame_mut(goal).pose = Isometry3::translation(0.2, 0.6, 0.0);
     let mut ctl = Controller::new(3, BackendKind::Dense);
-    let follow = ctl.add("follow", chain::follow(tip, goal, 0.3), true);
+    let follow = ctl
+        .add("follow", chain::follow(tip, goal, 0.3), true)
+        .unwrap();
     ctl.add(
         "limits",
         Box::new(JointLimits {
@@ -159,14 +167,15 @@ fn commands_sent_while_cycles_run_take_effect_between_cycles() {
             softness: Softness::Hard,
         }),
         true,
-    );
+    )
+    .unwrap();
     let sender = ctl.sender();
     let done = Arc::new(AtomicBool::new(false));
     let flag = done.clone();
     let worker = std::thread::spawn(move || {
         let send = |mut c: Command| {
             while let Err(back) = sender.send(c) {
-                c = back;
+                c = back.into_command();
                 std::thread::yield_now();
             }
         };

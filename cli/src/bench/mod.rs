@@ -227,9 +227,10 @@ pub fn run_scenario(scenario: &dyn Workload, options: BenchOptions) -> Vec<Bench
     let runs: Vec<(BackendKind, Measured)> = BackendKind::ALL
         .iter()
         .map(|&kind| {
-            let passes = match kind {
-                BackendKind::Dense => dense_passes,
-                BackendKind::Clarabel => options.clarabel_passes.max(1),
+            let passes = if kind == BackendKind::Dense {
+                dense_passes
+            } else {
+                options.clarabel_passes.max(1)
             };
             (kind, measure(scenario, kind, passes))
         })

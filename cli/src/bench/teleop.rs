@@ -133,9 +133,15 @@ impl Workload for Teleop {
                 limit: 0.01,
             },
         };
-        controller.add("follow", Box::new(follow), true);
-        controller.add("limits", Box::new(limits), true);
-        controller.add("plane", Box::new(plane), true);
+        controller
+            .add("follow", Box::new(follow), true)
+            .expect("the names are distinct");
+        controller
+            .add("limits", Box::new(limits), true)
+            .expect("the names are distinct");
+        controller
+            .add("plane", Box::new(plane), true)
+            .expect("the names are distinct");
         Box::new(TeleopRunner {
             instances: &self.instances,
             registry,

@@ -154,8 +154,8 @@ fn applying_commands_frees_nothing_on_the_control_thread() {
     let dropped = Arc::new(AtomicUsize::new(0));
     let fixture = || Box::new(Counted(dropped.clone()));
     let mut ctl = Controller::new(common::chain::N, BackendKind::Dense);
-    let a = ctl.add("a", fixture(), true);
-    let b = ctl.add("b", fixture(), true);
+    let a = ctl.add("a", fixture(), true).unwrap();
+    let b = ctl.add("b", fixture(), true).unwrap();
     ctl.cycle(&reg).unwrap();
     let sender = ctl.sender();
 

@@ -14,13 +14,7 @@ fn optimizer(n: usize, settings: DenseSettings) -> ControlOptimizer {
 fn warm_start_gives_the_cold_answer_along_a_trajectory() {
     let traj = scenarios::cisst7_traj(300, 3);
     let mut warm = optimizer(7, DenseSettings::default());
-    let mut cold = optimizer(
-        7,
-        DenseSettings {
-            warm_start: false,
-            ..DenseSettings::default()
-        },
-    );
+    let mut cold = optimizer(7, DenseSettings::default().with_warm_start(false));
     let (mut warm_iters, mut cold_iters) = (0, 0);
     for inst in &traj.instances {
         inst.fill(&mut warm);
@@ -57,13 +51,7 @@ fn warm_start_gives_the_cold_answer_on_unrelated_cycles() {
         ),
     ] {
         let mut warm = optimizer(scenario.n, DenseSettings::default());
-        let mut cold = optimizer(
-            scenario.n,
-            DenseSettings {
-                warm_start: false,
-                ..DenseSettings::default()
-            },
-        );
+        let mut cold = optimizer(scenario.n, DenseSettings::default().with_warm_start(false));
         for inst in &scenario.instances {
             inst.fill(&mut warm);
             inst.fill(&mut cold);
@@ -114,13 +102,7 @@ fn iteration_cap_holds_still() {
         },
         5,
     );
-    let mut opt = optimizer(
-        6,
-        DenseSettings {
-            max_iterations: Some(1),
-            ..DenseSettings::default()
-        },
-    );
+    let mut opt = optimizer(6, DenseSettings::default().with_max_iterations(Some(1)));
     opt.load(&t).unwrap();
     let sol = opt.solve();
     assert_eq!(sol.status, Status::IterationLimit);

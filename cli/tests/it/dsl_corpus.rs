@@ -311,7 +311,7 @@ fn the_language_reference_documents_every_kind_and_parameter_and_its_examples_pa
     let mut blocks = 0;
     for block in doc.split("```vf\n").skip(1) {
         let text = &block[..block.find("```").unwrap()];
-        vfc::dsl::parse::parse(text, vfc::dsl::diagnostic::FileId(0))
+        vfc::dsl::parse::parse(text, vfc::dsl::diagnostic::FileId::default())
             .unwrap_or_else(|d| panic!("{}\n{text}", d.message));
         blocks += 1;
     }

@@ -38,8 +38,16 @@ use active_set::ActiveSet;
 use factor::{dot_if, gemv_t};
 use warm::{Retry, Trial, Warm};
 
-/// Options of the dense backend.
+/// Options of the dense backend. Start from [`DenseSettings::default`] and
+/// change what you need with the `with_` methods; more options may be added.
+///
+/// ```
+/// use vfc::optimizer::dense::DenseSettings;
+/// let s = DenseSettings::default().with_warm_start(false).with_max_iterations(Some(50));
+/// assert!(!s.warm_start);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct DenseSettings {
     /// Cap on working-set changes per solve; `None` picks `3 (rows + N) + 30`.
     /// Reaching it gives [`Status::IterationLimit`] and the hold-still command.
@@ -58,6 +66,29 @@ impl Default for DenseSettings {
             warm_start: true,
             feasibility: 1e-10,
         }
+    }
+}
+
+impl DenseSettings {
+    /// With this cap on working-set changes per solve (`None`: automatic).
+    #[must_use]
+    pub fn with_max_iterations(mut self, cap: Option<usize>) -> Self {
+        self.max_iterations = cap;
+        self
+    }
+
+    /// With or without warm starts.
+    #[must_use]
+    pub fn with_warm_start(mut self, on: bool) -> Self {
+        self.warm_start = on;
+        self
+    }
+
+    /// With this feasibility tolerance on normalised rows.
+    #[must_use]
+    pub fn with_feasibility(mut self, tolerance: f64) -> Self {
+        self.feasibility = tolerance;
+        self
     }
 }
 
