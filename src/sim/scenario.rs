@@ -251,11 +251,17 @@ impl Reader<'_> {
 impl Scenario {
     /// Reads and checks the scenario at `file`.
     pub fn read(file: &FsPath) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(file)
+            .or_else(|e| Reader { file }.fail(format!("cannot read: {e}")))?;
+        Self::parse(&text, file)
+    }
+
+    /// Checks the scenario `text` as if read from `file` (its paths are relative
+    /// to that file's folder; nothing is read yet).
+    pub fn parse(text: &str, file: &FsPath) -> Result<Scenario, ScenarioError> {
         let r = Reader { file };
-        let text =
-            std::fs::read_to_string(file).or_else(|e| r.fail(format!("cannot read: {e}")))?;
         let raw: Raw =
-            toml::from_str(&text).or_else(|e| r.fail(e.to_string().trim_end().to_string()))?;
+            toml::from_str(text).or_else(|e| r.fail(e.to_string().trim_end().to_string()))?;
         let dir = file.parent().unwrap_or(FsPath::new(""));
         if !(raw.rate.is_finite() && raw.rate > 0.0) {
             return r.fail(format!(

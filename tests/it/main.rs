@@ -7,7 +7,9 @@ static ALLOC: vfc::alloc_counter::CountingAllocator = vfc::alloc_counter::Counti
 
 mod common;
 
+mod codes;
 mod degenerate;
+mod docs;
 mod dsl_load;
 mod dsl_proptest;
 mod examples;
@@ -19,5 +21,6 @@ mod kkt_proptest;
 mod known_answer;
 mod malformed;
 mod planar_arm;
+mod shapes;
 mod state;
 mod urdf;

@@ -2,13 +2,14 @@
 //! top views), the joint trajectories within their limits, and the constraint
 //! rooms and slack values over time.
 
-use super::shapes::{Shape, shapes};
+use super::shapes::{Draw, shapes};
 use nalgebra::Vector3;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::error::Error;
 use std::ops::Range;
 use std::path::Path;
+use vfc::dsl::kinds::shape::Shape;
 use vfc::sim::RunLog;
 
 type Drawn = Result<(), Box<dyn Error>>;

@@ -4,115 +4,48 @@
 
 use nalgebra::Vector3;
 use std::ops::Range;
+use vfc::dsl::kinds::shape::Shape;
 use vfc::dsl::program::CompiledFixture;
 
-/// Something to draw in a view.
-pub(super) enum Shape {
-    /// A plane's trace: points with `n'(p - p0) = 0` in the view's slice.
-    Plane {
-        normal: Vector3<f64>,
-        point: Vector3<f64>,
-    },
-    /// A ball (drawn as its slice through the centre).
-    Ball { center: Vector3<f64>, radius: f64 },
-    /// A port (a cross) with its tolerance.
-    Port { point: Vector3<f64> },
-    /// An axis-aligned box.
-    Cuboid {
-        center: Vector3<f64>,
-        half: Vector3<f64>,
-    },
-    /// An infinite cylinder: a point of its axis, the unit axis, the radius.
-    Cylinder {
-        point: Vector3<f64>,
-        axis: Vector3<f64>,
-        radius: f64,
-    },
-    /// A triangle mesh (drawn as its edges).
-    Mesh {
-        vertices: Vec<Vector3<f64>>,
-        faces: Vec<[usize; 3]>,
-    },
-}
-
-/// The shapes of the fixtures that have a place in base coordinates, with
-/// their names; frames are taken at their `frames` poses.
+/// The shapes of the fixtures whose kind has a region (the kinds table's
+/// `shape`), with their names, in base coordinates; a region carried by a
+/// frame is placed at that frame's pose in `frames`.
 pub(super) fn shapes(
     fixtures: &[CompiledFixture],
     frames: &[(String, nalgebra::Isometry3<f64>)],
 ) -> Vec<(String, Shape)> {
-    let frame = |f: &CompiledFixture, p: &str| match f.args.get(p).map(|a| &a.val) {
-        Some(vfc::dsl::value::Val::Frame(n, _)) => {
-            frames.iter().find(|(m, _)| m == n).map(|(_, pose)| *pose)
-        }
-        _ => None,
-    };
     fixtures
         .iter()
         .filter_map(|f| {
-            let a = &f.args;
-            let shape = match f.kind.name {
-                "plane" => Shape::Plane {
-                    normal: a.vec3("normal").ok()?.normalize(),
-                    point: a.vec3("through").ok()?,
-                },
-                "surface" => {
-                    let pose = frame(f, "on")?;
-                    Shape::Plane {
-                        normal: pose.rotation * Vector3::z(),
-                        point: pose.translation.vector,
-                    }
-                }
-                "sphere" => Shape::Ball {
-                    center: a.vec3("center").ok()?,
-                    radius: a.number("radius").ok()?,
-                },
-                "rcm" => Shape::Port {
-                    point: a.vec3("through").ok()?,
-                },
-                "box" => Shape::Cuboid {
-                    center: frame(f, "in")?.translation.vector,
-                    half: a.vec3("half_extents").ok()?,
-                },
-                "cylinder" => Shape::Cylinder {
-                    point: a.vec3("through").ok()?,
-                    axis: a.vec3("axis").ok()?.try_normalize(0.0)?,
-                    radius: a.number("radius").ok()?,
-                },
-                "mesh" => {
-                    let row = |r: &Vec<f64>| (r.len() == 3).then(|| [r[0], r[1], r[2]]);
-                    let vertices: Vec<_> = a
-                        .rows("vertices")
-                        .ok()?
-                        .iter()
-                        .map(row)
-                        .collect::<Option<_>>()?;
-                    let faces = a
-                        .rows("faces")
-                        .ok()?
-                        .iter()
-                        .map(|f| row(f).map(|f| f.map(|i| i as usize)))
-                        .collect::<Option<Vec<_>>>()?;
-                    // The checker keeps indices in range; a hand-made file may not.
-                    if faces.iter().flatten().any(|&i| i >= vertices.len()) {
-                        return None;
-                    }
-                    Shape::Mesh {
-                        vertices: vertices.into_iter().map(Vector3::from).collect(),
-                        faces,
-                    }
-                }
-                // `cone` limits an orientation and has no place in these views.
-                _ => return None,
+            let placed = (f.kind.shape)(&f.args)?;
+            let pose = match &placed.frame {
+                None => nalgebra::Isometry3::identity(),
+                Some(name) => frames.iter().find(|(m, _)| m == name)?.1,
             };
-            Some((f.name.clone(), shape))
+            Some((f.name.clone(), placed.in_base(&pose)))
         })
         .collect()
 }
 
-impl Shape {
+/// What the plot does with a shape.
+pub(super) trait Draw {
     /// Adds the points this shape must keep in view to `points`.
-    pub(super) fn extent(&self, points: &mut Vec<Vector3<f64>>) {
+    fn extent(&self, points: &mut Vec<Vector3<f64>>);
+    /// Polylines of the shape seen along the third axis, in the view showing
+    /// axes `h` and `v` over the ranges `(xr, yr)`; `slice` is the point whose
+    /// third coordinate cuts planes. Empty for a port (drawn as a cross) and a
+    /// plane parallel to the view.
+    fn outline(
+        &self,
+        h: usize,
+        v: usize,
+        ranges: (&Range<f64>, &Range<f64>),
+        slice: Vector3<f64>,
+    ) -> Vec<Vec<(f64, f64)>>;
+}
+
+impl Draw for Shape {
+    fn extent(&self, points: &mut Vec<Vector3<f64>>) {
         match self {
             Shape::Ball { center, radius } => {
                 points.push(center.add_scalar(*radius));
@@ -128,15 +61,12 @@ impl Shape {
                 points.push(point.add_scalar(-radius));
             }
             Shape::Mesh { vertices, .. } => points.extend(vertices),
-            Shape::Plane { .. } => {}
+            // A plane reaches everywhere; a shape added later is drawn once known here.
+            _ => {}
         }
     }
 
-    /// Polylines of the shape seen along the third axis, in the view showing
-    /// axes `h` and `v` over the ranges `(xr, yr)`; `slice` is the point whose
-    /// third coordinate cuts planes. Empty for a port (drawn as a cross) and a
-    /// plane parallel to the view.
-    pub(super) fn outline(
+    fn outline(
         &self,
         h: usize,
         v: usize,
@@ -215,7 +145,7 @@ impl Shape {
                         .collect()
                 })
                 .collect(),
-            Shape::Port { .. } => Vec::new(),
+            _ => Vec::new(),
         }
     }
 }

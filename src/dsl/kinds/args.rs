@@ -1,5 +1,6 @@
 //! A fixture's checked arguments, and typed access to them for the builders.
 
+use super::Choice;
 use crate::dsl::ast::{Role, Span};
 use crate::dsl::value::Val;
 use crate::fixture::Softness;
@@ -62,7 +63,9 @@ impl Arg {
 /// checker and the binder make this impossible for compiled files; it guards
 /// against hand-made [`Args`].
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("argument `{0}` is missing, of the wrong type, or not bound to the registry")]
+#[error(
+    "argument `{0}` is missing, of the wrong type, a word the kind does not know, or not bound to the registry"
+)]
 pub struct Unbound(pub &'static str);
 
 /// A fixture's arguments by parameter name, defaults filled in.
@@ -151,6 +154,24 @@ impl Args {
             Val::Word(w) => Ok(w),
             _ => Err(Unbound(name)),
         }
+    }
+
+    /// What the word `name` means in `choice`; a word outside it is an error.
+    pub fn choice<T: Copy>(&self, name: &'static str, choice: &Choice<T>) -> Result<T, Unbound> {
+        choice.of(self.word(name)?).ok_or(Unbound(name))
+    }
+
+    /// What each of the words `name` means in `choice`; a word outside it is an
+    /// error.
+    pub fn choices<T: Copy>(
+        &self,
+        name: &'static str,
+        choice: &Choice<T>,
+    ) -> Result<Vec<T>, Unbound> {
+        self.words(name)?
+            .iter()
+            .map(|w| choice.of(w).ok_or(Unbound(name)))
+            .collect()
     }
 
     /// Words.
@@ -255,5 +276,36 @@ mod tests {
                 dim
             })
         );
+    }
+
+    /// A word outside a kind's table is an error from the builder, not its
+    /// default meaning (the checker refuses such words first; this guards
+    /// hand-made arguments).
+    #[test]
+    fn a_word_the_kind_does_not_know_is_an_error_not_a_default() {
+        let kind = crate::dsl::kinds::find("joint_limits").unwrap();
+        let mut args = Args {
+            role: Role::Constraint,
+            ..Args::default()
+        };
+        let mut registry = crate::state::Registry::new();
+        let arm = registry
+            .add_joints("arm", crate::state::JointState::new(["j1"]))
+            .unwrap();
+        let all = crate::dsl::value::JointSelection::All;
+        args.set(
+            "joints",
+            Arg::fixed(Val::Joints(all, Some(arm), vec![0]), Span::default()),
+        );
+        args.set(
+            "mode",
+            Arg::fixed(Val::Word("absolute".into()), Span::default()),
+        );
+        assert!((kind.build)(&args).is_ok());
+        args.set(
+            "mode",
+            Arg::fixed(Val::Word("velocty".into()), Span::default()),
+        );
+        assert_eq!((kind.build)(&args).unwrap_err(), Unbound("mode"));
     }
 }

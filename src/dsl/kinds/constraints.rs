@@ -1,8 +1,8 @@
 //! Constraint kinds.
 
 use super::{
-    ANGLE, APPROACH, Args, Check, Default, FRAME, JOINT, JOINTS, Kind, LENGTH, PLAIN, Param,
-    Problem, SOFT, TIME, Unbound, no_problems, one_row,
+    ANGLE, APPROACH, Args, Check, Choice, Default, FRAME, JOINT, JOINTS, Kind, LENGTH, PLAIN,
+    Param, Problem, SOFT, TIME, Unbound, no_problems, one_row, shape,
 };
 use crate::dsl::ast::Role;
 use crate::dsl::codes::Code;
@@ -25,10 +25,25 @@ const fn required(name: &'static str, ty: Ty, check: Check, doc: &'static str) -
     }
 }
 
+const SIDE: Choice<Side> = Choice::new(&["inside", "outside"], &[Side::Inside, Side::Outside]);
+
+/// `joint_limits`' `mode` (the velocity and step limits take more parameters).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum LimitWord {
+    Absolute,
+    Velocity,
+    Step,
+}
+
+const LIMIT_MODE: Choice<LimitWord> = Choice::new(
+    &["absolute", "velocity", "step"],
+    &[LimitWord::Absolute, LimitWord::Velocity, LimitWord::Step],
+);
+
 const fn side(default: &'static str) -> Param {
     Param {
         name: "side",
-        ty: Ty::Word(&["inside", "outside"]),
+        ty: Ty::Word(SIDE.words),
         default: Default::Word(default),
         check: Check::Any,
         doc: "the allowed side: inside or outside",
@@ -65,7 +80,7 @@ pub(super) const KINDS: &[Kind] = &[
             JOINTS,
             Param {
                 name: "mode",
-                ty: Ty::Word(&["absolute", "velocity", "step"]),
+                ty: Ty::Word(LIMIT_MODE.words),
                 default: Default::Word("absolute"),
                 check: Check::Any,
                 doc: "the robot's position limits, its velocity limits over `dt`, or `lower .. upper` per step",
@@ -98,6 +113,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |a| a.joints("joints").ok().map(|(_, j)| 2 * j.len()),
         validate: joint_limit_problems,
         build: joint_limits,
+        shape: shape::none,
     },
     Kind {
         name: "plane",
@@ -120,6 +136,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: one_row,
         validate: no_problems,
         build: plane,
+        shape: shape::plane,
     },
     Kind {
         name: "surface",
@@ -136,6 +153,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: one_row,
         validate: no_problems,
         build: surface,
+        shape: shape::surface,
     },
     Kind {
         name: "sphere",
@@ -159,6 +177,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: one_row,
         validate: no_problems,
         build: sphere,
+        shape: shape::sphere,
     },
     Kind {
         name: "cylinder",
@@ -178,6 +197,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: one_row,
         validate: no_problems,
         build: cylinder,
+        shape: shape::cylinder,
     },
     Kind {
         name: "cone",
@@ -207,6 +227,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: one_row,
         validate: no_problems,
         build: cone,
+        shape: shape::none,
     },
     Kind {
         name: "box",
@@ -234,6 +255,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |_| Some(6),
         validate: no_problems,
         build: box_region,
+        shape: shape::cuboid,
     },
     Kind {
         name: "rcm",
@@ -263,6 +285,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |a| a.number("sides").ok().map(|s| s as usize),
         validate: no_problems,
         build: rcm,
+        shape: shape::port,
     },
     Kind {
         name: "cartesian_limits",
@@ -295,6 +318,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |a| Some(6 * (usize::from(a.has("linear")) + usize::from(a.has("angular")))),
         validate: cartesian_problems,
         build: cartesian_limits,
+        shape: shape::none,
     },
     Kind {
         name: "on_axis",
@@ -306,6 +330,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |_| Some(2),
         validate: no_problems,
         build: on_axis,
+        shape: shape::none,
     },
     Kind {
         name: "fix_orientation",
@@ -332,6 +357,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |_| Some(3),
         validate: no_problems,
         build: fix_orientation,
+        shape: shape::none,
     },
     Kind {
         name: "mesh",
@@ -372,6 +398,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |_| None,
         validate: mesh_problems,
         build: mesh,
+        shape: shape::mesh,
     },
 ];
 
@@ -386,14 +413,14 @@ fn problem(code: Code, at: &'static str, message: String, help: &str) -> Problem
 
 fn joint_limit_problems(a: &Args) -> Vec<Problem> {
     let mut out = Vec::new();
-    match a.word("mode") {
-        Ok("velocity") if !a.has("dt") => out.push(problem(
+    match a.choice("mode", &LIMIT_MODE) {
+        Ok(LimitWord::Velocity) if !a.has("dt") => out.push(problem(
             Code::Missing,
             "mode",
             "velocity limits need the cycle time `dt`".into(),
             "add `dt 1 ms;` (your controller's period)",
         )),
-        Ok("step") if !a.has("lower") && !a.has("upper") => out.push(problem(
+        Ok(LimitWord::Step) if !a.has("lower") && !a.has("upper") => out.push(problem(
             Code::Missing,
             "mode",
             "step limits need `lower` or `upper` (or both)".into(),
@@ -415,15 +442,15 @@ fn joint_limit_problems(a: &Args) -> Vec<Problem> {
 }
 
 fn joint_limits(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
-    let mode = match a.word("mode")? {
-        "velocity" => LimitMode::Velocity {
+    let mode = match a.choice("mode", &LIMIT_MODE)? {
+        LimitWord::Velocity => LimitMode::Velocity {
             dt: a.number("dt")?,
         },
-        "step" => LimitMode::Step {
+        LimitWord::Step => LimitMode::Step {
             lower: a.number_or("lower", f64::NEG_INFINITY)?,
             upper: a.number_or("upper", f64::INFINITY)?,
         },
-        _ => LimitMode::Absolute,
+        LimitWord::Absolute => LimitMode::Absolute,
     };
     Ok(Box::new(JointLimits {
         joints: a.joints("joints")?.0,
@@ -450,19 +477,12 @@ fn surface(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
     }))
 }
 
-fn side_of(a: &Args) -> Result<Side, Unbound> {
-    Ok(match a.word("side")? {
-        "inside" => Side::Inside,
-        _ => Side::Outside,
-    })
-}
-
 fn sphere(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
     Ok(Box::new(Sphere {
         frame: a.frame("frame")?,
         center: a.vec3("center")?,
         radius: a.number("radius")?,
-        side: side_of(a)?,
+        side: a.choice("side", &SIDE)?,
         softness: a.softness()?,
     }))
 }
@@ -473,7 +493,7 @@ fn cylinder(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
         point: a.vec3("through")?,
         axis: a.direction("axis")?,
         radius: a.number("radius")?,
-        side: side_of(a)?,
+        side: a.choice("side", &SIDE)?,
         softness: a.softness()?,
     }))
 }

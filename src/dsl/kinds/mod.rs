@@ -1,12 +1,15 @@
 //! The fixture kinds of the language: for each, its parameters with their types,
 //! defaults and checks, its row count, and how it builds the library fixture.
 //!
-//! The table drives the checker, the error messages, `docs/language.md` and the
-//! compiler alike, so adding a kind is one entry here and one builder.
+//! The table drives the checker, the error messages, `docs/language.md` (through
+//! [`reference`]) and the compiler alike, so adding a kind is one entry here and
+//! one builder.
 
 mod args;
 mod constraints;
 mod objectives;
+pub mod reference;
+pub mod shape;
 
 pub use args::{Arg, Args, Unbound};
 
@@ -50,6 +53,32 @@ pub enum Check {
     NonZero,
     /// A count of at least this.
     AtLeast(usize),
+}
+
+/// The words a word-valued parameter accepts and what each means. One table
+/// gives both the parameter's type (what the checker accepts, [`Choice::words`])
+/// and the builder's value ([`Args::choice`]), so the two cannot disagree, and a
+/// word outside it is an error rather than a default.
+#[derive(Debug)]
+pub struct Choice<T: 'static> {
+    /// The words, as written.
+    pub words: &'static [&'static str],
+    /// What each word means, in the same order.
+    values: &'static [T],
+}
+
+impl<T: Copy> Choice<T> {
+    /// The table; `words` and `values` pair up by position.
+    pub const fn new(words: &'static [&'static str], values: &'static [T]) -> Self {
+        assert!(words.len() == values.len(), "one value per word");
+        Self { words, values }
+    }
+
+    /// What `word` means, if it is one of the words.
+    pub fn of(&self, word: &str) -> Option<T> {
+        let i = self.words.iter().position(|w| *w == word)?;
+        Some(self.values[i])
+    }
 }
 
 /// One parameter of a kind.
@@ -104,6 +133,9 @@ pub struct Kind {
     /// Builds the library fixture from checked, bound arguments (without the
     /// approach gain, which the compiler wraps around constraints).
     pub build: fn(&Args) -> Result<Box<dyn Fixture>, Unbound>,
+    /// The region it keeps a frame in or out of, for drawing (`None` for kinds
+    /// without one).
+    pub shape: fn(&Args) -> Option<shape::Placed>,
 }
 
 impl Kind {

@@ -1,8 +1,8 @@
 //! Objective kinds (and `joint_rows`, which may be either).
 
 use super::{
-    Args, Check, Default, FRAME, JOINT, JOINTS, Kind, LENGTH, PLAIN, Param, Problem, TIME, Unbound,
-    WEIGHT, no_problems,
+    Args, Check, Choice, Default, FRAME, JOINT, JOINTS, Kind, LENGTH, PLAIN, Param, Problem, TIME,
+    Unbound, WEIGHT, no_problems, shape,
 };
 use crate::dsl::ast::Role;
 use crate::dsl::codes::Code;
@@ -13,6 +13,39 @@ use crate::state::SensorKind;
 use nalgebra::{DMatrix, DVector};
 
 const OBJECTIVE: &[Role] = &[Role::Objective];
+
+/// `follow`'s `rows`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Part {
+    Translation,
+    Rotation,
+}
+
+const ROWS: Choice<Part> = Choice::new(
+    &["translation", "rotation"],
+    &[Part::Translation, Part::Rotation],
+);
+
+/// `joint_rows`' `on`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum On {
+    Position,
+    Velocity,
+}
+
+const ON: Choice<On> = Choice::new(&["position", "velocity"], &[On::Position, On::Velocity]);
+
+/// `joint_rows`' `relation` in a constraint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Relation {
+    Inequality,
+    Equality,
+}
+
+const RELATION: Choice<Relation> = Choice::new(
+    &["inequality", "equality"],
+    &[Relation::Inequality, Relation::Equality],
+);
 const GAIN: Param = Param {
     name: "gain",
     ty: Ty::Scalar(PLAIN),
@@ -39,8 +72,8 @@ pub(super) const KINDS: &[Kind] = &[
             },
             Param {
                 name: "rows",
-                ty: Ty::Words(&["translation", "rotation"]),
-                default: Default::Words(&["translation", "rotation"]),
+                ty: Ty::Words(ROWS.words),
+                default: Default::Words(ROWS.words),
                 check: Check::Any,
                 doc: "which rows: translation, rotation or both",
             },
@@ -51,6 +84,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |a| Some(3 * a.words("rows").map_or(2, <[_]>::len)),
         validate: no_problems,
         build: follow,
+        shape: shape::none,
     },
     Kind {
         name: "admittance",
@@ -102,6 +136,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |a| Some(if admittance_wrench(a) { 6 } else { 3 }),
         validate: admittance_problems,
         build: admittance,
+        shape: shape::none,
     },
     Kind {
         name: "posture",
@@ -124,6 +159,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |a| a.joints("joints").ok().map(|(_, j)| j.len()),
         validate: posture_problems,
         build: posture,
+        shape: shape::none,
     },
     Kind {
         name: "damping",
@@ -135,6 +171,7 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |a| a.joints("joints").ok().map(|(_, j)| j.len()),
         validate: no_problems,
         build: damping,
+        shape: shape::none,
     },
     Kind {
         name: "joint_rows",
@@ -159,7 +196,7 @@ pub(super) const KINDS: &[Kind] = &[
             },
             Param {
                 name: "on",
-                ty: Ty::Word(&["position", "velocity"]),
+                ty: Ty::Word(ON.words),
                 default: Default::Word("position"),
                 check: Check::Any,
                 doc: "rows on the positions after the step, or on the velocities",
@@ -173,7 +210,7 @@ pub(super) const KINDS: &[Kind] = &[
             },
             Param {
                 name: "relation",
-                ty: Ty::Word(&["inequality", "equality"]),
+                ty: Ty::Word(RELATION.words),
                 default: Default::Word("inequality"),
                 check: Check::Any,
                 doc: "in a constraint: `<=` rows (inequality) or `=` rows (equality)",
@@ -183,16 +220,20 @@ pub(super) const KINDS: &[Kind] = &[
         rows: |a| a.rows("matrix").ok().map(<[_]>::len),
         validate: joint_rows_problems,
         build: joint_rows,
+        shape: shape::none,
     },
 ];
 
 fn follow(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
-    let words = a.words("rows")?;
-    let has = |w: &str| words.iter().any(|x| x == w);
-    let rows = match (has("translation"), has("rotation")) {
+    let parts = a.choices("rows", &ROWS)?;
+    let rows = match (
+        parts.contains(&Part::Translation),
+        parts.contains(&Part::Rotation),
+    ) {
         (true, true) => FollowRows::Both,
         (true, false) => FollowRows::Translation,
-        _ => FollowRows::Rotation,
+        (false, true) => FollowRows::Rotation,
+        (false, false) => return Err(Unbound("rows")),
     };
     Ok(Box::new(Follow {
         current: a.frame("frame")?,
@@ -327,7 +368,7 @@ fn joint_rows_problems(a: &Args) -> Vec<Problem> {
             });
         }
     }
-    if a.word("on") == Ok("velocity") && !a.has("dt") {
+    if a.choice("on", &ON) == Ok(On::Velocity) && !a.has("dt") {
         out.push(Problem {
             code: Code::Missing,
             at: Some("on"),
@@ -349,17 +390,17 @@ fn joint_rows(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
         }
     }
     let rhs = DVector::from_column_slice(a.vector("rhs")?);
-    let of = match a.word("on")? {
-        "velocity" => JointSpaceOf::Velocity {
+    let of = match a.choice("on", &ON)? {
+        On::Velocity => JointSpaceOf::Velocity {
             dt: a.number("dt")?,
         },
-        _ => JointSpaceOf::Position,
+        On::Position => JointSpaceOf::Position,
     };
     let empty = (DMatrix::zeros(0, width), DVector::zeros(0));
-    let ((c, d), (ai, b), (e, f)) = match (a.role, a.word("relation")?) {
+    let ((c, d), (ai, b), (e, f)) = match (a.role, a.choice("relation", &RELATION)?) {
         (Role::Objective, _) => ((m, rhs), empty.clone(), empty),
-        (Role::Constraint, "equality") => (empty.clone(), empty, (m, rhs)),
-        (Role::Constraint, _) => (empty.clone(), (m, rhs), empty),
+        (Role::Constraint, Relation::Equality) => (empty.clone(), empty, (m, rhs)),
+        (Role::Constraint, Relation::Inequality) => (empty.clone(), (m, rhs), empty),
     };
     Ok(Box::new(JointSpace {
         joints,
