@@ -11,14 +11,20 @@
 use super::controller::FixtureId;
 use crate::fixture::Fixture;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex, TryLockError};
 
 /// A change to the fixture set.
 #[derive(Debug)]
 #[non_exhaustive]
 pub enum Command {
-    /// Adds a fixture at the end of the order, active or not.
+    /// Adds a fixture at the end of the order, active or not. Made by
+    /// [`CommandSender::add`] or [`CommandSender::prepare_add`], which give the
+    /// fixture's id in advance.
+    #[non_exhaustive]
     Add {
+        /// The id it will have ([`CommandSender::add`] reserved it).
+        id: FixtureId,
         /// Its name, unique in the set (shared, so that the cycle allocates
         /// nothing for it). A name already in the set refuses the command
         /// ([`Controller::refused_commands`](super::Controller::refused_commands)).
@@ -86,6 +92,8 @@ pub struct CommandSender {
     pub(super) queue: SyncSender<Command>,
     /// Retired items, shared by the clones; only senders lock it.
     pub(super) retired: Arc<Mutex<Receiver<Retired>>>,
+    /// The next fixture id, shared with the controller.
+    pub(super) ids: Arc<AtomicU32>,
 }
 
 impl CommandSender {
@@ -99,6 +107,38 @@ impl CommandSender {
             TrySendError::Full(c) => SendError::Full(c),
             TrySendError::Disconnected(c) => SendError::Disconnected(c),
         })
+    }
+
+    /// Queues the addition of fixture `name` (see [`Command::Add`]) and returns
+    /// the id it will have, so that later commands can name it.
+    #[allow(clippy::result_large_err)]
+    pub fn add(
+        &self,
+        name: &str,
+        fixture: Box<dyn Fixture>,
+        active: bool,
+    ) -> Result<FixtureId, SendError> {
+        let (id, command) = self.prepare_add(name, fixture, active);
+        self.send(command)?;
+        Ok(id)
+    }
+
+    /// A [`Command::Add`] with its fixture id reserved, to send later or as part
+    /// of a [`Command::Batch`].
+    pub fn prepare_add(
+        &self,
+        name: &str,
+        fixture: Box<dyn Fixture>,
+        active: bool,
+    ) -> (FixtureId, Command) {
+        let id = FixtureId(self.ids.fetch_add(1, Ordering::Relaxed));
+        let command = Command::Add {
+            id,
+            name: name.into(),
+            fixture,
+            active,
+        };
+        (id, command)
     }
 
     /// Drops the items the cycles have handed back so far (another sender

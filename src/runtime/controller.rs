@@ -19,11 +19,12 @@ use crate::optimizer::clarabel::ClarabelSolver;
 use crate::optimizer::{BackendKind, ControlOptimizer, PieceOffsets, Row, Solution, problem};
 use crate::state::{Registry, StateError};
 use std::sync::mpsc::{SyncSender, sync_channel};
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// Stable handle of a fixture in a controller's set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct FixtureId(u32);
+pub struct FixtureId(pub(super) u32);
 
 /// What the optimizer's variables are.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -100,7 +101,8 @@ pub struct Controller {
     sender: CommandSender,
     /// Where applied commands hand back what they take out (see `command.rs`).
     retire: SyncSender<Retired>,
-    next_id: u32,
+    /// The next fixture id, shared with the senders ([`CommandSender::add`]).
+    next_id: Arc<AtomicU32>,
     refused_commands: usize,
     fallback: Option<ClarabelSolver>,
     /// Tolerance of the safety check on joint limits (rad or m).
@@ -127,9 +129,11 @@ impl Controller {
     pub fn new(n: usize, backend: BackendKind) -> Self {
         let (tx, rx) = sync_channel(QUEUE);
         let (retire, retired) = sync_channel(RETIRED);
+        let next_id = Arc::new(AtomicU32::new(0));
         let sender = CommandSender {
             queue: tx,
             retired: Arc::new(Mutex::new(retired)),
+            ids: next_id.clone(),
         };
         Self {
             optimizer: ControlOptimizer::new(n, backend),
@@ -143,7 +147,7 @@ impl Controller {
             queue: rx,
             sender,
             retire,
-            next_id: 0,
+            next_id,
             refused_commands: 0,
             fallback: None,
             limit_tolerance: 1e-9,
@@ -227,8 +231,12 @@ impl Controller {
         fixture: Box<dyn Fixture>,
         active: bool,
     ) -> FixtureId {
-        let id = FixtureId(self.next_id);
-        self.next_id += 1;
+        let id = FixtureId(self.next_id.fetch_add(1, Ordering::Relaxed));
+        self.insert(id, name, fixture, active);
+        id
+    }
+
+    fn insert(&mut self, id: FixtureId, name: Arc<str>, fixture: Box<dyn Fixture>, active: bool) {
         self.fixtures.push(Slot {
             id,
             name,
@@ -236,7 +244,6 @@ impl Controller {
             active,
             offsets: PieceOffsets::default(),
         });
-        id
     }
 
     /// The id of the fixture called `name`.
@@ -261,6 +268,7 @@ impl Controller {
     pub(super) fn apply(&mut self, command: Command) {
         match command {
             Command::Add {
+                id,
                 name,
                 fixture,
                 active,
@@ -270,7 +278,7 @@ impl Controller {
                     retire(&self.retire, Retired::Name(name));
                     retire(&self.retire, Retired::Fixture(fixture));
                 } else {
-                    self.push(name, fixture, active);
+                    self.insert(id, name, fixture, active);
                 }
             }
             Command::Remove(id) => {

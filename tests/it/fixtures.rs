@@ -406,13 +406,8 @@ fn fixture_names_are_unique_directly_and_through_commands() {
     // Through the queue: the add and a set naming `a` twice are refused when
     // applied; an add under a new name goes through.
     let sender = ctl.sender();
-    let add = |name: &str| Command::Add {
-        name: name.into(),
-        fixture: spare(),
-        active: true,
-    };
-    sender.send(add("follow")).unwrap();
-    sender.send(add("deep floor")).unwrap();
+    sender.add("follow", spare(), true).unwrap();
+    let deep = sender.add("deep floor", spare(), true).unwrap();
     sender
         .send(Command::Replace(vec![
             ("a".into(), spare(), true),
@@ -422,7 +417,10 @@ fn fixture_names_are_unique_directly_and_through_commands() {
     run(&mut ctl, &mut reg, &mut q, 1);
     assert_eq!(ctl.refused_commands(), 2);
     assert_eq!(ctl.id("follow"), Some(follow));
-    assert!(ctl.id("deep floor").is_some());
+    assert_eq!(ctl.id("deep floor"), Some(deep), "under the id the sender was given");
+    sender.send(Command::Remove(deep)).unwrap();
+    run(&mut ctl, &mut reg, &mut q, 1);
+    assert!(ctl.id("deep floor").is_none());
     assert!(ctl.id("a").is_none(), "the old set stays");
 }
 

@@ -160,15 +160,8 @@ fn applying_commands_frees_nothing_on_the_control_thread() {
     let sender = ctl.sender();
 
     // Prepared on the sending side; the sizes stay those of the last cycle.
-    let batch = vec![
-        Command::Update(a, fixture()),
-        Command::Remove(b),
-        Command::Add {
-            name: "c".into(),
-            fixture: fixture(),
-            active: true,
-        },
-    ];
+    let (c, add) = sender.prepare_add("c", fixture(), true);
+    let batch = vec![Command::Update(a, fixture()), Command::Remove(b), add];
     sender.send(Command::Batch(batch)).unwrap();
     let (allocated, freed) = (allocations(), deallocations());
     assert!(ctl.cycle(&reg).unwrap().status.is_optimal());
@@ -178,7 +171,7 @@ fn applying_commands_frees_nothing_on_the_control_thread() {
         0,
         "a fixture was dropped in the cycle"
     );
-    assert!(ctl.id("b").is_none() && ctl.id("c").is_some());
+    assert!(ctl.id("b").is_none() && ctl.id("c") == Some(c));
     // The sender's next call drops what the cycle handed back: the old `a`, `b`.
     sender.reclaim();
     assert_eq!(dropped.load(SeqCst), 2);
