@@ -145,6 +145,11 @@ pub enum Command {
         /// Only run scenarios whose name contains this text.
         #[arg(long)]
         only: Option<String>,
+        /// Instead of the suite, run `controller-teleop7` for this many cycles
+        /// (default ten million) with a parameter change and a fixture added or
+        /// removed from another thread every 1000 cycles.
+        #[arg(long, num_args = 0..=1, default_missing_value = "10000000", value_name = "CYCLES")]
+        soak: Option<u64>,
     },
 }
 
@@ -183,9 +188,15 @@ pub fn main() -> ExitCode {
         Command::Fmt { files, check } => check::fmt(&files, check),
         Command::Bench {
             json,
+            soak: Some(cycles),
+            ..
+        } => bench_soak(cycles, json),
+        Command::Bench {
+            json,
             instances,
             cycles,
             only,
+            soak: None,
         } => {
             let options = bench::BenchOptions {
                 instances: instances.max(1),
@@ -215,4 +226,41 @@ pub fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
     }
+}
+
+fn bench_soak(cycles: u64, json: bool) -> ExitCode {
+    let report = match bench::soak::run(cycles) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: the soak could not start: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if json {
+        match serde_json::to_string_pretty(&report) {
+            Ok(text) => say!("{text}"),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        let r = &report;
+        say!("soak: controller-teleop7, {} cycles, dense", r.cycles);
+        say!("  cycle median        {:.3} us", r.median_us);
+        say!("  cycle p99.99        {:.3} us", r.p9999_us);
+        say!("  cycle max           {:.3} us", r.max_us);
+        say!("  allocations/cycle   {}", r.allocs_per_cycle);
+        say!("  not optimal         {}", r.not_optimal);
+        say!("  parameter changes   {}", r.parameter_changes);
+        say!("  adds and removes    {}", r.adds_and_removes);
+        say!(
+            "  resident memory     {} KiB after warm-up, {} KiB at the end",
+            r.rss_start_kib,
+            r.rss_end_kib
+        );
+    }
+    ExitCode::from(u8::from(
+        report.allocs_per_cycle > 0.0 || report.not_optimal > 0,
+    ))
 }

@@ -37,6 +37,7 @@ pub mod clarabel;
 pub mod dense;
 pub mod problem;
 pub mod status;
+mod storage;
 pub mod tableau;
 pub mod validate;
 
@@ -134,7 +135,7 @@ impl ControlOptimizer {
         let r = dims.rows;
         self.solution
             .resize(dims.n, r.slacks, r.inequality, r.equality);
-        self.residual = nalgebra::DVector::zeros(r.objective.max(r.slack_cost));
+        storage::relen(&mut self.residual, r.objective.max(r.slack_cost), 0.0);
         true
     }
 

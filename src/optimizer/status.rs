@@ -292,7 +292,7 @@ impl Solution {
     pub fn resize(&mut self, n: usize, ns: usize, mi: usize, me: usize) {
         fn fit(v: &mut DVector<f64>, len: usize) {
             if v.len() != len {
-                *v = DVector::zeros(len);
+                super::storage::relen(v, len, 0.0);
             }
         }
         fit(&mut self.x, n);
@@ -302,9 +302,8 @@ impl Solution {
         fit(&mut self.multipliers.slack_lower, ns);
         fit(&mut self.multipliers.slack_upper, ns);
         let rows = mi + me + 2 * ns;
-        if self.conflict.capacity() < rows {
-            self.conflict = Vec::with_capacity(rows);
-        }
+        self.conflict.clear();
+        self.conflict.reserve(rows);
     }
 
     /// Sets the hold-still command `x = 0`, `s = 0` with `status`.

@@ -17,6 +17,7 @@
 //! [`Tableau::reset_indices`] again and one [`Tableau::piece`] per fixture, in the
 //! same order, each handing out that fixture's rows.
 
+use super::storage::{relen, reshape};
 use nalgebra::{DMatrix, DMatrixViewMut, DVector, DVectorViewMut, Dim, Dyn, MatrixViewMut, U1};
 use std::ops::Range;
 
@@ -257,7 +258,8 @@ impl Tableau {
     }
 
     /// Resizes every block to the reserved indices. Does nothing, and allocates
-    /// nothing, when the sizes are those of the previous call.
+    /// nothing, when the sizes are those of the previous call; a resize within
+    /// sizes the tableau has had before reuses their memory.
     ///
     /// Returns `true` when a size changed.
     pub fn allocate(&mut self) -> bool {
@@ -265,17 +267,17 @@ impl Tableau {
             return false;
         }
         let (n, r) = (self.n, self.cursor);
-        self.cx = DMatrix::zeros(r.objective, n);
-        self.d = DVector::zeros(r.objective);
-        self.cs = DMatrix::zeros(r.slack_cost, r.slacks);
-        self.ax = DMatrix::zeros(r.inequality, n);
-        self.as_ = DMatrix::zeros(r.inequality, r.slacks);
-        self.b = DVector::zeros(r.inequality);
-        self.ex = DMatrix::zeros(r.equality, n);
-        self.es = DMatrix::zeros(r.equality, r.slacks);
-        self.f = DVector::zeros(r.equality);
-        self.ls = DVector::from_element(r.slacks, f64::NEG_INFINITY);
-        self.us = DVector::from_element(r.slacks, f64::INFINITY);
+        reshape(&mut self.cx, r.objective, n, 0.0);
+        relen(&mut self.d, r.objective, 0.0);
+        reshape(&mut self.cs, r.slack_cost, r.slacks, 0.0);
+        reshape(&mut self.ax, r.inequality, n, 0.0);
+        reshape(&mut self.as_, r.inequality, r.slacks, 0.0);
+        relen(&mut self.b, r.inequality, 0.0);
+        reshape(&mut self.ex, r.equality, n, 0.0);
+        reshape(&mut self.es, r.equality, r.slacks, 0.0);
+        relen(&mut self.f, r.equality, 0.0);
+        relen(&mut self.ls, r.slacks, f64::NEG_INFINITY);
+        relen(&mut self.us, r.slacks, f64::INFINITY);
         self.allocated = r;
         self.generation += 1;
         true

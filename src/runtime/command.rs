@@ -10,8 +10,8 @@
 
 use super::controller::FixtureId;
 use crate::fixture::Fixture;
-use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex, TryLockError};
 
 /// A change to the fixture set.

@@ -18,8 +18,8 @@ use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
 use crate::optimizer::clarabel::ClarabelSolver;
 use crate::optimizer::{BackendKind, ControlOptimizer, PieceOffsets, Row, Solution, problem};
 use crate::state::{Registry, StateError};
-use std::sync::mpsc::{SyncSender, sync_channel};
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::mpsc::{SyncSender, sync_channel};
 use std::sync::{Arc, Mutex};
 
 /// Stable handle of a fixture in a controller's set.

@@ -417,11 +417,62 @@ fn fixture_names_are_unique_directly_and_through_commands() {
     run(&mut ctl, &mut reg, &mut q, 1);
     assert_eq!(ctl.refused_commands(), 2);
     assert_eq!(ctl.id("follow"), Some(follow));
-    assert_eq!(ctl.id("deep floor"), Some(deep), "under the id the sender was given");
+    assert_eq!(
+        ctl.id("deep floor"),
+        Some(deep),
+        "under the id the sender was given"
+    );
     sender.send(Command::Remove(deep)).unwrap();
     run(&mut ctl, &mut reg, &mut q, 1);
     assert!(ctl.id("deep floor").is_none());
     assert!(ctl.id("a").is_none(), "the old set stays");
+}
+
+#[test]
+fn a_set_that_changes_shape_again_allocates_nothing_in_the_cycle() {
+    use vfc::alloc_counter::{allocations, deallocations};
+    let (mut ctl, mut reg, mut q, _) = teleop(Softness::Hard);
+    let tip = reg.frame_id("tip").unwrap();
+    let sender = ctl.sender();
+    let spare = || -> Box<dyn vfc::fixture::Fixture> {
+        Box::new(Plane {
+            frame: tip,
+            normal: Unit::new_normalize(Vector3::z()),
+            point: Vector3::new(0.0, 0.0, -5.0),
+            softness: Softness::Own {
+                cost: 1.0,
+                limit: 0.01,
+            },
+        })
+    };
+    // Once with the extra plane and its slack, so that the largest shape is known.
+    let id = sender.add("spare", spare(), true).unwrap();
+    run(&mut ctl, &mut reg, &mut q, 1);
+    sender.send(Command::Remove(id)).unwrap();
+    run(&mut ctl, &mut reg, &mut q, 1);
+    let (arm, tip) = (reg.joints_id("arm").unwrap(), reg.frame_id("tip").unwrap());
+    for _ in 0..3 {
+        let id = sender.add("spare", spare(), true).unwrap();
+        for removed in [false, true] {
+            chain::set_q(&mut reg, arm, tip, &q);
+            let (allocated, freed) = (allocations(), deallocations());
+            let rows = {
+                let sol = ctl.cycle(&reg).unwrap();
+                assert!(sol.status.is_optimal());
+                sol.multipliers.inequality.len()
+            };
+            assert_eq!(
+                (allocations() - allocated, deallocations() - freed),
+                (0, 0),
+                "removed: {removed}"
+            );
+            assert_eq!(ctl.id("spare").is_some(), !removed);
+            assert!(rows > 0);
+            if !removed {
+                sender.send(Command::Remove(id)).unwrap();
+            }
+        }
+    }
 }
 
 #[test]

@@ -19,7 +19,14 @@ fn every_region_kind_of_the_corpus_gives_its_shape() {
         drawn.push(f.kind.name);
         let pose = Isometry3::from_parts(Translation3::new(1.0, 2.0, 3.0), Default::default());
         match (f.kind.name, placed.frame.as_deref(), placed.in_base(&pose)) {
-            ("sphere", None, Shape::Ball { center, radius: 0.3 }) => {
+            (
+                "sphere",
+                None,
+                Shape::Ball {
+                    center,
+                    radius: 0.3,
+                },
+            ) => {
                 assert_eq!(center, Vector3::new(0.4, 0.0, 0.4));
             }
             ("sphere", None, Shape::Ball { radius, .. }) => assert!((radius - 0.05).abs() < 1e-15),

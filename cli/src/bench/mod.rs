@@ -9,6 +9,7 @@ pub mod check;
 pub mod panda;
 pub mod rng;
 pub mod scenarios;
+pub mod soak;
 pub mod teleop;
 
 use scenarios::Scenario;

@@ -13,19 +13,19 @@ use vfc::optimizer::BackendKind;
 use vfc::runtime::Controller;
 use vfc::state::{FrameId, JointState, JointsId, Registry};
 
-const N: usize = 7;
-const LIMIT: f64 = 2.5;
+pub(super) const N: usize = 7;
+pub(super) const LIMIT: f64 = 2.5;
 
-struct Instance {
-    q: [f64; N],
-    tip: Isometry3<f64>,
-    jacobian: DMatrix<f64>,
-    goal: Isometry3<f64>,
+pub(super) struct Instance {
+    pub(super) q: [f64; N],
+    pub(super) tip: Isometry3<f64>,
+    pub(super) jacobian: DMatrix<f64>,
+    pub(super) goal: Isometry3<f64>,
 }
 
 /// The scenario's instances.
 pub struct Teleop {
-    instances: Vec<Instance>,
+    pub(super) instances: Vec<Instance>,
 }
 
 impl Teleop {

@@ -15,6 +15,7 @@
 
 use super::factor::{axpy, axpy_if, axpy4};
 use super::simd;
+use crate::optimizer::storage::refill;
 
 /// The working set: members, their multipliers and the `J`, `R` factors.
 #[derive(Debug, Clone, Default)]
@@ -42,20 +43,20 @@ pub struct ActiveSet {
 }
 
 impl ActiveSet {
-    /// A working set for `dim` variables, with all storage reserved.
-    pub fn new(dim: usize) -> Self {
+    /// Sizes the set for `dim` variables, empty, with `J` and `R` zero and all
+    /// storage reserved (reusing what it had).
+    pub fn resize(&mut self, dim: usize) {
         let wide = simd::worth(dim);
         let ld = lanes(dim, wide);
-        Self {
-            dim,
-            ld,
-            j: vec![0.0; ld * dim],
-            r: vec![0.0; dim * dim],
-            members: Vec::with_capacity(dim),
-            u: Vec::with_capacity(dim),
-            sign: Vec::with_capacity(dim),
-            rinv: vec![0.0; dim],
-            wide,
+        (self.dim, self.ld, self.wide) = (dim, ld, wide);
+        refill(&mut self.j, ld * dim, 0.0);
+        refill(&mut self.r, dim * dim, 0.0);
+        refill(&mut self.rinv, dim, 0.0);
+        self.members.clear();
+        self.members.reserve(dim);
+        for v in [&mut self.u, &mut self.sign] {
+            v.clear();
+            v.reserve(dim);
         }
     }
 
@@ -236,7 +237,8 @@ mod tests {
     fn back_substitution_solves_with_r() {
         let dim = 40;
         for q in [1, 3, 19, 20, 21, 27, 40] {
-            let mut set = ActiveSet::new(dim);
+            let mut set = ActiveSet::default();
+            set.resize(dim);
             for c in 0..q {
                 for r in 0..=c {
                     let v = ((r * 31 + c * 17) % 13) as f64 / 13.0 - 0.5;

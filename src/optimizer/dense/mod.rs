@@ -33,6 +33,7 @@ mod warm;
 
 use super::backend::Backend;
 use super::status::{Infeasibility, Multipliers, Row, Solution, Status};
+use super::storage::refill;
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
 use factor::{dot_if, gemv_t};
@@ -345,37 +346,40 @@ impl Backend for DenseSolver {
         }
         self.dims = dims;
         let nv = dims.variables();
-        let rows = self.rows();
-        self.h = vec![0.0; nv * nv];
-        self.pad = vec![[0.0; factor::SHORT]; nv];
-        self.inv_diag = vec![0.0; nv];
-        self.active = ActiveSet::new(nv);
+        let (rows, dense_rows) = (self.rows(), self.dense_rows());
+        refill(&mut self.h, nv * nv, 0.0);
+        refill(&mut self.pad, nv, [0.0; factor::SHORT]);
+        refill(&mut self.inv_diag, nv, 0.0);
+        self.active.resize(nv);
         let ld = self.active.ld;
-        self.normals = vec![0.0; self.dense_rows() * ld];
-        self.rows_t = vec![0.0; self.dense_rows() * nv];
-        self.inv_scale = vec![1.0; self.dense_rows()];
-        self.normal_ready = vec![false; self.dense_rows()];
-        self.viol = vec![0.0; rows];
-        self.rhs = vec![0.0; rows];
-        self.scale = vec![0.0; rows];
-        self.tol = vec![0.0; rows];
+        refill(&mut self.normals, dense_rows * ld, 0.0);
+        refill(&mut self.rows_t, dense_rows * nv, 0.0);
+        refill(&mut self.inv_scale, dense_rows, 1.0);
+        refill(&mut self.normal_ready, dense_rows, false);
+        refill(&mut self.viol, rows, 0.0);
+        refill(&mut self.rhs, rows, 0.0);
+        refill(&mut self.scale, rows, 0.0);
+        refill(&mut self.tol, rows, 0.0);
         self.j_ready = false;
-        self.trial = Trial::new(nv);
-        self.in_set = vec![false; rows];
-        self.candidates = Vec::with_capacity(selection::CANDIDATES);
-        self.candidate_viol = Vec::with_capacity(selection::CANDIDATES);
-        self.deferred = vec![false; rows];
-        self.warm = Vec::with_capacity(nv);
+        self.trial.resize(nv);
+        refill(&mut self.in_set, rows, false);
+        self.candidates.clear();
+        self.candidates.reserve(selection::CANDIDATES);
+        self.candidate_viol.clear();
+        self.candidate_viol.reserve(selection::CANDIDATES);
+        refill(&mut self.deferred, rows, false);
+        self.warm.clear();
+        self.warm.reserve(nv);
         self.warm_generation = None;
         // Primal vectors have `ld` entries, the padding zero (see `ActiveSet::ld`).
-        self.z = vec![0.0; ld];
-        self.z0 = vec![0.0; ld];
-        self.g = vec![0.0; nv];
+        refill(&mut self.z, ld, 0.0);
+        refill(&mut self.z0, ld, 0.0);
+        refill(&mut self.g, nv, 0.0);
         self.z0_ready = false;
-        self.j_saved = vec![0.0; ld * nv];
-        self.step = vec![0.0; ld];
-        self.d = vec![0.0; nv];
-        self.rv = vec![0.0; nv];
+        refill(&mut self.j_saved, ld * nv, 0.0);
+        refill(&mut self.step, ld, 0.0);
+        refill(&mut self.d, nv, 0.0);
+        refill(&mut self.rv, nv, 0.0);
     }
 
     fn solve(&mut self, t: &Tableau, out: &mut Solution) {

@@ -30,6 +30,7 @@
 use super::factor::{Block, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
 use super::factor::{solve_upper, solve_upper_t, solve_upper_t_cols};
 use super::{DEPENDENT, DenseSolver};
+use crate::optimizer::storage::refill;
 
 /// When the warm start is tried: every cycle while it keeps succeeding; after
 /// two misses in a row only on retries, the first 16 cycles later, each failed
@@ -110,16 +111,16 @@ pub struct Trial {
 }
 
 impl Trial {
-    /// A trial workspace for `dim` variables (at most `dim` rows are tried).
-    pub fn new(dim: usize) -> Self {
-        Self {
-            rows: Vec::with_capacity(dim),
-            q: vec![0.0; dim * dim],
-            r: vec![0.0; dim * dim],
-            inv_diag: vec![0.0; dim],
-            u: vec![0.0; dim],
-            pending: false,
-        }
+    /// Sizes the trial workspace for `dim` variables (at most `dim` rows are
+    /// tried), reusing its storage.
+    pub fn resize(&mut self, dim: usize) {
+        self.rows.clear();
+        self.rows.reserve(dim);
+        refill(&mut self.q, dim * dim, 0.0);
+        refill(&mut self.r, dim * dim, 0.0);
+        refill(&mut self.inv_diag, dim, 0.0);
+        refill(&mut self.u, dim, 0.0);
+        self.pending = false;
     }
 
     /// `D = Q R_D` by Gram-Schmidt with a second pass per column, which keeps
