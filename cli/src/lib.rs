@@ -136,6 +136,9 @@ pub enum Command {
         /// Print one JSON array instead of a table.
         #[arg(long)]
         json: bool,
+        /// Print the README's Markdown table of the measured figures.
+        #[arg(long, conflicts_with = "json")]
+        markdown: bool,
         /// Instances per scenario.
         #[arg(long, default_value_t = 1000)]
         instances: usize,
@@ -193,6 +196,7 @@ pub fn main() -> ExitCode {
         } => bench_soak(cycles, json),
         Command::Bench {
             json,
+            markdown,
             instances,
             cycles,
             only,
@@ -220,6 +224,8 @@ pub fn main() -> ExitCode {
                         return ExitCode::from(2);
                     }
                 }
+            } else if markdown {
+                say!("{}", bench::markdown::table(&rows));
             } else {
                 say!("{}", bench::table(&rows).trim_end());
             }

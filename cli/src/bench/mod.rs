@@ -6,6 +6,7 @@
 //! [`vfc::alloc_counter`] over the timed cycles when the binary installs it.
 
 pub mod check;
+pub mod markdown;
 pub mod panda;
 pub mod rng;
 pub mod scenarios;

@@ -420,3 +420,38 @@ fn deeply_nested_values_are_a_syntax_error_not_a_crash() {
         );
     }
 }
+
+#[test]
+fn the_readme_bench_table_lists_the_suite_with_its_descriptions() {
+    use vfc_cli::bench::markdown::{HEADER, SCENARIOS};
+    let suite: Vec<String> = vfc_cli::bench::suite(2)
+        .iter()
+        .map(|w| w.name().to_string())
+        .chain(["check-1000".to_string()])
+        .collect();
+    let described: Vec<&str> = SCENARIOS.iter().map(|(n, _)| *n).collect();
+    assert_eq!(suite, described, "every scenario has a description, in order");
+
+    let readme = std::fs::read_to_string(Path::new(crate::ROOT).join("README.md")).unwrap();
+    let begin = "<!-- BEGIN bench: the output of `cargo run --release -- bench --markdown` -->\n";
+    let start = readme.find(begin).expect("README has the bench markers") + begin.len();
+    let end = start + readme[start..].find("\n<!-- END bench -->").unwrap();
+    let table = &readme[start..end];
+    assert!(table.starts_with(HEADER), "the header is `vfc bench --markdown`'s");
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(2)
+        .map(|l| l.trim_matches('|').split(" | ").map(str::trim).collect())
+        .collect();
+    assert_eq!(rows.len(), SCENARIOS.len(), "{table}");
+    for (row, (name, what)) in rows.iter().zip(SCENARIOS) {
+        assert_eq!(row.len(), 8, "{row:?}");
+        assert_eq!((row[0], row[1]), (format!("`{name}`").as_str(), *what));
+        for cell in &row[2..] {
+            assert!(
+                *cell == "-" || cell.parse::<f64>().is_ok(),
+                "`{cell}` in {name} is not a measured figure"
+            );
+        }
+    }
+}
