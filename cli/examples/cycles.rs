@@ -33,5 +33,8 @@ fn main() {
             optimal += usize::from(runner.cycle(i).optimal);
         }
     }
-    println!("{name}: {optimal} optimal of {}", passes * workload.instances());
+    println!(
+        "{name}: {optimal} optimal of {}",
+        passes * workload.instances()
+    );
 }

@@ -11,7 +11,10 @@ pub const SCENARIOS: &[(&str, &str)] = &[
         "cisst7",
         "the anchor's 7-joint problem: a 6-row task objective, 14 joint-step bounds and a plane",
     ),
-    ("cisst7-slack", "`cisst7` with the plane softened by one slack"),
+    (
+        "cisst7-slack",
+        "`cisst7` with the plane softened by one slack",
+    ),
     ("cisst7-eq", "`cisst7` with the equality `dq7 = 0`"),
     (
         "cisst7-traj",

@@ -430,14 +430,20 @@ fn the_readme_bench_table_lists_the_suite_with_its_descriptions() {
         .chain(["check-1000".to_string()])
         .collect();
     let described: Vec<&str> = SCENARIOS.iter().map(|(n, _)| *n).collect();
-    assert_eq!(suite, described, "every scenario has a description, in order");
+    assert_eq!(
+        suite, described,
+        "every scenario has a description, in order"
+    );
 
     let readme = std::fs::read_to_string(Path::new(crate::ROOT).join("README.md")).unwrap();
     let begin = "<!-- BEGIN bench: the output of `cargo run --release -- bench --markdown` -->\n";
     let start = readme.find(begin).expect("README has the bench markers") + begin.len();
     let end = start + readme[start..].find("\n<!-- END bench -->").unwrap();
     let table = &readme[start..end];
-    assert!(table.starts_with(HEADER), "the header is `vfc bench --markdown`'s");
+    assert!(
+        table.starts_with(HEADER),
+        "the header is `vfc bench --markdown`'s"
+    );
     let rows: Vec<Vec<&str>> = table
         .lines()
         .skip(2)

@@ -40,12 +40,19 @@ pub struct ActiveSet {
     /// Whether `dim` is large enough for the 256-bit kernels on this CPU (the
     /// whole solver follows this choice).
     pub wide: bool,
+    /// Whether `j` holds this solve's `L^{-T} = R^{-1}` updated for the members
+    /// (formed on first need; a warm trial may finish without it).
+    pub j_ready: bool,
+    /// Whether each row of the solver's numbering is a member.
+    pub in_set: Vec<bool>,
 }
 
 impl ActiveSet {
-    /// Sizes the set for `dim` variables, empty, with `J` and `R` zero and all
-    /// storage reserved (reusing what it had).
-    pub fn resize(&mut self, dim: usize) {
+    /// Sizes the set for `dim` variables and `rows` rows, empty, with `J` and
+    /// `R` zero and all storage reserved (reusing what it had).
+    pub fn resize(&mut self, dim: usize, rows: usize) {
+        self.j_ready = false;
+        refill(&mut self.in_set, rows, false);
         let wide = simd::worth(dim);
         let ld = lanes(dim, wide);
         (self.dim, self.ld, self.wide) = (dim, ld, wide);
@@ -238,7 +245,7 @@ mod tests {
         let dim = 40;
         for q in [1, 3, 19, 20, 21, 27, 40] {
             let mut set = ActiveSet::default();
-            set.resize(dim);
+            set.resize(dim, 0);
             for c in 0..q {
                 for r in 0..=c {
                     let v = ((r * 31 + c * 17) % 13) as f64 / 13.0 - 0.5;

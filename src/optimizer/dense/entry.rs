@@ -17,7 +17,7 @@ impl DenseSolver {
     ) -> Entry {
         self.ensure_factors();
         let (nv, ld) = (self.dims.variables(), self.active.ld);
-        let mut slack = self.normal_dot(k) - self.rhs[k];
+        let mut slack = self.normal_dot(k) - self.rows.rhs[k];
         let sign = if equality && slack > 0.0 { -1.0 } else { 1.0 };
         slack *= sign;
         let mut up = 0.0;
@@ -34,18 +34,29 @@ impl DenseSolver {
             if fresh {
                 self.load_d(k, sign);
                 // Primal step direction z = J_2 d_2 and its length along n_k.
-                full2 = dot_if(self.active.wide, &self.d, &self.d);
-                null2 = dot_if(self.active.wide, &self.d[q..], &self.d[q..]);
-                gemv_cols_set(&self.active.j, ld, q..nv, &self.d, &mut self.step);
+                full2 = dot_if(self.active.wide, &self.iterate.jn, &self.iterate.jn);
+                null2 = dot_if(
+                    self.active.wide,
+                    &self.iterate.jn[q..],
+                    &self.iterate.jn[q..],
+                );
+                gemv_cols_set(
+                    &self.active.j,
+                    ld,
+                    q..nv,
+                    &self.iterate.jn,
+                    &mut self.iterate.step,
+                );
                 fresh = false;
             }
-            self.active.solve_r(&self.d, &mut self.rv);
+            self.active
+                .solve_r(&self.iterate.jn, &mut self.iterate.r_inv_jn);
             // Partial (dual) step: the first inequality member whose multiplier hits 0.
             let mut t1 = f64::INFINITY;
             let mut leave = None;
             let me = self.me();
             let members = self.active.members.iter().zip(&self.active.u);
-            for (pos, ((&member, &u), &r)) in members.zip(&self.rv[..q]).enumerate() {
+            for (pos, ((&member, &u), &r)) in members.zip(&self.iterate.r_inv_jn[..q]).enumerate() {
                 // A select, not a branch: the sign of r is a coin flip per member,
                 // and the mispredicted branch cost 5% of a `large` solve.
                 let ratio =
@@ -67,47 +78,56 @@ impl DenseSolver {
                 // the size of the rounding in that combination is a degenerate vertex
                 // (more rows meet than there are variables), not a contradiction.
                 let terms: f64 = (0..q)
-                    .map(|pos| (self.rv[pos] * self.rhs[self.active.members[pos]]).abs())
+                    .map(|pos| {
+                        (self.iterate.r_inv_jn[pos] * self.rows.rhs[self.active.members[pos]]).abs()
+                    })
                     .sum::<f64>()
-                    + self.rhs[k].abs();
+                    + self.rows.rhs[k].abs();
                 if slack.abs() <= self.tolerance(k).max(DEGENERATE * (1.0 + terms)) {
-                    self.deferred[k] = true;
-                    self.any_deferred = true;
+                    self.pricing.deferred[k] = true;
+                    self.pricing.any_deferred = true;
                     return Entry::Redundant;
                 }
                 return Entry::Infeasible;
             }
             for pos in 0..q {
-                self.active.u[pos] -= t * self.rv[pos];
+                self.active.u[pos] -= t * self.iterate.r_inv_jn[pos];
             }
             up += t;
             if !dependent {
-                axpy_if(self.active.wide, t, &self.step, &mut self.z);
-                self.moved += t * dot_if(self.active.wide, &self.step, &self.step).sqrt();
+                axpy_if(self.active.wide, t, &self.iterate.step, &mut self.iterate.z);
+                self.pricing.moved +=
+                    t * dot_if(self.active.wide, &self.iterate.step, &self.iterate.step).sqrt();
                 slack += t * null2;
             }
             if t2 <= t1 {
-                self.active
-                    .add(k, sign, up, &mut self.d, &mut self.step, null2);
-                self.in_set[k] = true;
+                self.active.add(
+                    k,
+                    sign,
+                    up,
+                    &mut self.iterate.jn,
+                    &mut self.iterate.step,
+                    null2,
+                );
+                self.active.in_set[k] = true;
                 return Entry::Added;
             }
             let Some(pos) = leave else {
                 return Entry::Infeasible;
             };
-            self.in_set[self.active.members[pos]] = false;
-            self.active.drop_at(pos, &mut self.d);
+            self.active.in_set[self.active.members[pos]] = false;
+            self.active.drop_at(pos, &mut self.iterate.jn);
             // With fewer members the iterate may move; deferred rows count again.
             self.clear_deferred();
             // Column q - 1 of J joins the null space.
             let c = q - 1;
-            let dc = self.d[c];
+            let dc = self.iterate.jn[c];
             null2 += dc * dc;
             axpy_if(
                 self.active.wide,
                 dc,
                 &self.active.j[c * ld..(c + 1) * ld],
-                &mut self.step,
+                &mut self.iterate.step,
             );
         }
     }
@@ -118,9 +138,11 @@ impl DenseSolver {
         out.conflict.clear();
         out.conflict.push(self.row_of(k));
         let q = self.active.len();
-        let big = self.rv[..q].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let big = self.iterate.r_inv_jn[..q]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         for pos in 0..q {
-            if self.rv[pos].abs() > 1e-9 * big.max(1e-300) {
+            if self.iterate.r_inv_jn[pos].abs() > 1e-9 * big.max(1e-300) {
                 out.conflict.push(self.row_of(self.active.members[pos]));
             }
         }

@@ -4,6 +4,28 @@
 
 use super::simd;
 
+/// The objective's factorisation: `H = C'C + lambda I`, factorised as `H = R'R`
+/// by `load` at the start of every solve, and what follows from it. Valid for
+/// the whole solve once `load` has run; `z0` only when `z0_ready`.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Objective {
+    /// `H`, then in place its Cholesky factor `R` (upper triangle, `H = R'R`),
+    /// `N x N` row-major.
+    pub(super) chol: Vec<f64>,
+    /// Objective columns padded to a fixed length for the Gram products.
+    pub(super) pad: Vec<[f64; SHORT]>,
+    /// `1 / R[i][i]`.
+    pub(super) inv_diag: Vec<f64>,
+    /// `g = R^{-T} C'd`, the unconstrained minimiser in whitened variables
+    /// `w = R z` (the objective is `|R z - g|^2 / 2` plus a constant).
+    pub(super) g: Vec<f64>,
+    /// `z0 = R^{-1} g`, the unconstrained minimiser (`active.ld` entries, the
+    /// padding zero), formed on first need.
+    pub(super) z0: Vec<f64>,
+    /// Whether `z0` holds this solve's minimiser.
+    pub(super) z0_ready: bool,
+}
+
 /// Length of the short columns that [`gram_into`] pads.
 pub const SHORT: usize = 8;
 

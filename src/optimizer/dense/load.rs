@@ -6,49 +6,92 @@ use super::factor::{Block, cholesky, dot, gram_into, inverse_upper, solve_upper,
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
 
+/// The constraint rows in the solver's numbering ([`RowIndex`](super::RowIndex)):
+/// set by `load` at the start of every solve, valid for the whole solve.
+/// Normals are gathered per row on first use (`normal_ready`).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Rows {
+    /// Normals of the equality and inequality rows, normalised, one column of
+    /// `active.ld` entries each (the padding zero); row `k`'s is valid when
+    /// `normal_ready[k]`.
+    pub(super) normals: Vec<f64>,
+    /// Whether row `k`'s normal has been gathered in this solve.
+    pub(super) normal_ready: Vec<bool>,
+    /// The equality and inequality rows, not normalised, as a `rows x N`
+    /// column-major matrix, for the slacks `N'z` of a sweep.
+    pub(super) unscaled_t: Vec<f64>,
+    /// `1 / |n_k|` of every equality and inequality row (1 for a zero row).
+    pub(super) inv_norm: Vec<f64>,
+    /// Right-hand side `b_k` of every row in normalised `n_k'z >= b_k` form.
+    pub(super) rhs: Vec<f64>,
+    /// `|n_k|` of every row as written; 0 marks a row that can never bind.
+    pub(super) norm: Vec<f64>,
+    /// Feasibility tolerance of every row, `feasibility (1 + |b_k|)`.
+    pub(super) tol: Vec<f64>,
+}
+
 impl DenseSolver {
     /// Builds `H` and its factor, the whitened unconstrained minimum `g` and the
     /// normalised rows (`J` follows on demand, [`factor_j`](Self::factor_j)).
     /// Returns `false` if the Cholesky factorisation fails.
     pub(super) fn load(&mut self, t: &Tableau) -> bool {
         let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
-        self.h.fill(0.0);
+        self.objective.chol.fill(0.0);
         let (cx, cs) = (t.cx.as_slice(), t.cs.as_slice());
-        gram_into(&mut self.h, nv, 0, cx, (t.cx.nrows(), n), &mut self.pad);
-        gram_into(&mut self.h, nv, n, cs, (t.cs.nrows(), ns), &mut self.pad);
-        let trace: f64 = (0..nv).map(|i| self.h[i * nv + i]).sum();
+        gram_into(
+            &mut self.objective.chol,
+            nv,
+            0,
+            cx,
+            (t.cx.nrows(), n),
+            &mut self.objective.pad,
+        );
+        gram_into(
+            &mut self.objective.chol,
+            nv,
+            n,
+            cs,
+            (t.cs.nrows(), ns),
+            &mut self.objective.pad,
+        );
+        let trace: f64 = (0..nv).map(|i| self.objective.chol[i * nv + i]).sum();
         let lambda = damping_for_trace(trace, nv);
         for i in 0..nv {
-            self.h[i * nv + i] += lambda;
+            self.objective.chol[i * nv + i] += lambda;
         }
         // H = diag(Cx'Cx, Cs'Cs) + lambda I: joints and slacks factorise apart.
         for b in self.blocks() {
-            if !cholesky(&mut self.h, b, &mut self.inv_diag) {
+            if !cholesky(&mut self.objective.chol, b, &mut self.objective.inv_diag) {
                 return false;
             }
         }
-        self.j_ready = false;
+        self.active.j_ready = false;
 
         // The unconstrained minimiser is z0 = H^{-1} C'd = R^{-1} g with
         // g = R^{-T} C'd; C'd, and so g and z0, has no slack part. Only g is
         // formed here: a warm start that is accepted works on g alone.
         let (cx, d) = (t.cx.as_slice(), t.d.as_slice());
         let mc = t.cx.nrows();
-        self.g.fill(0.0);
+        self.objective.g.fill(0.0);
         for c in 0..n {
-            self.g[c] = dot(&cx[c * mc..(c + 1) * mc], d);
+            self.objective.g[c] = dot(&cx[c * mc..(c + 1) * mc], d);
         }
-        solve_upper_t(&self.h, self.blocks()[0], &self.inv_diag, &mut self.g);
-        self.z0_ready = false;
+        solve_upper_t(
+            &self.objective.chol,
+            self.blocks()[0],
+            &self.objective.inv_diag,
+            &mut self.objective.g,
+        );
+        self.objective.z0_ready = false;
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b,
         // copied variable by variable with their squared norms accumulated alongside
         // (in `viol`, free until the first sweep).
         let (me, md) = (self.me(), self.dense_rows());
         let mi = md - me;
-        self.viol[..md].fill(0.0);
+        self.pricing.slack[..md].fill(0.0);
         for c in 0..nv {
-            let col = &mut self.rows_t[c * md..(c + 1) * md];
+            let col = &mut self.rows.unscaled_t[c * md..(c + 1) * md];
             let (eq, ineq) = col.split_at_mut(me);
             let (src_e, src_i) = if c < n {
                 (
@@ -62,7 +105,7 @@ impl DenseSolver {
                     &t.as_.as_slice()[c * mi..(c + 1) * mi],
                 )
             };
-            let (norm_e, norm_i) = self.viol[..md].split_at_mut(me);
+            let (norm_e, norm_i) = self.pricing.slack[..md].split_at_mut(me);
             for ((v, s), acc) in eq.iter_mut().zip(src_e).zip(norm_e) {
                 *v = *s;
                 *acc += s * s;
@@ -75,26 +118,26 @@ impl DenseSolver {
         let rhs_e = t.f.as_slice().iter();
         let rhs_i = t.b.as_slice().iter().map(|b| -b);
         for (k, rhs) in rhs_e.copied().chain(rhs_i).enumerate() {
-            let norm = self.viol[k].sqrt();
-            self.scale[k] = norm;
+            let norm = self.pricing.slack[k].sqrt();
+            self.rows.norm[k] = norm;
             // Zero rows keep their raw right-hand side; `solve` decides on them.
             let inv = if norm > 0.0 { 1.0 / norm } else { 1.0 };
-            self.inv_scale[k] = inv;
-            self.rhs[k] = rhs * inv;
+            self.rows.inv_norm[k] = inv;
+            self.rows.rhs[k] = rhs * inv;
         }
         // `rows_t` stays unscaled: the sweep scales its `md` sums instead of
         // `md x N` entries here. Contiguous, normalised copies of single rows
         // are made on first use (`normal`).
-        self.normal_ready.fill(false);
+        self.rows.normal_ready.fill(false);
         for j in 0..ns {
             let (lo, up) = (t.ls[j], t.us[j]);
-            self.rhs[md + j] = lo;
-            self.scale[md + j] = if lo.is_finite() { 1.0 } else { 0.0 };
-            self.rhs[md + ns + j] = -up;
-            self.scale[md + ns + j] = if up.is_finite() { 1.0 } else { 0.0 };
+            self.rows.rhs[md + j] = lo;
+            self.rows.norm[md + j] = if lo.is_finite() { 1.0 } else { 0.0 };
+            self.rows.rhs[md + ns + j] = -up;
+            self.rows.norm[md + ns + j] = if up.is_finite() { 1.0 } else { 0.0 };
         }
         let eps = self.settings.feasibility;
-        for (tol, rhs) in self.tol.iter_mut().zip(&self.rhs) {
+        for (tol, rhs) in self.rows.tol.iter_mut().zip(&self.rows.rhs) {
             *tol = eps * (1.0 + rhs.abs());
         }
         true
@@ -103,15 +146,20 @@ impl DenseSolver {
     /// Makes `z0 = R^{-1} g` current and starts the iterate there.
     pub(super) fn start_at_minimum(&mut self) {
         self.ensure_z0();
-        self.z.copy_from_slice(&self.z0);
+        self.iterate.z.copy_from_slice(&self.objective.z0);
     }
 
     /// Forms the unconstrained minimiser `z0 = R^{-1} g` once per solve.
     pub(super) fn ensure_z0(&mut self) {
-        if !self.z0_ready {
-            self.z0[..self.g.len()].copy_from_slice(&self.g);
-            solve_upper(&self.h, self.blocks()[0], &self.inv_diag, &mut self.z0);
-            self.z0_ready = true;
+        if !self.objective.z0_ready {
+            self.objective.z0[..self.objective.g.len()].copy_from_slice(&self.objective.g);
+            solve_upper(
+                &self.objective.chol,
+                self.blocks()[0],
+                &self.objective.inv_diag,
+                &mut self.objective.z0,
+            );
+            self.objective.z0_ready = true;
         }
     }
 
@@ -125,19 +173,19 @@ impl DenseSolver {
     /// through the factor updates: a warm start that proves optimal at once never
     /// needs it (see `warm.rs`).
     pub(super) fn factor_j(&mut self) {
-        if self.j_ready {
+        if self.active.j_ready {
             return;
         }
         self.active.j.fill(0.0);
         for b in self.blocks() {
             inverse_upper(
-                &self.h,
+                &self.objective.chol,
                 b,
-                &self.inv_diag,
+                &self.objective.inv_diag,
                 &mut self.active.j,
                 self.active.ld,
             );
         }
-        self.j_ready = true;
+        self.active.j_ready = true;
     }
 }

@@ -18,6 +18,19 @@
 //! or with a Farkas certificate: a violated row that is a non-negative combination
 //! of active rows, which are then the conflicting rows.
 //!
+//! Every constraint has one index in the solver's numbering ([`RowIndex`]):
+//!
+//! ```text
+//! 0 .. me            equality rows      Ex x + Es s = f   (entered from either side)
+//! me .. md           inequality rows    Ax x + As s <= b   (md = me + mi)
+//! md .. md + ns      slack lower bounds s_j >= Ls_j
+//! md + ns .. rows    slack upper bounds s_j <= Us_j        (rows = md + 2 ns)
+//! ```
+//!
+//! The first `md` are the dense rows, with normals; the slack bounds are unit
+//! rows and cost no product. [`DenseSolver`]'s `row_of` maps an index back to
+//! the tableau's [`Row`].
+//!
 //! Equalities enter first and never leave. When the tableau's structure is that of
 //! the previous solve, the previous optimal working set is entered in one step
 //! (see `warm.rs`) and kept when it is dual feasible; while such warm starts keep
@@ -36,8 +49,10 @@ use super::status::{Infeasibility, Multipliers, Row, Solution, Status};
 use super::storage::refill;
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
-use factor::{dot_if, gemv_t};
-use warm::{Retry, Trial, Warm};
+use factor::{Objective, dot_if, gemv_t};
+use load::Rows;
+use selection::Pricing;
+use warm::{Warm, WarmStart};
 
 /// Options of the dense backend. Start from [`DenseSettings::default`] and
 /// change what you need with the `with_` methods; more options may be added.
@@ -101,70 +116,45 @@ const DEPENDENT: f64 = 1e-10;
 /// active ones (see `enter`).
 const DEGENERATE: f64 = 1e-9;
 
-/// The dense dual active-set backend.
+/// A constraint's index in the solver's numbering (see the module docs):
+/// equalities, then inequalities, then slack lower and upper bounds.
+pub(super) type RowIndex = usize;
+
+/// The dense dual active-set backend. Its state falls into a few parts, each
+/// documented with when its contents are valid; all are sized by `resize` for
+/// the tableau's dimensions and reuse their memory after that.
 #[derive(Debug, Clone, Default)]
 pub struct DenseSolver {
     settings: DenseSettings,
     dims: Dims,
-    /// `H` then, in place, its Cholesky factor `R` (`H = R'R`, `L = R'`).
-    h: Vec<f64>,
-    /// Objective columns padded to a fixed length for the Gram products.
-    pad: Vec<[f64; factor::SHORT]>,
-    /// `1 / R[i][i]` of the Cholesky factor `H = R'R`.
-    inv_diag: Vec<f64>,
-    /// Normals of the equality and inequality rows, normalised, one column of
-    /// `active.ld` entries each (the padding zero); filled per row on first use
-    /// in a solve (`normal_ready`).
-    normals: Vec<f64>,
-    normal_ready: Vec<bool>,
-    /// The same rows, not yet normalised, as a `rows x N` column-major matrix,
-    /// for violations `N'z`.
-    rows_t: Vec<f64>,
-    /// `1 / |n_k|` of every dense row (1 for a zero row).
-    inv_scale: Vec<f64>,
-    /// Slack `n_k'z - b_k` of every row at the last sweep, and the distance `z`
-    /// has travelled since. Since `|n_k| = 1`, a row's slack has changed by at
-    /// most `moved`, so a row with `slack + moved < 0` is violated for certain
-    /// and may enter without a sweep.
-    viol: Vec<f64>,
-    moved: f64,
-    /// The most violated open rows at the last sweep, most violated first, and
-    /// their slacks then.
-    candidates: Vec<usize>,
-    candidate_viol: Vec<f64>,
-    /// Whether some row is deferred (so that clearing is needed).
-    any_deferred: bool,
-    /// Right-hand side of every constraint in normalised `>=` form.
-    rhs: Vec<f64>,
-    /// Row norm of every constraint; 0 marks a row that can never bind.
-    scale: Vec<f64>,
-    /// Feasibility tolerance of every constraint, `feasibility (1 + |b_k|)`.
-    tol: Vec<f64>,
+    /// The objective's factor and unconstrained minimiser (`factor.rs`).
+    objective: Objective,
+    /// The constraint rows in normalised `>=` form (`load.rs`).
+    rows: Rows,
+    /// Which violated row enters next (`selection.rs`).
+    pricing: Pricing,
+    /// The working set and its factors (`active_set.rs`).
     active: ActiveSet,
-    /// Whether `active.j` holds this solve's `L^{-T}` (formed on first need).
-    j_ready: bool,
-    trial: Trial,
-    in_set: Vec<bool>,
-    /// Rows met to rounding at a degenerate vertex, skipped until the next drop.
-    deferred: Vec<bool>,
-    warm: Vec<usize>,
-    warm_generation: Option<u64>,
-    /// When the warm start is tried.
-    retry: Retry,
-    /// `g = R^{-T} C'd`, the unconstrained minimiser in whitened variables
-    /// `R z` (the objective is `|R z - g|^2 / 2` plus a constant).
-    g: Vec<f64>,
-    /// Whether `z0` holds this solve's `R^{-1} g` (formed on first need).
-    z0_ready: bool,
-    /// The iterate `z`, the unconstrained minimiser `z0`, the step (these three
-    /// with `active.ld` entries, the padding zero), `J' n`, `R^{-1} J_1' n`,
-    /// and `J` as it was before a warm start was tried.
+    /// What the warm start keeps between solves (`warm.rs`).
+    warm: WarmStart,
+    /// The iterate and the vectors of one step.
+    iterate: Iterate,
+}
+
+/// The iterate and one step's vectors. `z` is valid from the start of a solve
+/// (the unconstrained minimiser, then each step's result); the others are
+/// scratch, valid within one entry or drop. `z` and `step` have `active.ld`
+/// entries, the padding zero.
+#[derive(Debug, Clone, Default)]
+struct Iterate {
+    /// The iterate `z = (x, s)`.
     z: Vec<f64>,
-    z0: Vec<f64>,
-    j_saved: Vec<f64>,
+    /// The primal step `J_2 J_2' n` of the entering row.
     step: Vec<f64>,
-    d: Vec<f64>,
-    rv: Vec<f64>,
+    /// `J' n` of the entering row.
+    jn: Vec<f64>,
+    /// `R^{-1} J_1' n`: the dual step of the working set's members.
+    r_inv_jn: Vec<f64>,
 }
 
 /// How one constraint's entry into the working set ended.
@@ -214,23 +204,23 @@ impl DenseSolver {
         if k >= md {
             return &[];
         }
-        if !self.normal_ready[k] {
+        if !self.rows.normal_ready[k] {
             // Entries nv..ld are padding and stay zero.
-            let col = &mut self.normals[k * ld..k * ld + nv];
-            let inv = self.inv_scale[k];
+            let col = &mut self.rows.normals[k * ld..k * ld + nv];
+            let inv = self.rows.inv_norm[k];
             for (c, v) in col.iter_mut().enumerate() {
-                *v = self.rows_t[c * md + k] * inv;
+                *v = self.rows.unscaled_t[c * md + k] * inv;
             }
-            self.normal_ready[k] = true;
+            self.rows.normal_ready[k] = true;
         }
-        &self.normals[k * ld..(k + 1) * ld]
+        &self.rows.normals[k * ld..(k + 1) * ld]
     }
 
     /// `n_k' z` at the current iterate for constraint `k` (before any equality
     /// sign flip).
     fn normal_dot(&mut self, k: usize) -> f64 {
         self.normal(k);
-        self.normal_dot_at(k, &self.z)
+        self.normal_dot_at(k, &self.iterate.z)
     }
 
     /// `n_k' v`; a dense row's normal must have been gathered (`normal`).
@@ -242,7 +232,11 @@ impl DenseSolver {
             self.active.ld,
         );
         if k < md {
-            dot_if(self.active.wide, &self.normals[k * ld..(k + 1) * ld], v)
+            dot_if(
+                self.active.wide,
+                &self.rows.normals[k * ld..(k + 1) * ld],
+                v,
+            )
         } else if k < md + ns {
             v[n + k - md]
         } else {
@@ -261,10 +255,10 @@ impl DenseSolver {
         );
         if k < md {
             self.normal(k);
-            let nk = &self.normals[k * ld..(k + 1) * ld];
-            gemv_t(&self.active.j, ld, nv, nk, &mut self.d);
+            let nk = &self.rows.normals[k * ld..(k + 1) * ld];
+            gemv_t(&self.active.j, ld, nv, nk, &mut self.iterate.jn);
             if sign < 0.0 {
-                self.d.iter_mut().for_each(|v| *v = -*v);
+                self.iterate.jn.iter_mut().for_each(|v| *v = -*v);
             }
         } else {
             let (var, s) = if k < md + ns {
@@ -273,33 +267,33 @@ impl DenseSolver {
                 (n + k - md - ns, -sign)
             };
             let j = &self.active.j;
-            for (c, dc) in self.d.iter_mut().enumerate() {
+            for (c, dc) in self.iterate.jn.iter_mut().enumerate() {
                 *dc = s * j[c * ld + var];
             }
         }
     }
 
     fn tolerance(&self, k: usize) -> f64 {
-        self.tol[k]
+        self.rows.tol[k]
     }
 
     fn finish_optimal(&mut self, t: &Tableau, iterations: usize, out: &mut Solution) {
         let (n, me) = (self.dims.n, self.me());
         out.status = Status::Optimal;
         out.iterations = iterations;
-        out.x.as_mut_slice().copy_from_slice(&self.z[..n]);
+        out.x.as_mut_slice().copy_from_slice(&self.iterate.z[..n]);
         out.s
             .as_mut_slice()
-            .copy_from_slice(&self.z[n..self.dims.variables()]);
+            .copy_from_slice(&self.iterate.z[n..self.dims.variables()]);
         let m = &mut out.multipliers;
         m.inequality.fill(0.0);
         m.equality.fill(0.0);
         m.slack_lower.fill(0.0);
         m.slack_upper.fill(0.0);
-        if self.trial.pending {
+        if self.warm.trial.pending {
             // The trial's rows are all inequalities or slack bounds, entered as is.
-            self.trial.pending = false;
-            for (k, u) in self.trial.members() {
+            self.warm.trial.pending = false;
+            for (k, u) in self.warm.trial.members() {
                 self.record_multiplier(k, u, 1.0, m);
             }
         } else {
@@ -311,11 +305,12 @@ impl DenseSolver {
                 );
                 self.record_multiplier(k, u, sign, m);
             }
-            self.warm.clear();
+            self.warm.rows.clear();
             self.warm
+                .rows
                 .extend(self.active.members.iter().copied().filter(|&k| k >= me));
         }
-        self.warm_generation = Some(t.generation());
+        self.warm.generation = Some(t.generation());
     }
 
     /// Writes the multiplier `u` of member `k` (entered with `sign`), converted
@@ -324,9 +319,9 @@ impl DenseSolver {
         let (md, ns, me) = (self.dense_rows(), self.dims.ns(), self.me());
         let w = 2.0 * u;
         if k < me {
-            m.equality[k] = -sign * w / self.scale[k];
+            m.equality[k] = -sign * w / self.rows.norm[k];
         } else if k < md {
-            m.inequality[k - me] = w / self.scale[k];
+            m.inequality[k - me] = w / self.rows.norm[k];
         } else if k < md + ns {
             m.slack_lower[k - md] = w;
         } else {
@@ -341,45 +336,43 @@ impl Backend for DenseSolver {
     }
 
     fn resize(&mut self, dims: Dims) {
-        if dims == self.dims && !self.h.is_empty() {
+        if dims == self.dims && !self.objective.chol.is_empty() {
             return;
         }
         self.dims = dims;
         let nv = dims.variables();
         let (rows, dense_rows) = (self.rows(), self.dense_rows());
-        refill(&mut self.h, nv * nv, 0.0);
-        refill(&mut self.pad, nv, [0.0; factor::SHORT]);
-        refill(&mut self.inv_diag, nv, 0.0);
-        self.active.resize(nv);
+        refill(&mut self.objective.chol, nv * nv, 0.0);
+        refill(&mut self.objective.pad, nv, [0.0; factor::SHORT]);
+        refill(&mut self.objective.inv_diag, nv, 0.0);
+        self.active.resize(nv, rows);
         let ld = self.active.ld;
-        refill(&mut self.normals, dense_rows * ld, 0.0);
-        refill(&mut self.rows_t, dense_rows * nv, 0.0);
-        refill(&mut self.inv_scale, dense_rows, 1.0);
-        refill(&mut self.normal_ready, dense_rows, false);
-        refill(&mut self.viol, rows, 0.0);
-        refill(&mut self.rhs, rows, 0.0);
-        refill(&mut self.scale, rows, 0.0);
-        refill(&mut self.tol, rows, 0.0);
-        self.j_ready = false;
-        self.trial.resize(nv);
-        refill(&mut self.in_set, rows, false);
-        self.candidates.clear();
-        self.candidates.reserve(selection::CANDIDATES);
-        self.candidate_viol.clear();
-        self.candidate_viol.reserve(selection::CANDIDATES);
-        refill(&mut self.deferred, rows, false);
-        self.warm.clear();
-        self.warm.reserve(nv);
-        self.warm_generation = None;
+        refill(&mut self.rows.normals, dense_rows * ld, 0.0);
+        refill(&mut self.rows.unscaled_t, dense_rows * nv, 0.0);
+        refill(&mut self.rows.inv_norm, dense_rows, 1.0);
+        refill(&mut self.rows.normal_ready, dense_rows, false);
+        refill(&mut self.pricing.slack, rows, 0.0);
+        refill(&mut self.rows.rhs, rows, 0.0);
+        refill(&mut self.rows.norm, rows, 0.0);
+        refill(&mut self.rows.tol, rows, 0.0);
+        self.warm.trial.resize(nv);
+        self.pricing.candidates.clear();
+        self.pricing.candidates.reserve(selection::CANDIDATES);
+        self.pricing.candidate_slack.clear();
+        self.pricing.candidate_slack.reserve(selection::CANDIDATES);
+        refill(&mut self.pricing.deferred, rows, false);
+        self.warm.rows.clear();
+        self.warm.rows.reserve(nv);
+        self.warm.generation = None;
         // Primal vectors have `ld` entries, the padding zero (see `ActiveSet::ld`).
-        refill(&mut self.z, ld, 0.0);
-        refill(&mut self.z0, ld, 0.0);
-        refill(&mut self.g, nv, 0.0);
-        self.z0_ready = false;
-        refill(&mut self.j_saved, ld * nv, 0.0);
-        refill(&mut self.step, ld, 0.0);
-        refill(&mut self.d, nv, 0.0);
-        refill(&mut self.rv, nv, 0.0);
+        refill(&mut self.iterate.z, ld, 0.0);
+        refill(&mut self.objective.z0, ld, 0.0);
+        refill(&mut self.objective.g, nv, 0.0);
+        self.objective.z0_ready = false;
+        refill(&mut self.warm.j_saved, ld * nv, 0.0);
+        refill(&mut self.iterate.step, ld, 0.0);
+        refill(&mut self.iterate.jn, nv, 0.0);
+        refill(&mut self.iterate.r_inv_jn, nv, 0.0);
     }
 
     fn solve(&mut self, t: &Tableau, out: &mut Solution) {
@@ -390,8 +383,8 @@ impl Backend for DenseSolver {
             return;
         }
         self.active.clear();
-        self.trial.pending = false;
-        self.in_set.fill(false);
+        self.warm.trial.pending = false;
+        self.active.in_set.fill(false);
         self.clear_deferred();
         let cap = self
             .settings
@@ -401,11 +394,11 @@ impl Backend for DenseSolver {
 
         // Rows with a zero normal bind nothing, or contradict themselves.
         for k in 0..self.dense_rows() {
-            if self.scale[k] == 0.0 {
+            if self.rows.norm[k] == 0.0 {
                 let miss = if k < self.me() {
-                    self.rhs[k].abs()
+                    self.rows.rhs[k].abs()
                 } else {
-                    self.rhs[k]
+                    self.rows.rhs[k]
                 };
                 if miss > self.settings.feasibility {
                     let row = self.row_of(k);
@@ -416,13 +409,13 @@ impl Backend for DenseSolver {
             }
         }
 
-        let warm = self.settings.warm_start && self.warm_generation == Some(t.generation());
+        let warm = self.settings.warm_start && self.warm.generation == Some(t.generation());
         // Random, unrelated cycles rarely share a working set; after two misses in
         // a row the direct warm start is only retried now and then (`Retry`).
         // Offering the old rows first to `pick` also stops then: on unrelated
         // cycles they are poor choices that must be dropped again (measured: 20%
         // more working-set changes on `medium`, 10% on `large`).
-        let due = self.retry.due();
+        let due = self.warm.retry.due();
         let try_warm = warm && due;
         // Without equalities the previous working set is tried first, as a
         // trial; when it is accepted the iterate never starts at z0.
@@ -434,7 +427,7 @@ impl Backend for DenseSolver {
         if !matches!(outcome, Warm::Entered(_)) {
             self.start_at_minimum();
             for k in 0..self.me() {
-                if self.scale[k] == 0.0 {
+                if self.rows.norm[k] == 0.0 {
                     continue;
                 }
                 match self.enter(k, true, &mut iterations, cap) {
@@ -451,9 +444,9 @@ impl Backend for DenseSolver {
             if let Warm::Entered(entered) = outcome {
                 iterations += entered;
             }
-            self.retry.record(matches!(outcome, Warm::Entered(_)));
+            self.warm.retry.record(matches!(outcome, Warm::Entered(_)));
         }
-        let offer = warm && self.retry.succeeding();
+        let offer = warm && self.warm.retry.succeeding();
         self.all_slacks();
         let mut polished = false;
         loop {
@@ -464,17 +457,17 @@ impl Backend for DenseSolver {
                     Entry::Capped => return self.fail_capped(iterations, out),
                 }
             }
-            if polished || !self.any_deferred {
+            if polished || !self.pricing.any_deferred {
                 break;
             }
             // Rows were set aside at a degenerate vertex as met to rounding. The
             // iterate, grown by many steps, is recomputed once from the working
             // set; rows it still misses then enter as usual.
             self.working_set_minimiser();
-            self.z.copy_from_slice(&self.step);
+            self.iterate.z.copy_from_slice(&self.iterate.step);
             let me = self.me();
             for pos in 0..self.active.len() {
-                let u = self.rv[pos];
+                let u = self.iterate.r_inv_jn[pos];
                 self.active.u[pos] = if self.active.members[pos] < me {
                     u
                 } else {
@@ -491,9 +484,9 @@ impl Backend for DenseSolver {
 
 impl DenseSolver {
     fn clear_deferred(&mut self) {
-        if self.any_deferred {
-            self.deferred.fill(false);
-            self.any_deferred = false;
+        if self.pricing.any_deferred {
+            self.pricing.deferred.fill(false);
+            self.pricing.any_deferred = false;
         }
     }
 
@@ -502,12 +495,12 @@ impl DenseSolver {
         let kind = Infeasibility::of_rows(&out.conflict);
         out.hold_still(Status::Infeasible(kind));
         out.iterations = iterations;
-        self.warm_generation = None;
+        self.warm.generation = None;
     }
 
     fn fail_capped(&mut self, iterations: usize, out: &mut Solution) {
         out.hold_still(Status::IterationLimit);
         out.iterations = iterations;
-        self.warm_generation = None;
+        self.warm.generation = None;
     }
 }

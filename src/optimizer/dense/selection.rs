@@ -20,7 +20,29 @@
 //! multiply-adds per sweep it measured slower, so it is off there.
 
 use super::DenseSolver;
+use super::RowIndex;
 use super::factor::gemv_cols;
+
+/// What the choice of the next row knows. `slack` is valid at the last sweep,
+/// and `moved` says how far `z` has gone since; the candidates are that
+/// sweep's. Reset at the start of every solve.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Pricing {
+    /// Slack `n_k'z - b_k` of every row at the last sweep (negative: violated).
+    pub(super) slack: Vec<f64>,
+    /// Distance `|dz|` travelled since the last sweep. Since `|n_k| = 1`, a
+    /// row's slack has changed by at most `moved`, so a row with
+    /// `slack + moved < 0` is violated for certain and may enter without a sweep.
+    pub(super) moved: f64,
+    /// The most violated open rows at the last sweep, most violated first.
+    pub(super) candidates: Vec<RowIndex>,
+    /// Their slacks then.
+    pub(super) candidate_slack: Vec<f64>,
+    /// Rows met to rounding at a degenerate vertex, skipped until the next drop.
+    pub(super) deferred: Vec<bool>,
+    /// Whether some row is deferred (so that clearing is needed).
+    pub(super) any_deferred: bool,
+}
 
 /// How many of a sweep's most violated rows are kept as candidates.
 pub(super) const CANDIDATES: usize = 8;
@@ -33,18 +55,18 @@ impl DenseSolver {
     /// Slacks `n_k'z - b_k` of every row at the current iterate, in one sweep.
     pub(super) fn all_slacks(&mut self) {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
-        let v = &mut self.viol[..md];
+        let v = &mut self.pricing.slack[..md];
         v.fill(0.0);
-        gemv_cols(&self.rows_t, md, 0..nv, &self.z, v);
-        let scaled = self.inv_scale.iter().zip(&self.rhs[..md]);
+        gemv_cols(&self.rows.unscaled_t, md, 0..nv, &self.iterate.z, v);
+        let scaled = self.rows.inv_norm.iter().zip(&self.rows.rhs[..md]);
         v.iter_mut()
             .zip(scaled)
             .for_each(|(v, (s, b))| *v = *v * s - b);
         for k in md..self.rows() {
-            self.viol[k] = self.normal_dot(k) - self.rhs[k];
+            self.pricing.slack[k] = self.normal_dot(k) - self.rows.rhs[k];
         }
-        self.moved = 0.0;
-        self.candidates.clear();
+        self.pricing.moved = 0.0;
+        self.pricing.candidates.clear();
     }
 
     /// The constraint to add next: a candidate or a certainly violated row while
@@ -52,7 +74,7 @@ impl DenseSolver {
     /// the most violated row. `None` means that no row is violated.
     pub(super) fn pick(&mut self, warm: bool) -> Option<usize> {
         let pricing = self.dense_rows() * self.dims.variables() >= PRICING_MIN;
-        if self.moved != 0.0 {
+        if self.pricing.moved != 0.0 {
             if pricing {
                 if let Some(k) = self.pick_candidate() {
                     return Some(k);
@@ -68,7 +90,8 @@ impl DenseSolver {
         // The candidates come out of the same scan as the most violated row,
         // which heads them.
         self.collect_candidates();
-        self.warm_offer(warm).or(self.candidates.first().copied())
+        self.warm_offer(warm)
+            .or(self.pricing.candidates.first().copied())
     }
 
     /// The most violated of the rows that were most violated at the last sweep,
@@ -76,14 +99,14 @@ impl DenseSolver {
     fn pick_candidate(&mut self) -> Option<usize> {
         let mut best = None;
         let mut worst = 0.0;
-        for i in 0..self.candidates.len() {
-            let k = self.candidates[i];
+        for i in 0..self.pricing.candidates.len() {
+            let k = self.pricing.candidates[i];
             if !self.open(k) {
                 continue;
             }
-            let v = self.normal_dot(k) - self.rhs[k];
-            self.viol[k] = v;
-            if v < -self.tol[k] && v < worst {
+            let v = self.normal_dot(k) - self.rows.rhs[k];
+            self.pricing.slack[k] = v;
+            if v < -self.rows.tol[k] && v < worst {
                 worst = v;
                 best = Some(k);
             }
@@ -94,24 +117,24 @@ impl DenseSolver {
     /// Keeps the `CANDIDATES` most violated open rows of a fresh sweep.
     fn collect_candidates(&mut self) {
         let (lo, hi) = (self.me(), self.rows());
-        self.candidates.clear();
-        self.candidate_viol.clear();
+        self.pricing.candidates.clear();
+        self.pricing.candidate_slack.clear();
         for k in lo..hi {
-            let v = self.viol[k];
-            if v >= -self.tol[k] || !self.open(k) {
+            let v = self.pricing.slack[k];
+            if v >= -self.rows.tol[k] || !self.open(k) {
                 continue;
             }
-            let full = self.candidates.len() == CANDIDATES;
-            if full && v >= self.candidate_viol[CANDIDATES - 1] {
+            let full = self.pricing.candidates.len() == CANDIDATES;
+            if full && v >= self.pricing.candidate_slack[CANDIDATES - 1] {
                 continue;
             }
-            let at = self.candidate_viol.partition_point(|&w| w <= v);
+            let at = self.pricing.candidate_slack.partition_point(|&w| w <= v);
             if full {
-                self.candidates.pop();
-                self.candidate_viol.pop();
+                self.pricing.candidates.pop();
+                self.pricing.candidate_slack.pop();
             }
-            self.candidates.insert(at, k);
-            self.candidate_viol.insert(at, v);
+            self.pricing.candidates.insert(at, k);
+            self.pricing.candidate_slack.insert(at, v);
         }
     }
 
@@ -120,7 +143,7 @@ impl DenseSolver {
     /// `-tol`. The one with the most negative such bound is taken; `None` when no
     /// row is certainly violated and the slacks must be refreshed.
     pub(super) fn pick_certain(&self) -> Option<usize> {
-        self.most_violated(self.moved)
+        self.most_violated(self.pricing.moved)
     }
 
     /// The open inequality with the most negative `slack + drift` below `-tol`.
@@ -128,7 +151,9 @@ impl DenseSolver {
         let (lo, hi) = (self.me(), self.rows());
         let mut best = None;
         let mut worst = 0.0;
-        let rows = self.viol[lo..hi].iter().zip(&self.tol[lo..hi]);
+        let rows = self.pricing.slack[lo..hi]
+            .iter()
+            .zip(&self.rows.tol[lo..hi]);
         for (i, (&v, &tol)) in rows.enumerate() {
             let bound = v + drift;
             // The cheap test first: most rows are not violated at all.
@@ -142,7 +167,7 @@ impl DenseSolver {
 
     /// Whether row `k` may enter: not in the working set, not deferred, not void.
     fn open(&self, k: usize) -> bool {
-        !self.in_set[k] && !self.deferred[k] && self.scale[k] != 0.0
+        !self.active.in_set[k] && !self.pricing.deferred[k] && self.rows.norm[k] != 0.0
     }
 
     /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
@@ -156,8 +181,9 @@ impl DenseSolver {
             return None;
         }
         self.warm
+            .rows
             .iter()
             .copied()
-            .find(|&k| self.viol[k] < -self.tol[k] && self.open(k))
+            .find(|&k| self.pricing.slack[k] < -self.rows.tol[k] && self.open(k))
     }
 }

@@ -27,10 +27,28 @@
 //!   and no sweeps between them, then `z = z0 + J_1 y` with `R' y = b_A - N_A' z0`
 //!   and `u = R^{-1} y`.
 
+use super::RowIndex;
 use super::factor::{Block, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
 use super::factor::{solve_upper, solve_upper_t, solve_upper_t_cols};
 use super::{DEPENDENT, DenseSolver};
 use crate::optimizer::storage::refill;
+
+/// What the warm start keeps from one solve to the next: the last optimal
+/// working set (valid while the tableau's structure, `generation`, is the
+/// same), when to try it again, and the scratch of a trial.
+#[derive(Debug, Clone, Default)]
+pub(super) struct WarmStart {
+    /// The last optimal working set's rows, in factor order.
+    pub(super) rows: Vec<RowIndex>,
+    /// The tableau structure (`Tableau::generation`) they belong to.
+    pub(super) generation: Option<u64>,
+    /// When the warm start is tried.
+    pub(super) retry: Retry,
+    /// The trial's workspace (whitened rows, `R_D`, multipliers).
+    pub(super) trial: Trial,
+    /// `J` as it was before a warm start was tried, to restore on failure.
+    pub(super) j_saved: Vec<f64>,
+}
 
 /// When the warm start is tried: every cycle while it keeps succeeding; after
 /// two misses in a row only on retries, the first 16 cycles later, each failed
@@ -168,24 +186,24 @@ impl DenseSolver {
     pub(super) fn trial(&mut self) -> Warm {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
         let [joints, slacks] = self.blocks();
-        self.trial.rows.clear();
-        for i in 0..self.warm.len() {
-            let k = self.warm[i];
-            if self.scale[k] != 0.0 {
-                self.trial.rows.push(k);
+        self.warm.trial.rows.clear();
+        for i in 0..self.warm.rows.len() {
+            let k = self.warm.rows[i];
+            if self.rows.norm[k] != 0.0 {
+                self.warm.trial.rows.push(k);
             }
         }
-        let p = self.trial.rows.len();
+        let p = self.warm.trial.rows.len();
         if p == 0 {
             return Warm::Undecided;
         }
         let (n, ns) = (self.dims.n, self.dims.ns());
-        for (i, &k) in self.trial.rows.iter().enumerate() {
-            let col = &mut self.trial.q[i * nv..(i + 1) * nv];
+        for (i, &k) in self.warm.trial.rows.iter().enumerate() {
+            let col = &mut self.warm.trial.q[i * nv..(i + 1) * nv];
             if k < md {
-                let inv = self.inv_scale[k];
+                let inv = self.rows.inv_norm[k];
                 for (c, v) in col.iter_mut().enumerate() {
-                    *v = self.rows_t[c * md + k] * inv;
+                    *v = self.rows.unscaled_t[c * md + k] * inv;
                 }
             } else {
                 // A slack bound's normal is +-e_j, within the slack block.
@@ -197,16 +215,22 @@ impl DenseSolver {
                 }
             }
         }
-        let normals = &mut self.trial.q[..p * nv];
+        let normals = &mut self.warm.trial.q[..p * nv];
         for b in [joints, slacks] {
-            solve_upper_t_cols(&self.h, b, &self.inv_diag, normals, nv);
+            solve_upper_t_cols(
+                &self.objective.chol,
+                b,
+                &self.objective.inv_diag,
+                normals,
+                nv,
+            );
         }
-        for (i, &k) in self.trial.rows.iter().enumerate() {
+        for (i, &k) in self.warm.trial.rows.iter().enumerate() {
             // n_k'z = d_k'(R z): the row's miss at the unconstrained minimum.
-            let col = &self.trial.q[i * nv..(i + 1) * nv];
-            self.trial.u[i] = self.rhs[k] - dot(col, &self.g);
+            let col = &self.warm.trial.q[i * nv..(i + 1) * nv];
+            self.warm.trial.u[i] = self.rows.rhs[k] - dot(col, &self.objective.g);
         }
-        let t = &mut self.trial;
+        let t = &mut self.warm.trial;
         if !t.orthonormalise(nv, p) {
             return Warm::Undecided;
         }
@@ -217,17 +241,22 @@ impl DenseSolver {
         };
         // y = R_D^{-T} (b_A - D'g), R z = g + Q y, u = R_D^{-1} y.
         solve_upper_t(&t.r, rb, &t.inv_diag, &mut t.u);
-        self.z[..nv].copy_from_slice(&self.g);
-        gemv_cols(&t.q, nv, 0..p, &t.u, &mut self.z);
+        self.iterate.z[..nv].copy_from_slice(&self.objective.g);
+        gemv_cols(&t.q, nv, 0..p, &t.u, &mut self.iterate.z);
         solve_upper(&t.r, rb, &t.inv_diag, &mut t.u);
         if !t.u[..p].iter().all(|&u| u >= 0.0) {
             return Warm::Rejected;
         }
         for b in [joints, slacks] {
-            solve_upper(&self.h, b, &self.inv_diag, &mut self.z);
+            solve_upper(
+                &self.objective.chol,
+                b,
+                &self.objective.inv_diag,
+                &mut self.iterate.z,
+            );
         }
         for &k in &t.rows {
-            self.in_set[k] = true;
+            self.active.in_set[k] = true;
         }
         t.pending = true;
         Warm::Entered(p)
@@ -238,16 +267,16 @@ impl DenseSolver {
     /// Householder update; `z` and the multipliers are already those of the set).
     pub(super) fn ensure_factors(&mut self) {
         self.factor_j();
-        if !self.trial.pending {
+        if !self.warm.trial.pending {
             return;
         }
-        self.trial.pending = false;
-        for i in 0..self.trial.rows.len() {
-            let (k, u) = (self.trial.rows[i], self.trial.u[i]);
+        self.warm.trial.pending = false;
+        for i in 0..self.warm.trial.rows.len() {
+            let (k, u) = (self.warm.trial.rows[i], self.warm.trial.u[i]);
             // The trial found the rows independent; a row refused here at the
             // rounding edge leaves the set and is picked again if violated.
             if !self.add_by_update(k, u) {
-                self.in_set[k] = false;
+                self.active.in_set[k] = false;
             }
         }
     }
@@ -260,14 +289,26 @@ impl DenseSolver {
         self.load_d(k, 1.0);
         let q = self.active.len();
         let wide = self.active.wide;
-        let null2 = dot_if(wide, &self.d[q..], &self.d[q..]);
-        if null2 <= DEPENDENT * DEPENDENT * dot_if(wide, &self.d, &self.d) {
+        let null2 = dot_if(wide, &self.iterate.jn[q..], &self.iterate.jn[q..]);
+        if null2 <= DEPENDENT * DEPENDENT * dot_if(wide, &self.iterate.jn, &self.iterate.jn) {
             return false;
         }
-        gemv_cols_set(&self.active.j, ld, q..nv, &self.d, &mut self.step);
-        self.active
-            .add(k, 1.0, u, &mut self.d, &mut self.step, null2);
-        self.in_set[k] = true;
+        gemv_cols_set(
+            &self.active.j,
+            ld,
+            q..nv,
+            &self.iterate.jn,
+            &mut self.iterate.step,
+        );
+        self.active.add(
+            k,
+            1.0,
+            u,
+            &mut self.iterate.jn,
+            &mut self.iterate.step,
+            null2,
+        );
+        self.active.in_set[k] = true;
         true
     }
 
@@ -275,10 +316,10 @@ impl DenseSolver {
     pub(super) fn warm_by_updates(&mut self) -> Warm {
         self.factor_j();
         let first = self.active.len();
-        self.j_saved.copy_from_slice(&self.active.j);
-        for i in 0..self.warm.len() {
-            let k = self.warm[i];
-            if !self.in_set[k] && self.scale[k] != 0.0 {
+        self.warm.j_saved.copy_from_slice(&self.active.j);
+        for i in 0..self.warm.rows.len() {
+            let k = self.warm.rows[i];
+            if !self.active.in_set[k] && self.rows.norm[k] != 0.0 {
                 // A dependent row is left out; the multipliers follow below.
                 self.add_by_update(k, 0.0);
             }
@@ -289,17 +330,18 @@ impl DenseSolver {
         }
         self.working_set_minimiser();
         let me = self.me();
-        let dual_feasible = (0..q).all(|pos| self.active.members[pos] < me || self.rv[pos] >= 0.0);
+        let dual_feasible =
+            (0..q).all(|pos| self.active.members[pos] < me || self.iterate.r_inv_jn[pos] >= 0.0);
         if !dual_feasible {
             for pos in first..q {
-                self.in_set[self.active.members[pos]] = false;
+                self.active.in_set[self.active.members[pos]] = false;
             }
             self.active.truncate(first);
-            self.active.j.copy_from_slice(&self.j_saved);
+            self.active.j.copy_from_slice(&self.warm.j_saved);
             return Warm::Rejected;
         }
-        self.active.u.copy_from_slice(&self.rv[..q]);
-        self.z.copy_from_slice(&self.step);
+        self.active.u.copy_from_slice(&self.iterate.r_inv_jn[..q]);
+        self.iterate.z.copy_from_slice(&self.iterate.step);
         Warm::Entered(q - first)
     }
 
@@ -312,21 +354,22 @@ impl DenseSolver {
         let q = self.active.len();
         for pos in 0..q {
             let (k, sign) = (self.active.members[pos], self.active.sign[pos]);
-            let mut v = sign * (self.rhs[k] - self.normal_dot_at(k, &self.z0));
+            let mut v = sign * (self.rows.rhs[k] - self.normal_dot_at(k, &self.objective.z0));
             let col = &self.active.r[pos * nv..pos * nv + pos + 1];
-            v -= dot(&col[..pos], &self.rv[..pos]);
-            self.rv[pos] = v / col[pos];
+            v -= dot(&col[..pos], &self.iterate.r_inv_jn[..pos]);
+            self.iterate.r_inv_jn[pos] = v / col[pos];
         }
-        self.step.copy_from_slice(&self.z0);
+        self.iterate.step.copy_from_slice(&self.objective.z0);
         gemv_cols(
             &self.active.j,
             self.active.ld,
             0..q,
-            &self.rv,
-            &mut self.step,
+            &self.iterate.r_inv_jn,
+            &mut self.iterate.step,
         );
-        self.d[..q].copy_from_slice(&self.rv[..q]);
-        self.active.solve_r(&self.d, &mut self.rv);
+        self.iterate.jn[..q].copy_from_slice(&self.iterate.r_inv_jn[..q]);
+        self.active
+            .solve_r(&self.iterate.jn, &mut self.iterate.r_inv_jn);
     }
 }
 
