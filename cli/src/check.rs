@@ -1,7 +1,6 @@
 //! `vfc check FILES... [--robot ROBOT] [--format human|json] [--deny warnings]`
 //! and `vfc explain CODE`.
 
-use std::io::IsTerminal;
 use std::path::Path;
 use std::process::ExitCode;
 use vfc::dsl::check::{CheckOptions, Checked, FsLoader, check_file};
@@ -30,7 +29,7 @@ pub fn run(
     let schema = match robot.map(robot_schema).transpose() {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: cannot load robot: {}", crate::error_chain(&e));
+            tell!("error: cannot load robot: {}", crate::error_chain(&e));
             return ExitCode::from(2);
         }
     };
@@ -41,10 +40,10 @@ pub fn run(
     let mut io_error = false;
     let mut failed = false;
     let mut all_json = Vec::new();
-    let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    let color = crate::out::stderr_is_terminal() && std::env::var_os("NO_COLOR").is_none();
     for file in files {
         if !file.is_file() {
-            eprintln!("error: cannot read `{}`: no such file", file.display());
+            tell!("error: cannot read `{}`: no such file", file.display());
             io_error = true;
             continue;
         }
@@ -55,7 +54,7 @@ pub fn run(
         failed |= fails(&diagnostics, deny_warnings);
         match format {
             Format::Human => {
-                eprint!(
+                tell_raw!(
                     "{}",
                     render::human(&diagnostics, &program.sources, color, 100)
                 );
@@ -98,9 +97,9 @@ fn summary(file: &Path, diagnostics: &[Diagnostic]) {
     let warnings = diagnostics.len() - errors;
     let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
     if diagnostics.is_empty() {
-        eprintln!("{}: ok", file.display());
+        tell!("{}: ok", file.display());
     } else {
-        eprintln!(
+        tell!(
             "{}: {}, {}",
             file.display(),
             plural(errors, "error"),
@@ -123,7 +122,7 @@ pub fn explain(code: Option<&str>) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(_) => {
-            eprintln!("error: `{code}` is not a diagnostic code; `vfc explain` lists them");
+            tell!("error: `{code}` is not a diagnostic code; `vfc explain` lists them");
             ExitCode::from(2)
         }
     }
@@ -136,7 +135,7 @@ pub fn fmt(files: &[std::path::PathBuf], check_only: bool) -> ExitCode {
         let text = match std::fs::read_to_string(file) {
             Ok(t) => t,
             Err(e) => {
-                eprintln!("error: cannot read `{}`: {e}", file.display());
+                tell!("error: cannot read `{}`: {e}", file.display());
                 code = 2;
                 continue;
             }
@@ -144,21 +143,21 @@ pub fn fmt(files: &[std::path::PathBuf], check_only: bool) -> ExitCode {
         match vfc::dsl::format::format(&text) {
             Ok(formatted) if formatted == text => {}
             Ok(_) if check_only => {
-                eprintln!("{}: not formatted", file.display());
+                tell!("{}: not formatted", file.display());
                 code = code.max(1);
             }
             Ok(formatted) => {
                 if let Err(e) = std::fs::write(file, formatted) {
-                    eprintln!("error: cannot write `{}`: {e}", file.display());
+                    tell!("error: cannot write `{}`: {e}", file.display());
                     code = 2;
                 } else {
-                    eprintln!("{}: formatted", file.display());
+                    tell!("{}: formatted", file.display());
                 }
             }
             Err(d) => {
                 let mut sources = Sources::default();
                 sources.add(file, text);
-                eprint!("{}", render::human(&[*d], &sources, false, 100));
+                tell_raw!("{}", render::human(&[*d], &sources, false, 100));
                 code = code.max(1);
             }
         }

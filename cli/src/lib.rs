@@ -1,14 +1,28 @@
 //! The `vfc` command line: argument definitions and one module per command.
 //! `src/main.rs` only installs the counting allocator and calls [`main`].
 
-/// `println!` that ignores a closed standard output (`vfc ... | head`) instead of
-/// panicking.
+/// A line to standard output (see [`out`]).
 macro_rules! say {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
-    }};
+    ($($arg:tt)*) => {
+        $crate::out::write(false, format_args!("{}\n", format_args!($($arg)*)))
+    };
 }
+
+/// A line to standard error (see [`out`]).
+macro_rules! tell {
+    ($($arg:tt)*) => {
+        $crate::out::write(true, format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// Text to standard error, as written (see [`out`]).
+macro_rules! tell_raw {
+    ($($arg:tt)*) => {
+        $crate::out::write(true, format_args!($($arg)*))
+    };
+}
+
+pub mod out;
 
 /// An error and its sources, joined by `: ` (`cannot read `x`: no such file`).
 pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
@@ -156,12 +170,26 @@ pub enum Command {
     },
 }
 
-/// Parses the arguments and runs the command.
+/// Parses the process's arguments and runs the command.
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    run(std::env::args_os())
+}
+
+/// Parses `args` (the first is the program's name) and runs the command; with
+/// [`out::capture`] around it, in-process with its output captured.
+pub fn run<I, T>(args: I) -> ExitCode
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(e) => {
-            let _ = e.print();
+            if out::capturing() {
+                out::write(e.use_stderr(), format_args!("{}", e.render()));
+            } else {
+                let _ = e.print();
+            }
             // clap's own exit code is 2 for usage errors and 0 for --help/--version.
             return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
         }
@@ -220,7 +248,7 @@ pub fn main() -> ExitCode {
                 match serde_json::to_string_pretty(&rows) {
                     Ok(text) => say!("{text}"),
                     Err(e) => {
-                        eprintln!("error: {e}");
+                        tell!("error: {e}");
                         return ExitCode::from(2);
                     }
                 }
@@ -238,7 +266,7 @@ fn bench_soak(cycles: u64, json: bool) -> ExitCode {
     let report = match bench::soak::run(cycles) {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("error: the soak could not start: {e}");
+            tell!("error: the soak could not start: {e}");
             return ExitCode::from(2);
         }
     };
@@ -246,7 +274,7 @@ fn bench_soak(cycles: u64, json: bool) -> ExitCode {
         match serde_json::to_string_pretty(&report) {
             Ok(text) => say!("{text}"),
             Err(e) => {
-                eprintln!("error: {e}");
+                tell!("error: {e}");
                 return ExitCode::from(2);
             }
         }

@@ -67,14 +67,14 @@ pub fn run(
     let text = match std::fs::read_to_string(urdf) {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("error: cannot read {}: {e}", urdf.display());
+            tell!("error: cannot read {}: {e}", urdf.display());
             return ExitCode::from(2);
         }
     };
     let mut chain = match Chain::from_urdf_str(&text, base, tip) {
         Ok(c) => c,
         Err(e) => {
-            eprintln!("error: {e}");
+            tell!("error: {e}");
             return ExitCode::from(1);
         }
     };
@@ -82,7 +82,7 @@ pub fn run(
         None => vec![0.0; chain.dofs()],
         Some(Ok(q)) => q,
         Some(Err(e)) => {
-            eprintln!("error: {e}");
+            tell!("error: {e}");
             return ExitCode::from(2);
         }
     };

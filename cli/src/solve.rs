@@ -74,7 +74,7 @@ pub fn run(file: &Path, backend: BackendKind) -> ExitCode {
     let text = match text {
         Ok(t) => t,
         Err(e) => {
-            eprintln!("error: cannot read {}: {e}", file.display());
+            tell!("error: cannot read {}: {e}", file.display());
             return ExitCode::from(2);
         }
     };

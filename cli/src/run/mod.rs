@@ -5,7 +5,7 @@
 pub mod plot;
 mod shapes;
 
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use vfc::optimizer::BackendKind;
@@ -122,33 +122,33 @@ pub fn run(
     let scenario = match Scenario::read(file) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            tell!("error: {e}");
             return ExitCode::from(2);
         }
     };
-    let mut bar = progress_bar(std::io::stderr().is_terminal());
+    let mut bar = progress_bar(crate::out::stderr_is_terminal());
     let log = match vfc::sim::simulate(&scenario, backend, &mut bar) {
         Ok(l) => l,
         Err(RunError::Load(e)) => {
-            eprint!("{e}");
+            tell_raw!("{e}");
             return ExitCode::from(1);
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            tell!("error: {e}");
             return ExitCode::from(2);
         }
     };
     say!("{}", summary(&scenario.name, &log).trim_end());
     let csv_path = csv_path.map_or_else(|| file.with_extension("csv"), Path::to_path_buf);
     if let Err(e) = std::fs::write(&csv_path, csv(&log)) {
-        eprintln!("error: cannot write `{}`: {e}", csv_path.display());
+        tell!("error: cannot write `{}`: {e}", csv_path.display());
         return ExitCode::from(2);
     }
     say!("  log                 {}", csv_path.display());
     if let Some(p) = plot_path {
         let p = p.unwrap_or_else(|| file.with_extension("svg"));
         if let Err(e) = plot::svg(&p, &scenario.name, &log) {
-            eprintln!("error: cannot write `{}`: {e}", p.display());
+            tell!("error: cannot write `{}`: {e}", p.display());
             return ExitCode::from(2);
         }
         say!("  plot                {}", p.display());

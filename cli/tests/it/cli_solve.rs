@@ -1,34 +1,16 @@
 //! `vfc solve` end to end: output shape and exit codes.
 
 use proptest::prelude::*;
-use std::process::Command;
 use vfc::optimizer::BackendKind;
 
+/// `vfc args...`, in-process unless it reads standard input; the printed JSON.
 fn vfc(args: &[&str], stdin: Option<&str>) -> (i32, serde_json::Value, String) {
-    use std::io::Write;
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_vfc"));
-    cmd.args(args)
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped());
-    let mut child = cmd.spawn().unwrap();
-    if let Some(text) = stdin {
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(text.as_bytes())
-            .unwrap();
-    }
-    drop(child.stdin.take());
-    let out = child.wait_with_output().unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
-    let value = serde_json::from_str(&stdout).unwrap_or(serde_json::Value::Null);
-    (
-        out.status.code().unwrap_or(-1),
-        value,
-        String::from_utf8_lossy(&out.stderr).to_string(),
-    )
+    let (code, out, err) = match stdin {
+        Some(_) => crate::cli::vfc_process(args, stdin),
+        None => crate::cli::vfc(args),
+    };
+    let value = serde_json::from_str(&out).unwrap_or(serde_json::Value::Null);
+    (code, value, err)
 }
 
 const ANCHOR: &str = concat!(
@@ -81,21 +63,18 @@ fn malformed_is_exit_one_and_io_error_exit_two() {
 
 #[test]
 fn bench_json_has_the_documented_keys() {
-    let out = Command::new(env!("CARGO_BIN_EXE_vfc"))
-        .args([
-            "bench",
-            "--json",
-            "--instances",
-            "20",
-            "--cycles",
-            "20",
-            "--only",
-            "cisst7-eq",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let rows: Vec<serde_json::Value> = serde_json::from_slice(&out.stdout).unwrap();
+    let (code, out, _) = crate::cli::vfc(&[
+        "bench",
+        "--json",
+        "--instances",
+        "20",
+        "--cycles",
+        "20",
+        "--only",
+        "cisst7-eq",
+    ]);
+    assert_eq!(code, 0);
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
     assert_eq!(rows.len(), 2);
     for r in rows {
         for key in [
