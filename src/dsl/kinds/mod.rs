@@ -2,7 +2,7 @@
 //! defaults and checks, its row count, and how it builds the library fixture.
 //!
 //! The table drives the checker, the error messages, `docs/language.md` (through
-//! [`reference`]) and the compiler alike, so adding a kind is one entry here and
+//! [`mod@reference`]) and the compiler alike, so adding a kind is one entry here and
 //! one builder.
 
 mod args;

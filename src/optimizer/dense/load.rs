@@ -6,7 +6,7 @@ use super::factor::{Block, cholesky, dot, gram_into, inverse_upper, solve_upper,
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
 
-/// The constraint rows in the solver's numbering ([`RowIndex`](super::RowIndex)):
+/// The constraint rows in the solver's numbering (`RowIndex`):
 /// set by `load` at the start of every solve, valid for the whole solve.
 /// Normals are gathered per row on first use (`normal_ready`).
 #[derive(Debug, Clone, Default)]

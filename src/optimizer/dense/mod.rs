@@ -18,7 +18,7 @@
 //! or with a Farkas certificate: a violated row that is a non-negative combination
 //! of active rows, which are then the conflicting rows.
 //!
-//! Every constraint has one index in the solver's numbering ([`RowIndex`]):
+//! Every constraint has one index in the solver's numbering (`RowIndex`):
 //!
 //! ```text
 //! 0 .. me            equality rows      Ex x + Es s = f   (entered from either side)
