@@ -41,7 +41,7 @@ mod storage;
 pub mod tableau;
 pub mod validate;
 
-pub use backend::{Backend, BackendKind};
+pub use backend::{Backend, BackendKind, UnknownBackend};
 pub use status::{Block, Defect, Infeasibility, Malformed, Multipliers, Row, Solution, Status};
 pub use tableau::{Dims, Piece, PieceError, PieceOffsets, Reservation, Tableau};
 
