@@ -176,3 +176,17 @@ def test_a_round_trip_makes_no_rust_allocation(robot, teleop):
         q = q + dq
     assert step.status == "optimal"
     assert vfc.rust_allocations() - before == 0
+
+
+def test_fixtures_that_cannot_all_hold_name_themselves(robot):
+    ctl = vfc.Controller(robot)
+    ctl.load_str(
+        "uses frame tip;\n"
+        "constraint floor { plane tip normal (0, 0, 1) through (0, 0, 30 cm); }\n"
+        "constraint ceiling { plane tip normal (0, 0, -1) through (0, 0, 20 cm); }\n"
+    )
+    ctl.set_state(Q0)
+    step = ctl.cycle()
+    assert step.status == "infeasible"
+    assert sorted(step.conflicts) == ["ceiling", "floor"]
+    assert np.all(step.dq == 0.0), "hold still"
