@@ -383,19 +383,22 @@ fn a_dumped_cycle_resolves_offline_to_the_same_command() {
     );
 }
 
+/// A plane far below the arm: it adds a row (and slacks, if soft) that never binds.
+fn deep_floor(tip: vfc::state::FrameId, softness: Softness) -> Box<dyn vfc::fixture::Fixture> {
+    Box::new(Plane {
+        frame: tip,
+        normal: Unit::new_normalize(Vector3::z()),
+        point: Vector3::new(0.0, 0.0, -5.0),
+        softness,
+    })
+}
+
 #[test]
 fn fixture_names_are_unique_directly_and_through_commands() {
     let (mut ctl, mut reg, mut q, _) = teleop(Softness::Hard);
     let follow = ctl.id("follow").unwrap();
     let tip = reg.frame_id("tip").unwrap();
-    let spare = || -> Box<dyn vfc::fixture::Fixture> {
-        Box::new(Plane {
-            frame: tip,
-            normal: Unit::new_normalize(Vector3::z()),
-            point: Vector3::new(0.0, 0.0, -5.0),
-            softness: Softness::Hard,
-        })
-    };
+    let spare = || deep_floor(tip, Softness::Hard);
     let err = ctl.add("follow", spare(), true).unwrap_err();
     assert!(
         matches!(&err, ControllerError::DuplicateName(n) if &**n == "follow"),
@@ -434,16 +437,14 @@ fn a_set_that_changes_shape_again_allocates_nothing_in_the_cycle() {
     let (mut ctl, mut reg, mut q, _) = teleop(Softness::Hard);
     let tip = reg.frame_id("tip").unwrap();
     let sender = ctl.sender();
-    let spare = || -> Box<dyn vfc::fixture::Fixture> {
-        Box::new(Plane {
-            frame: tip,
-            normal: Unit::new_normalize(Vector3::z()),
-            point: Vector3::new(0.0, 0.0, -5.0),
-            softness: Softness::Own {
+    let spare = || {
+        deep_floor(
+            tip,
+            Softness::Own {
                 cost: 1.0,
                 limit: 0.01,
             },
-        })
+        )
     };
     // Once with the extra plane and its slack, so that the largest shape is known.
     let id = sender.add("spare", spare(), true).unwrap();

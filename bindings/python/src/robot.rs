@@ -49,6 +49,21 @@ pub(crate) fn matrix4<'py>(
 }
 
 impl Robot {
+    /// The chain to `link`, the full chain's columns of its joints, and their
+    /// entries of `q`.
+    fn at(
+        &mut self,
+        q: &PyArrayLike1<'_, f64, AllowTypeChange>,
+        link: Option<&str>,
+    ) -> PyResult<(&mut Chain, Vec<usize>, Vec<f64>)> {
+        let n = self.chain.dofs();
+        let q = joints(q, n)?.to_vec();
+        let (chain, index) = self.chain_to(link)?;
+        let columns: Vec<usize> = index.map_or_else(|| (0..n).collect(), <[usize]>::to_vec);
+        let sub = columns.iter().map(|&i| q[i]).collect();
+        Ok((chain, columns, sub))
+    }
+
     /// The chain to `link` and where its joints sit in the full chain.
     fn chain_to(&mut self, link: Option<&str>) -> PyResult<(&mut Chain, Option<&[usize]>)> {
         let Some(link) = link.filter(|l| *l != self.chain.tip) else {
@@ -145,13 +160,7 @@ impl Robot {
         q: PyArrayLike1<'py, f64, AllowTypeChange>,
         link: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let n = self.chain.dofs();
-        let q = joints(&q, n)?.to_vec();
-        let (chain, index) = self.chain_to(link)?;
-        let sub: Vec<f64> = match index {
-            Some(index) => index.iter().map(|&i| q[i]).collect(),
-            None => q,
-        };
+        let (chain, _, sub) = self.at(&q, link)?;
         matrix4(py, &chain.pose(&sub))
     }
 
@@ -165,13 +174,7 @@ impl Robot {
         link: Option<&str>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.chain.dofs();
-        let q = joints(&q, n)?.to_vec();
-        let (chain, index) = self.chain_to(link)?;
-        let columns: Vec<usize> = match index {
-            Some(index) => index.to_vec(),
-            None => (0..n).collect(),
-        };
-        let sub: Vec<f64> = columns.iter().map(|&i| q[i]).collect();
+        let (chain, columns, sub) = self.at(&q, link)?;
         let mut frame = Frame::new(columns.len());
         chain.update(&sub, &[], &mut frame);
         let mut out = vec![0.0; 6 * n];
