@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every test: the Rust workspace's (`cargo test`), the C API's from a C
-# program, then the Python package's,
+# program, the C++ example through CMake, then the Python package's,
 # built and installed into a fresh virtual environment with MuJoCo (its
 # physics tests run the arm of examples/mujoco).
 set -euo pipefail
@@ -19,8 +19,26 @@ if command -v valgrind >/dev/null 2>&1; then
   valgrind --quiet --leak-check=full --errors-for-leak-kinds=all --error-exitcode=9 ./target/c/test_vfc
 fi
 
+# C++: the library installed with its CMake package, examples/cpp built
+# against it with find_package(vfc); its output is compared with `vfc run`'s
+# by the Python tests. CMake comes from the distribution when it is missing.
+if ! command -v cmake >/dev/null 2>&1; then
+  if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+    apt-get update -qq && apt-get install -y -qq cmake >/dev/null
+  else
+    echo "error: the C++ tests need cmake (apt-get install cmake)" >&2
+    exit 1
+  fi
+fi
+cmake -S bindings/c -B target/cmake/vfc -DVFC_LIBRARY="$PWD/target/debug/libvfc_c.so" >/dev/null
+cmake --install target/cmake/vfc --prefix "$PWD/target/vfc-prefix" >/dev/null
+cmake -S examples/cpp -B target/cmake/cpp -DCMAKE_PREFIX_PATH="$PWD/target/vfc-prefix" >/dev/null
+cmake --build target/cmake/cpp >/dev/null
+./target/cmake/cpp/teleop . > target/cpp-teleop.txt
+
 venv=target/python-venv
 python3 -m venv --clear "$venv"
 "$venv/bin/pip" install --quiet --upgrade pip
 "$venv/bin/pip" install --quiet ./bindings/python pytest mujoco
-VFC_REQUIRE_MUJOCO=1 "$venv/bin/python" -m pytest -q bindings/python/tests
+VFC_REQUIRE_MUJOCO=1 VFC_CPP_TELEOP=target/cpp-teleop.txt \
+  "$venv/bin/python" -m pytest -q bindings/python/tests

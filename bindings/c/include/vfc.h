@@ -67,6 +67,8 @@ const char *vfc_last_error(void);
 vfc_status vfc_robot_from_urdf(const char *path, const char *base, const char *tip, vfc_robot **out);
 void vfc_robot_free(vfc_robot *robot);
 size_t vfc_robot_dofs(const vfc_robot *robot);
+/* Position limits lower/upper and speed limits velocity (may be null), n each. */
+vfc_status vfc_robot_limits(vfc_robot *robot, double *lower, double *upper, double *velocity, size_t n);
 /* The tip pose at q (n doubles) into pose (16 doubles, row-major). */
 vfc_status vfc_robot_pose(vfc_robot *robot, const double *q, size_t n, double *pose);
 /* The tip Jacobian at q into jacobian (len = 6 n doubles, row-major). */
@@ -95,6 +97,8 @@ vfc_status vfc_deactivate(vfc_controller *controller, const char *name);
 
 /* The measured state, written in place. qd may be null (zero velocities). */
 vfc_status vfc_set_state(vfc_controller *controller, const double *q, const double *qd, size_t n);
+/* Only the joints, for frames from the caller's own kinematics (vfc_set_frame on "tip"). */
+vfc_status vfc_set_joints(vfc_controller *controller, const double *q, const double *qd, size_t n);
 /* pose: 16 doubles; jacobian: null, or len = 6 n doubles. */
 vfc_status vfc_set_frame(vfc_controller *controller, const char *name, const double *pose,
                          const double *jacobian, size_t len);

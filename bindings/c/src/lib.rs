@@ -48,7 +48,8 @@ pub struct VfcController {
     chain: Chain,
     joints: JointsId,
     tip: FrameId,
-    frames: HashMap<String, FrameId>,
+    /// The extra frames by name (a handful: a scan beats hashing the name).
+    frames: Vec<(String, FrameId)>,
     sensors: HashMap<String, SensorId>,
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -147,6 +148,34 @@ pub extern "C" fn vfc_robot_dofs(robot: *const VfcRobot) -> usize {
     unsafe { robot.as_ref() }.map_or(0, |r| r.chain.dofs())
 }
 
+/// The joints' position limits (rad or m) and speed limits (rad/s or m/s),
+/// `n` each, in chain order; `velocity` may be null.
+#[unsafe(no_mangle)]
+pub extern "C" fn vfc_robot_limits(
+    robot: *mut VfcRobot,
+    lower: *mut f64,
+    upper: *mut f64,
+    velocity: *mut f64,
+    n: usize,
+) -> Status {
+    catch(|| {
+        let r = robot_mut(robot)?;
+        check_len("the limit arrays", r.chain.dofs(), n)?;
+        let lower = out_slice(lower, n, "lower")?;
+        let upper = out_slice(upper, n, "upper")?;
+        for (i, j) in r.chain.joints.iter().enumerate() {
+            (lower[i], upper[i]) = (j.lower, j.upper);
+        }
+        if !velocity.is_null() {
+            let velocity = out_slice(velocity, n, "velocity")?;
+            for (v, j) in velocity.iter_mut().zip(&r.chain.joints) {
+                *v = j.velocity;
+            }
+        }
+        Ok(())
+    })
+}
+
 /// The tip pose at joint positions `q` (`n` of them), as a row-major 4 x 4
 /// transform into `pose` (16 doubles).
 #[unsafe(no_mangle)]
@@ -234,14 +263,14 @@ pub extern "C" fn vfc_controller_new(
             .add_joints("joints", chain.joint_state().map_err(state)?)
             .map_err(state)?;
         let tip = registry.add_frame("tip", joints).map_err(state)?;
-        let mut frame_ids = HashMap::new();
+        let mut frame_ids = Vec::new();
         for &name in slice(frames, nframes, "frames")? {
             let name = text(name, "a frame name")?
                 .ok_or_else(|| fail(Status::Null, "a frame name is null"))?;
-            frame_ids.insert(
+            frame_ids.push((
                 name.to_string(),
                 registry.add_frame(name, joints).map_err(state)?,
-            );
+            ));
         }
         let mut sensor_ids = HashMap::new();
         let names = slice(sensor_names, nsensors, "sensor_names")?;
@@ -493,6 +522,30 @@ pub extern "C" fn vfc_set_state(
     })
 }
 
+/// Writes only the joint positions `q` and velocities `qd` (may be null:
+/// zero), for a controller whose frames come from the caller's own
+/// kinematics (`vfc_set_frame` on `tip`, as from libfranka's model).
+#[unsafe(no_mangle)]
+pub extern "C" fn vfc_set_joints(
+    controller: *mut VfcController,
+    q: *const f64,
+    qd: *const f64,
+    n: usize,
+) -> Status {
+    catch(|| {
+        let c = controller_mut(controller)?;
+        check_len("q", c.q.len(), n)?;
+        let joints = c.registry.joints_mut(c.joints);
+        joints.position.copy_from_slice(slice(q, n, "q")?);
+        if qd.is_null() {
+            joints.velocity.fill(0.0);
+        } else {
+            joints.velocity.copy_from_slice(slice(qd, n, "qd")?);
+        }
+        Ok(())
+    })
+}
+
 /// Writes frame `name`'s pose (row-major 4 x 4, 16 doubles) and, unless
 /// `jacobian` is null, its row-major 6 x n Jacobian (`len` = 6 n).
 #[unsafe(no_mangle)]
@@ -509,8 +562,10 @@ pub extern "C" fn vfc_set_frame(
         let id = if name == "tip" {
             c.tip
         } else {
-            *c.frames
-                .get(name)
+            c.frames
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, id)| *id)
                 .ok_or_else(|| fail(Status::Name, &format!("no frame `{name}`")))?
         };
         let p = slice(pose, 16, "pose")?;
@@ -529,15 +584,16 @@ pub extern "C" fn vfc_set_frame(
         if !jacobian.is_null() {
             check_len("jacobian", 6 * n, len)?;
             let j = slice(jacobian, len, "jacobian")?;
-            for (i, v) in j.iter().enumerate() {
-                frame.jacobian[(i / n, i % n)] = *v;
+            for (r, row) in j.chunks_exact(n).enumerate() {
+                for (col, v) in row.iter().enumerate() {
+                    frame.jacobian[(r, col)] = *v;
+                }
             }
         }
         frame.pose = Isometry3::from_parts(
             Translation3::from(t),
             UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
         );
-        c.registry.update_derived();
         Ok(())
     })
 }
@@ -560,7 +616,6 @@ pub extern "C" fn vfc_set_sensor(
         let sensor = c.registry.sensor_mut(id);
         check_len("values", sensor.values.len(), len)?;
         sensor.values.copy_from_slice(slice(values, len, "values")?);
-        c.registry.update_derived();
         Ok(())
     })
 }
@@ -577,6 +632,8 @@ pub extern "C" fn vfc_cycle(controller: *mut VfcController, dq: *mut f64, n: usi
         check_len("dq", c.q.len(), n)?;
         let out = out_slice(dq, n, "dq")?;
         c.conflicts.clear();
+        // Offset frames and sensors follow what was written since the last cycle.
+        c.registry.update_derived();
         let outcome = match c.controller.cycle(&c.registry) {
             Ok(sol) if sol.status.is_optimal() => VFC_CYCLE_OPTIMAL,
             Ok(sol) if matches!(sol.status, vfc::optimizer::Status::Infeasible(_)) => {

@@ -72,6 +72,11 @@ int main(void) {
     for (int i = 0; i < 16; i++) twice[i] = 2 * pose[i];
     expect(vfc_set_frame(ctl, "goal", twice, NULL, 0), VFC_VALUE, "not a rotation", "non-rotation");
     expect(vfc_set_sensor(ctl, "wrench", q, 6), VFC_NAME, "wrench", "unknown sensor");
+    expect(vfc_set_joints(ctl, q, NULL, 8), VFC_SIZE, "7 are expected", "long joints");
+    double lo[7], hi[7], vel[7];
+    CHECK(vfc_robot_limits(robot, lo, hi, vel, 7) == VFC_OK && fabs(hi[0] - 170 * deg) < 1e-6 && vel[6] > 0,
+          "limits %g", hi[0]);
+    expect(vfc_robot_limits(robot, lo, NULL, NULL, 7), VFC_NULL, "upper is null", "null limits");
     CHECK(vfc_cycle(NULL, dq, 7) == -VFC_NULL, "null controller cycle");
     CHECK(vfc_cycle(ctl, dq, 3) == -VFC_SIZE, "short dq");
 
