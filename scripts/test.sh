@@ -13,7 +13,7 @@ cargo test
 cargo build --quiet -p vfc-c
 mkdir -p target/c
 cc -std=c11 -Wall -Wextra -Werror -I bindings/c/include bindings/c/tests/test_vfc.c \
-  -L target/debug -lvfc_c -Wl,-rpath,"$PWD/target/debug" -lm -o target/c/test_vfc
+  -L target/debug -lvfc_c -Wl,-rpath,"$PWD/target/debug" -lm -lpthread -o target/c/test_vfc
 ./target/c/test_vfc
 if command -v valgrind >/dev/null 2>&1; then
   valgrind --quiet --leak-check=full --errors-for-leak-kinds=all --error-exitcode=9 ./target/c/test_vfc

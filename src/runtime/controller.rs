@@ -246,6 +246,11 @@ impl Controller {
         });
     }
 
+    /// Every fixture in the set, active or not, in order: its id and name.
+    pub fn fixtures(&self) -> impl Iterator<Item = (FixtureId, &str)> {
+        self.fixtures.iter().map(|s| (s.id, &*s.name))
+    }
+
     /// The id of the fixture called `name`.
     pub fn id(&self, name: &str) -> Option<FixtureId> {
         self.fixtures

@@ -14,9 +14,11 @@
  *   the message, kept per thread until that thread's next failing call.
  *   Null pointers, wrong lengths, non-UTF-8 text and unknown names are
  *   statuses; a panic inside vfc becomes VFC_PANIC, never an unwind into C.
- * - Thread safety: a handle is used by one thread at a time. All calls on one
- *   controller, including vfc_set_parameter and vfc_activate, are made from the
- *   thread that cycles it (a cross-thread parameter handle is not there yet).
+ * - Thread safety: a robot or controller handle is used by one thread at a
+ *   time (vfc_set_parameter and vfc_activate included: they act on the
+ *   controller's thread). From another thread, use a vfc_remote: its calls
+ *   queue the change for the controller's next cycle, without locking it.
+ *   vfc_last_error is per thread.
  * - vfc_set_state, vfc_set_frame, vfc_set_sensor and vfc_cycle allocate
  *   nothing once the fixture set has its shape (vfc_allocations counts).
  */
@@ -110,6 +112,17 @@ int32_t vfc_cycle(vfc_controller *controller, double *dq, size_t n);
 size_t vfc_conflict_count(const vfc_controller *controller);
 /* Conflicting fixture i of the last infeasible cycle (null when out of range). */
 const char *vfc_conflict(const vfc_controller *controller, size_t i);
+
+/* A remote: runtime parameters and activation of one controller from another
+ * thread (an operator console, a ROS parameter callback). Make it on the
+ * controller's thread after loading; then use and free it on one other thread.
+ * Changes reach the controller at the start of its next cycle. */
+typedef struct VfcRemote vfc_remote;
+vfc_status vfc_remote_new(vfc_controller *controller, vfc_remote **out);
+void vfc_remote_free(vfc_remote *remote);
+vfc_status vfc_remote_set_parameter(vfc_remote *remote, const char *name, const char *value);
+/* on != 0 activates, 0 deactivates fixture `name`. */
+vfc_status vfc_remote_activate(vfc_remote *remote, const char *name, int32_t on);
 
 /* Heap allocations made by vfc on this thread so far. */
 uint64_t vfc_allocations(void);

@@ -155,12 +155,40 @@ class Controller {
         return out;
     }
 
+    vfc_controller *get() noexcept { return handle_; }
+
   private:
     void load(vfc_status s) {
         if (s == VFC_LOAD) throw Error(s, vfc_diagnostics_text(handle_));
         detail::check(s);
     }
     vfc_controller *handle_ = nullptr;
+};
+
+/// Runtime parameters and activation of a controller from another thread:
+/// make it on the controller's thread after loading, then move it to the other
+/// thread; its changes reach the controller at the start of its next cycle.
+class Remote {
+  public:
+    explicit Remote(Controller &controller) { detail::check(vfc_remote_new(controller.get(), &handle_)); }
+    Remote(Remote &&other) noexcept : handle_(std::exchange(other.handle_, nullptr)) {}
+    Remote &operator=(Remote &&other) noexcept {
+        std::swap(handle_, other.handle_);
+        return *this;
+    }
+    Remote(const Remote &) = delete;
+    Remote &operator=(const Remote &) = delete;
+    ~Remote() { vfc_remote_free(handle_); }
+
+    void set_parameter(const std::string &name, const std::string &value) {
+        detail::check(vfc_remote_set_parameter(handle_, name.c_str(), value.c_str()));
+    }
+    void activate(const std::string &name, bool on = true) {
+        detail::check(vfc_remote_activate(handle_, name.c_str(), on ? 1 : 0));
+    }
+
+  private:
+    vfc_remote *handle_ = nullptr;
 };
 
 }  // namespace vfc

@@ -2,12 +2,23 @@
  * message, the teleoperation set driving the arm onto the table, and a cycle
  * that allocates nothing. Run from the repository's top folder. */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "vfc.h"
 
 static int failures = 0;
+
+/* The remote's thread: raises the table to 12 cm and switches the speed limits off. */
+static void *console(void *remote) {
+    vfc_status a = vfc_remote_set_parameter(remote, "height", "12 cm");
+    vfc_status d = vfc_remote_set_parameter(remote, "hieght", "12 cm");
+    vfc_status b = vfc_remote_activate(remote, "joint_speed", 0);
+    vfc_status c = vfc_remote_activate(remote, "nonesuch", 1);
+    vfc_remote_free(remote);
+    return (void *)(intptr_t)(a == VFC_OK && b == VFC_OK && c == VFC_NAME && d == VFC_NAME ? 0 : 1);
+}
 
 #define CHECK(cond, ...)                                                   \
     do {                                                                   \
@@ -110,6 +121,29 @@ int main(void) {
     CHECK(lowest >= 0.10 - 1e-6, "the tip went to %.6f m, below the 10 cm table", lowest);
     CHECK(fabs(pose[11] - 0.10) < 1e-4, "the tip ended at %.6f m", pose[11]);
     CHECK(allocated == 0, "%llu allocations in 390 cycles", (unsigned long long)allocated);
+
+    /* From another thread, through a remote: applied at the next cycle. The
+     * table becomes a runtime parameter (a fixture of the same name replaces it). */
+    CHECK(vfc_load_str(ctl, "uses frame tip;\nparam height = 10 cm;\n"
+                            "constraint table { plane tip normal (0, 0, 1) through (0, 0, height); }\n", NULL) == VFC_OK,
+          "%s", vfc_last_error());
+    vfc_remote *remote = NULL;
+    CHECK(vfc_remote_new(ctl, &remote) == VFC_OK, "%s", vfc_last_error());
+    pthread_t thread;
+    void *verdict = NULL;
+    pthread_create(&thread, NULL, console, remote);
+    pthread_join(thread, &verdict);
+    CHECK(verdict == NULL, "the remote's calls");
+    /* The rows are first order in dq: a 2 cm step up lands within microns, and
+     * the next cycles close the rest. */
+    for (int k = 0; k < 5; k++) {
+        vfc_set_state(ctl, q, NULL, 7);
+        CHECK(vfc_cycle(ctl, dq, 7) == VFC_CYCLE_OPTIMAL, "after the remote: %s", vfc_last_error());
+        for (int i = 0; i < 7; i++) q[i] += dq[i];
+    }
+    vfc_robot_pose(robot, q, 7, pose);
+    CHECK(pose[11] >= 0.12 - 1e-9, "the raised table holds: tip at %.9f m", pose[11]);
+    expect(vfc_remote_new(NULL, &remote), VFC_NULL, "controller", "null controller remote");
 
     /* Fixtures that cannot all hold name themselves. */
     CHECK(vfc_load_str(ctl, "uses frame tip;\nconstraint ceiling { plane tip normal (0, 0, -1) through (0, 0, 5 cm); }\n", NULL) == VFC_OK,
