@@ -67,6 +67,9 @@ const char *vfc_last_error(void);
 
 /* Robots: a URDF chain from base (null: the root) to tip (null: the most actuated branch). */
 vfc_status vfc_robot_from_urdf(const char *path, const char *base, const char *tip, vfc_robot **out);
+/* The chain from robot's base to `link` of the same URDF, as a robot of its own:
+ * the pose and Jacobian of any link (VFC_NAME for an unknown link). */
+vfc_status vfc_robot_link(const vfc_robot *robot, const char *link, vfc_robot **out);
 void vfc_robot_free(vfc_robot *robot);
 size_t vfc_robot_dofs(const vfc_robot *robot);
 /* Position limits lower/upper and speed limits velocity (may be null), n each. */

@@ -51,6 +51,12 @@ class Robot {
         detail::check(vfc_robot_from_urdf(path.c_str(), base.empty() ? nullptr : base.c_str(),
                                           tip.empty() ? nullptr : tip.c_str(), &handle_));
     }
+    /// The chain from this robot's base to `link`, as a robot of its own.
+    Robot link(const std::string &link) const {
+        vfc_robot *out = nullptr;
+        detail::check(vfc_robot_link(handle_, link.c_str(), &out));
+        return Robot(out);
+    }
     Robot(Robot &&other) noexcept : handle_(std::exchange(other.handle_, nullptr)) {}
     Robot &operator=(Robot &&other) noexcept {
         std::swap(handle_, other.handle_);
@@ -80,6 +86,7 @@ class Robot {
     const vfc_robot *get() const noexcept { return handle_; }
 
   private:
+    explicit Robot(vfc_robot *handle) noexcept : handle_(handle) {}
     vfc_robot *handle_ = nullptr;
 };
 

@@ -38,6 +38,8 @@ static ALLOC: vfc::alloc_counter::CountingAllocator = vfc::alloc_counter::Counti
 /// A URDF chain: joints, limits, kinematics.
 pub struct VfcRobot {
     chain: Chain,
+    /// The file's text, for the chains to other links (`vfc_robot_link`).
+    urdf: String,
 }
 
 /// A controller with its registry: joint set `joints`, frame `tip` (from the
@@ -124,10 +126,38 @@ pub extern "C" fn vfc_robot_from_urdf(
         if out.is_null() {
             return Err(fail(Status::Null, "out is null"));
         }
-        let chain = Chain::from_urdf_file(std::path::Path::new(path), base, tip)
+        let urdf = std::fs::read_to_string(path)
+            .map_err(|e| fail(Status::Value, &format!("cannot read `{path}`: {e}")))?;
+        let chain = Chain::from_urdf_str(&urdf, base, tip)
             .map_err(|e| fail(Status::Value, &format!("{path}: {e}")))?;
         // SAFETY: `out` is non-null (checked) and points to the caller's slot.
-        unsafe { *out = Box::into_raw(Box::new(VfcRobot { chain })) };
+        unsafe { *out = Box::into_raw(Box::new(VfcRobot { chain, urdf })) };
+        Ok(())
+    })
+}
+
+/// The chain from `robot`'s base to `link` of the same URDF, as a robot of its
+/// own (its joints are the first joints of `robot`'s chain when `link` is on
+/// it): the pose and Jacobian of any link, for the caller's own frames.
+#[unsafe(no_mangle)]
+pub extern "C" fn vfc_robot_link(
+    robot: *const VfcRobot,
+    link: *const c_char,
+    out: *mut *mut VfcRobot,
+) -> Status {
+    catch(|| {
+        // SAFETY: non-null pointers are handles made by `vfc_robot_from_urdf`.
+        let r = unsafe { robot.as_ref() }
+            .ok_or_else(|| fail(Status::Null, "the robot handle is null"))?;
+        let link = text(link, "link")?.ok_or_else(|| fail(Status::Null, "link is null"))?;
+        if out.is_null() {
+            return Err(fail(Status::Null, "out is null"));
+        }
+        let chain = Chain::from_urdf_str(&r.urdf, Some(&r.chain.base), Some(link))
+            .map_err(|e| fail(Status::Name, &e.to_string()))?;
+        let urdf = r.urdf.clone();
+        // SAFETY: `out` is non-null (checked) and points to the caller's slot.
+        unsafe { *out = Box::into_raw(Box::new(VfcRobot { chain, urdf })) };
         Ok(())
     })
 }

@@ -57,6 +57,15 @@ int main(void) {
     CHECK(fabs(pose[11] - (0.34 + 0.4 * cos(40 * deg) + 0.4 * cos(120 * deg) - 0.226)) < 1e-12,
           "tip z %.9f", pose[11]);
     CHECK(vfc_robot_jacobian(robot, q, 7, jac, 42) == VFC_OK, "%s", vfc_last_error());
+    vfc_robot *elbow = NULL;
+    expect(vfc_robot_link(robot, "link9", &elbow), VFC_NAME, "link9", "unknown link");
+    CHECK(vfc_robot_link(robot, "link4", &elbow) == VFC_OK && vfc_robot_dofs(elbow) == 4, "%s", vfc_last_error());
+    double elbow_pose[16];
+    CHECK(vfc_robot_pose(elbow, q, 4, elbow_pose) == VFC_OK, "%s", vfc_last_error());
+    /* link4 sits at the elbow: 0.34 m up, then 0.4 m leaning 40 deg. */
+    CHECK(fabs(elbow_pose[3] - 0.4 * sin(40 * deg)) < 1e-12 && fabs(elbow_pose[11] - (0.34 + 0.4 * cos(40 * deg))) < 1e-12,
+          "elbow at %g %g", elbow_pose[3], elbow_pose[11]);
+    vfc_robot_free(elbow);
 
     const char *frames[] = {"goal"};
     expect(vfc_controller_new(NULL, frames, 1, NULL, NULL, 0, &ctl), VFC_NULL, "robot", "null robot");
