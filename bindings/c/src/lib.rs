@@ -18,6 +18,8 @@
 )]
 
 mod ffi;
+mod remote;
+mod robot;
 
 use ffi::{Status, catch, fail, out_slice, run, slice, text};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
@@ -29,6 +31,7 @@ use vfc::runtime::{Command, Controller};
 use vfc::state::{FrameId, JointsId, Registry, SensorId};
 
 pub use ffi::vfc_last_error;
+pub use remote::VfcRemote;
 
 // Counts the library's own heap allocations, so that a C program can check
 // that `vfc_cycle` makes none (`vfc_allocations`).
@@ -100,6 +103,40 @@ fn cstring(s: &str) -> std::ffi::CString {
     std::ffi::CString::new(s.replace('\0', " ")).unwrap_or_default()
 }
 
+/// The caller's text `p`, which must not be null.
+fn required<'a>(p: *const c_char, what: &str) -> Result<&'a str, Status> {
+    text(p, what)?.ok_or_else(|| fail(Status::Null, &format!("{what} is null")))
+}
+
+/// Sets runtime parameter `name` to `value` through `parameters`.
+fn set_parameter(
+    parameters: &vfc::runtime::Parameters,
+    name: *const c_char,
+    value: *const c_char,
+) -> Result<(), Status> {
+    let (name, value) = (required(name, "name")?, required(value, "value")?);
+    parameters.set(name, value).map_err(|e| match e {
+        vfc::runtime::ParameterError::Unknown { .. } => fail(Status::Name, &e.to_string()),
+        _ => fail(Status::Value, &e.to_string()),
+    })
+}
+
+/// Queues the (de)activation of fixture `id`.
+fn send_activation(
+    sender: &vfc::runtime::CommandSender,
+    id: vfc::runtime::FixtureId,
+    on: bool,
+) -> Result<(), Status> {
+    let command = if on {
+        Command::Activate(id)
+    } else {
+        Command::Deactivate(id)
+    };
+    sender
+        .send(command)
+        .map_err(|e| fail(Status::Value, &e.to_string()))
+}
+
 fn robot_mut<'a>(r: *mut VfcRobot) -> Result<&'a mut VfcRobot, Status> {
     // SAFETY: non-null pointers are handles made by `vfc_robot_from_urdf`.
     unsafe { r.as_mut() }.ok_or_else(|| fail(Status::Null, "the robot handle is null"))
@@ -108,150 +145,6 @@ fn robot_mut<'a>(r: *mut VfcRobot) -> Result<&'a mut VfcRobot, Status> {
 fn controller_mut<'a>(c: *mut VfcController) -> Result<&'a mut VfcController, Status> {
     // SAFETY: non-null pointers are handles made by `vfc_controller_new`.
     unsafe { c.as_mut() }.ok_or_else(|| fail(Status::Null, "the controller handle is null"))
-}
-
-/// Reads the URDF at `path` and the chain from `base` to `tip` (either may
-/// be null: the root link, the most actuated branch). Writes the handle to `out`.
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_robot_from_urdf(
-    path: *const c_char,
-    base: *const c_char,
-    tip: *const c_char,
-    out: *mut *mut VfcRobot,
-) -> Status {
-    catch(|| {
-        let path = text(path, "path")?.ok_or_else(|| fail(Status::Null, "path is null"))?;
-        let base = text(base, "base")?;
-        let tip = text(tip, "tip")?;
-        if out.is_null() {
-            return Err(fail(Status::Null, "out is null"));
-        }
-        let urdf = std::fs::read_to_string(path)
-            .map_err(|e| fail(Status::Value, &format!("cannot read `{path}`: {e}")))?;
-        let chain = Chain::from_urdf_str(&urdf, base, tip)
-            .map_err(|e| fail(Status::Value, &format!("{path}: {e}")))?;
-        // SAFETY: `out` is non-null (checked) and points to the caller's slot.
-        unsafe { *out = Box::into_raw(Box::new(VfcRobot { chain, urdf })) };
-        Ok(())
-    })
-}
-
-/// The chain from `robot`'s base to `link` of the same URDF, as a robot of its
-/// own (its joints are the first joints of `robot`'s chain when `link` is on
-/// it): the pose and Jacobian of any link, for the caller's own frames.
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_robot_link(
-    robot: *const VfcRobot,
-    link: *const c_char,
-    out: *mut *mut VfcRobot,
-) -> Status {
-    catch(|| {
-        // SAFETY: non-null pointers are handles made by `vfc_robot_from_urdf`.
-        let r = unsafe { robot.as_ref() }
-            .ok_or_else(|| fail(Status::Null, "the robot handle is null"))?;
-        let link = text(link, "link")?.ok_or_else(|| fail(Status::Null, "link is null"))?;
-        if out.is_null() {
-            return Err(fail(Status::Null, "out is null"));
-        }
-        let chain = Chain::from_urdf_str(&r.urdf, Some(&r.chain.base), Some(link))
-            .map_err(|e| fail(Status::Name, &e.to_string()))?;
-        let urdf = r.urdf.clone();
-        // SAFETY: `out` is non-null (checked) and points to the caller's slot.
-        unsafe { *out = Box::into_raw(Box::new(VfcRobot { chain, urdf })) };
-        Ok(())
-    })
-}
-
-/// Frees a robot (null is ignored).
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_robot_free(robot: *mut VfcRobot) {
-    if !robot.is_null() {
-        // SAFETY: made by `vfc_robot_from_urdf`, freed once by the caller.
-        drop(unsafe { Box::from_raw(robot) });
-    }
-}
-
-/// Number of joints of the chain (0 for a null handle).
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_robot_dofs(robot: *const VfcRobot) -> usize {
-    // SAFETY: non-null pointers are handles made by `vfc_robot_from_urdf`.
-    unsafe { robot.as_ref() }.map_or(0, |r| r.chain.dofs())
-}
-
-/// The joints' position limits (rad or m) and speed limits (rad/s or m/s),
-/// `n` each, in chain order; `velocity` may be null.
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_robot_limits(
-    robot: *mut VfcRobot,
-    lower: *mut f64,
-    upper: *mut f64,
-    velocity: *mut f64,
-    n: usize,
-) -> Status {
-    catch(|| {
-        let r = robot_mut(robot)?;
-        check_len("the limit arrays", r.chain.dofs(), n)?;
-        let lower = out_slice(lower, n, "lower")?;
-        let upper = out_slice(upper, n, "upper")?;
-        for (i, j) in r.chain.joints.iter().enumerate() {
-            (lower[i], upper[i]) = (j.lower, j.upper);
-        }
-        if !velocity.is_null() {
-            let velocity = out_slice(velocity, n, "velocity")?;
-            for (v, j) in velocity.iter_mut().zip(&r.chain.joints) {
-                *v = j.velocity;
-            }
-        }
-        Ok(())
-    })
-}
-
-/// The tip pose at joint positions `q` (`n` of them), as a row-major 4 x 4
-/// transform into `pose` (16 doubles).
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_robot_pose(
-    robot: *mut VfcRobot,
-    q: *const f64,
-    n: usize,
-    pose: *mut f64,
-) -> Status {
-    catch(|| {
-        let r = robot_mut(robot)?;
-        let q = slice(q, n, "q")?;
-        check_len("q", r.chain.dofs(), n)?;
-        let out = out_slice(pose, 16, "pose")?;
-        let m = r.chain.pose(q).to_homogeneous();
-        for (i, v) in out.iter_mut().enumerate() {
-            *v = m[(i / 4, i % 4)];
-        }
-        Ok(())
-    })
-}
-
-/// The tip's 6 x n Jacobian at `q`, row-major into `jacobian` (`len` = 6 n
-/// doubles): rows linear then angular velocity, in base coordinates.
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_robot_jacobian(
-    robot: *mut VfcRobot,
-    q: *const f64,
-    n: usize,
-    jacobian: *mut f64,
-    len: usize,
-) -> Status {
-    catch(|| {
-        let r = robot_mut(robot)?;
-        let q = slice(q, n, "q")?;
-        let dofs = r.chain.dofs();
-        check_len("q", dofs, n)?;
-        check_len("jacobian", 6 * dofs, len)?;
-        let out = out_slice(jacobian, len, "jacobian")?;
-        let mut frame = vfc::state::Frame::new(dofs);
-        r.chain.update(q, &[], &mut frame);
-        for (i, v) in out.iter_mut().enumerate() {
-            *v = frame.jacobian[(i / dofs, i % dofs)];
-        }
-        Ok(())
-    })
 }
 
 fn check_len(what: &str, expected: usize, found: usize) -> Result<(), Status> {
@@ -295,8 +188,7 @@ pub extern "C" fn vfc_controller_new(
         let tip = registry.add_frame("tip", joints).map_err(state)?;
         let mut frame_ids = Vec::new();
         for &name in slice(frames, nframes, "frames")? {
-            let name = text(name, "a frame name")?
-                .ok_or_else(|| fail(Status::Null, "a frame name is null"))?;
+            let name = required(name, "a frame name")?;
             frame_ids.push((
                 name.to_string(),
                 registry.add_frame(name, joints).map_err(state)?,
@@ -306,10 +198,8 @@ pub extern "C" fn vfc_controller_new(
         let names = slice(sensor_names, nsensors, "sensor_names")?;
         let kinds = slice(sensor_kinds, nsensors, "sensor_kinds")?;
         for (&name, &kind) in names.iter().zip(kinds) {
-            let name = text(name, "a sensor name")?
-                .ok_or_else(|| fail(Status::Null, "a sensor name is null"))?;
-            let kind_text = text(kind, "a sensor kind")?
-                .ok_or_else(|| fail(Status::Null, "a sensor kind is null"))?;
+            let name = required(name, "a sensor name")?;
+            let kind_text = required(kind, "a sensor kind")?;
             let kind = vfc::dsl::manifest::sensor_kind(kind_text).ok_or_else(|| {
                 fail(
                     Status::Value,
@@ -402,7 +292,7 @@ fn loaded(
 pub extern "C" fn vfc_load_file(controller: *mut VfcController, path: *const c_char) -> Status {
     catch(|| {
         let c = controller_mut(controller)?;
-        let path = text(path, "path")?.ok_or_else(|| fail(Status::Null, "path is null"))?;
+        let path = required(path, "path")?;
         let result = c.controller.load_file(path, &c.registry);
         loaded(c, result)
     })
@@ -417,7 +307,7 @@ pub extern "C" fn vfc_load_str(
 ) -> Status {
     catch(|| {
         let c = controller_mut(controller)?;
-        let source = text(source, "source")?.ok_or_else(|| fail(Status::Null, "source is null"))?;
+        let source = required(source, "source")?;
         let path = text(path, "path")?.unwrap_or("<string>");
         let result = c.controller.load_str(path, source, &c.registry);
         loaded(c, result)
@@ -480,35 +370,19 @@ pub extern "C" fn vfc_set_parameter(
 ) -> Status {
     catch(|| {
         let c = controller_mut(controller)?;
-        let name = text(name, "name")?.ok_or_else(|| fail(Status::Null, "name is null"))?;
-        let value = text(value, "value")?.ok_or_else(|| fail(Status::Null, "value is null"))?;
-        c.controller
-            .parameters()
-            .set(name, value)
-            .map_err(|e| match e {
-                vfc::runtime::ParameterError::Unknown { .. } => fail(Status::Name, &e.to_string()),
-                _ => fail(Status::Value, &e.to_string()),
-            })
+        set_parameter(&c.controller.parameters(), name, value)
     })
 }
 
 fn activation(controller: *mut VfcController, name: *const c_char, on: bool) -> Status {
     catch(|| {
         let c = controller_mut(controller)?;
-        let name = text(name, "name")?.ok_or_else(|| fail(Status::Null, "name is null"))?;
+        let name = required(name, "name")?;
         let id = c
             .controller
             .id(name)
             .ok_or_else(|| fail(Status::Name, &format!("no fixture `{name}` is loaded")))?;
-        let command = if on {
-            Command::Activate(id)
-        } else {
-            Command::Deactivate(id)
-        };
-        c.controller
-            .sender()
-            .send(command)
-            .map_err(|e| fail(Status::Value, &e.to_string()))
+        send_activation(&c.controller.sender(), id, on)
     })
 }
 
@@ -588,7 +462,7 @@ pub extern "C" fn vfc_set_frame(
 ) -> Status {
     catch(|| {
         let c = controller_mut(controller)?;
-        let name = text(name, "name")?.ok_or_else(|| fail(Status::Null, "name is null"))?;
+        let name = required(name, "name")?;
         let id = if name == "tip" {
             c.tip
         } else {
@@ -638,7 +512,7 @@ pub extern "C" fn vfc_set_sensor(
 ) -> Status {
     catch(|| {
         let c = controller_mut(controller)?;
-        let name = text(name, "name")?.ok_or_else(|| fail(Status::Null, "name is null"))?;
+        let name = required(name, "name")?;
         let id = *c
             .sensors
             .get(name)
@@ -700,103 +574,6 @@ pub extern "C" fn vfc_conflict(controller: *const VfcController, i: usize) -> *c
     unsafe { controller.as_ref() }
         .and_then(|c| c.conflicts.get(i))
         .map_or(std::ptr::null(), |s| s.as_ptr())
-}
-
-/// A handle for another thread: runtime parameters and activation of one
-/// controller, as an operator's console or a ROS parameter callback would
-/// send them. The changes are queued and reach the controller at the start
-/// of its next cycle. Its fixture names are those loaded when it was made.
-pub struct VfcRemote {
-    parameters: vfc::runtime::Parameters,
-    sender: vfc::runtime::CommandSender,
-    fixtures: Vec<(String, vfc::runtime::FixtureId)>,
-}
-
-/// A remote for `controller` (made on the controller's thread, after
-/// loading; then used from any one other thread, and freed there).
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_remote_new(
-    controller: *mut VfcController,
-    out: *mut *mut VfcRemote,
-) -> Status {
-    catch(|| {
-        let c = controller_mut(controller)?;
-        if out.is_null() {
-            return Err(fail(Status::Null, "out is null"));
-        }
-        let fixtures = c
-            .controller
-            .fixtures()
-            .map(|(id, name)| (name.to_string(), id))
-            .collect();
-        let remote = VfcRemote {
-            parameters: c.controller.parameters(),
-            sender: c.controller.sender(),
-            fixtures,
-        };
-        // SAFETY: `out` is non-null (checked) and points to the caller's slot.
-        unsafe { *out = Box::into_raw(Box::new(remote)) };
-        Ok(())
-    })
-}
-
-/// Frees a remote (null is ignored).
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_remote_free(remote: *mut VfcRemote) {
-    if !remote.is_null() {
-        // SAFETY: made by `vfc_remote_new`, freed once by the caller.
-        drop(unsafe { Box::from_raw(remote) });
-    }
-}
-
-fn remote_mut<'a>(r: *mut VfcRemote) -> Result<&'a mut VfcRemote, Status> {
-    // SAFETY: non-null pointers are handles made by `vfc_remote_new`.
-    unsafe { r.as_mut() }.ok_or_else(|| fail(Status::Null, "the remote handle is null"))
-}
-
-/// As `vfc_set_parameter`, from the remote's thread.
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_remote_set_parameter(
-    remote: *mut VfcRemote,
-    name: *const c_char,
-    value: *const c_char,
-) -> Status {
-    catch(|| {
-        let r = remote_mut(remote)?;
-        let name = text(name, "name")?.ok_or_else(|| fail(Status::Null, "name is null"))?;
-        let value = text(value, "value")?.ok_or_else(|| fail(Status::Null, "value is null"))?;
-        r.parameters.set(name, value).map_err(|e| match e {
-            vfc::runtime::ParameterError::Unknown { .. } => fail(Status::Name, &e.to_string()),
-            _ => fail(Status::Value, &e.to_string()),
-        })
-    })
-}
-
-/// As `vfc_activate` (`on` non-zero) or `vfc_deactivate`, from the remote's thread.
-#[unsafe(no_mangle)]
-pub extern "C" fn vfc_remote_activate(
-    remote: *mut VfcRemote,
-    name: *const c_char,
-    on: i32,
-) -> Status {
-    catch(|| {
-        let r = remote_mut(remote)?;
-        let name = text(name, "name")?.ok_or_else(|| fail(Status::Null, "name is null"))?;
-        let id = r
-            .fixtures
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, id)| *id)
-            .ok_or_else(|| fail(Status::Name, &format!("no fixture `{name}` was loaded")))?;
-        let command = if on != 0 {
-            Command::Activate(id)
-        } else {
-            Command::Deactivate(id)
-        };
-        r.sender
-            .send(command)
-            .map_err(|e| fail(Status::Value, &e.to_string()))
-    })
 }
 
 /// Heap allocations made by vfc on this thread so far (for tests that a

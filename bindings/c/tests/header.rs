@@ -14,8 +14,10 @@ fn names(text: &str, marker: &str) -> BTreeSet<String> {
 #[test]
 fn the_header_declares_every_exported_function_and_no_other() {
     let dir = env!("CARGO_MANIFEST_DIR");
-    let source = ["src/lib.rs", "src/ffi.rs"]
-        .map(|f| std::fs::read_to_string(format!("{dir}/{f}")).unwrap())
+    let source: String = std::fs::read_dir(format!("{dir}/src"))
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .collect::<Vec<_>>()
         .join("\n");
     let exported = names(&source, "pub extern \"C\" fn ");
     let header = std::fs::read_to_string(format!("{dir}/include/vfc.h")).unwrap();
