@@ -55,7 +55,7 @@ def table_contact_force(m, d):
     return total
 
 
-def run(fixtures, goal, seconds, tip_goal_rotation=True):
+def run(fixtures, goal, seconds):
     """Runs the loop for ``seconds`` with the ``.vf`` text ``fixtures`` and the
     goal position ``goal(t)`` (the goal keeps the tool's start orientation).
 

@@ -398,6 +398,27 @@ pub extern "C" fn vfc_deactivate(controller: *mut VfcController, name: *const c_
     activation(controller, name, false)
 }
 
+/// Copies the caller's joint positions and velocities (`qd` null: zero) into
+/// the controller's buffers and its registry.
+fn write_joints(
+    c: &mut VfcController,
+    q: *const f64,
+    qd: *const f64,
+    n: usize,
+) -> Result<(), Status> {
+    check_len("q", c.q.len(), n)?;
+    c.q.copy_from_slice(slice(q, n, "q")?);
+    if qd.is_null() {
+        c.qd.fill(0.0);
+    } else {
+        c.qd.copy_from_slice(slice(qd, n, "qd")?);
+    }
+    let joints = c.registry.joints_mut(c.joints);
+    joints.position.copy_from_slice(&c.q);
+    joints.velocity.copy_from_slice(&c.qd);
+    Ok(())
+}
+
 /// Writes the joint positions `q` and velocities `qd` (may be null: zero), `n`
 /// of each, and the `tip` frame from the robot's kinematics. Allocates nothing.
 #[unsafe(no_mangle)]
@@ -409,19 +430,9 @@ pub extern "C" fn vfc_set_state(
 ) -> Status {
     catch(|| {
         let c = controller_mut(controller)?;
-        check_len("q", c.q.len(), n)?;
-        c.q.copy_from_slice(slice(q, n, "q")?);
-        if qd.is_null() {
-            c.qd.fill(0.0);
-        } else {
-            c.qd.copy_from_slice(slice(qd, n, "qd")?);
-        }
-        let joints = c.registry.joints_mut(c.joints);
-        joints.position.copy_from_slice(&c.q);
-        joints.velocity.copy_from_slice(&c.qd);
+        write_joints(c, q, qd, n)?;
         let tip = c.registry.frame_mut(c.tip);
         c.chain.update(&c.q, &c.qd, tip);
-        c.registry.update_derived();
         Ok(())
     })
 }
@@ -436,18 +447,7 @@ pub extern "C" fn vfc_set_joints(
     qd: *const f64,
     n: usize,
 ) -> Status {
-    catch(|| {
-        let c = controller_mut(controller)?;
-        check_len("q", c.q.len(), n)?;
-        let joints = c.registry.joints_mut(c.joints);
-        joints.position.copy_from_slice(slice(q, n, "q")?);
-        if qd.is_null() {
-            joints.velocity.fill(0.0);
-        } else {
-            joints.velocity.copy_from_slice(slice(qd, n, "qd")?);
-        }
-        Ok(())
-    })
+    catch(|| write_joints(controller_mut(controller)?, q, qd, n))
 }
 
 /// Writes frame `name`'s pose (row-major 4 x 4, 16 doubles) and, unless
