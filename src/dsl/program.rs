@@ -46,6 +46,9 @@ pub struct CompiledFixture {
     pub args: Args,
     /// Whether it is active (a flag, perhaps from a runtime parameter).
     pub active: Arg,
+    /// Its `priority N` level and where it is written; `None` for the default
+    /// levels.
+    pub priority: Option<(u8, Span)>,
     /// The file it is in.
     pub file: FileId,
     /// The fixture's name span.

@@ -23,6 +23,10 @@ pub trait Backend: Send {
     /// multipliers and (when infeasible) the conflicting rows into `out`, which is
     /// sized for the tableau. On any status but optimal, `x = 0` and `s = 0`.
     fn solve(&mut self, tableau: &Tableau, out: &mut Solution);
+
+    /// A new solver of the same kind and settings, for the stages of a
+    /// priority hierarchy (each keeps its own warm start).
+    fn spawn(&self) -> Box<dyn Backend>;
 }
 
 /// The available backends.

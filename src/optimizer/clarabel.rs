@@ -243,6 +243,10 @@ impl Backend for ClarabelSolver {
         "clarabel"
     }
 
+    fn spawn(&self) -> Box<dyn Backend> {
+        Box::new(ClarabelSolver::default())
+    }
+
     fn resize(&mut self, dims: Dims) {
         if dims != self.dims {
             self.solver = None;

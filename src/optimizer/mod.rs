@@ -35,6 +35,8 @@
 pub mod backend;
 pub mod clarabel;
 pub mod dense;
+mod hierarchy;
+pub mod priority;
 pub mod problem;
 pub mod status;
 mod storage;
@@ -42,6 +44,7 @@ pub mod tableau;
 pub mod validate;
 
 pub use backend::{Backend, BackendKind, UnknownBackend};
+pub use priority::{Priority, RowLevels};
 pub use status::{Block, Defect, Infeasibility, Malformed, Multipliers, Row, Solution, Status};
 pub use tableau::{Dims, Piece, PieceError, PieceOffsets, Reservation, Tableau};
 
@@ -82,6 +85,22 @@ pub struct ControlOptimizer {
     backend: Box<dyn Backend>,
     solution: Solution,
     residual: nalgebra::DVector<f64>,
+    hierarchy: hierarchy::Hierarchy,
+    /// What a solve does when hard rows cannot all hold.
+    pub on_conflict: OnConflict,
+}
+
+/// What a solve does when hard rows cannot all hold together.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum OnConflict {
+    /// Hold still: [`Status::Infeasible`], `x = 0`, the conflicting rows named.
+    #[default]
+    HoldStill,
+    /// Relax the least important level that cannot hold by its least-squares
+    /// violation and carry on below it: [`Status::Recovering`] with the step
+    /// back toward the allowed region (see [`priority`]).
+    Recover,
 }
 
 impl std::fmt::Debug for ControlOptimizer {
@@ -106,6 +125,8 @@ impl ControlOptimizer {
             backend,
             solution: Solution::new(n, 0, 0, 0),
             residual: nalgebra::DVector::zeros(0),
+            hierarchy: hierarchy::Hierarchy::default(),
+            on_conflict: OnConflict::default(),
         }
     }
 
@@ -119,9 +140,14 @@ impl ControlOptimizer {
         self.tableau.reset_indices();
     }
 
-    /// Advances the indices by one fixture's needs.
+    /// Advances the indices by one fixture's needs, at the default levels.
     pub fn reserve(&mut self, size: Reservation) {
         self.tableau.reserve(size);
+    }
+
+    /// Advances the indices by one fixture's needs, its rows at `priority`.
+    pub fn reserve_with(&mut self, size: Reservation, priority: Priority) {
+        self.tableau.reserve_with(size, priority);
     }
 
     /// Resizes the tableau, the backend's workspace and the solution when the
@@ -153,9 +179,10 @@ impl ControlOptimizer {
                 found: src.n(),
             });
         }
-        let size = src.dims().rows;
         self.reset_indices();
-        self.reserve(size);
+        for &(size, priority) in src.allocated_runs() {
+            self.reserve_with(size, priority);
+        }
         self.allocate();
         self.reset_indices();
         self.tableau.assign(src)
@@ -173,14 +200,45 @@ impl ControlOptimizer {
 
     /// Checks the tableau and solves it. Malformed data, an empty tableau or a
     /// tableau whose pieces do not cover what was allocated never reach the
-    /// backend; every status but optimal comes with `x = 0`, `s = 0`.
+    /// backend; every status without [a step](Status::has_step) comes with
+    /// `x = 0`, `s = 0`.
+    ///
+    /// A tableau whose rows sit at several [priority levels](priority) (costs at
+    /// more than one level, or hard rows below costs) is solved level by
+    /// level; otherwise in one solve, and only when that is infeasible and
+    /// [`OnConflict::Recover`] is set, level by level for the recovery step.
     pub fn solve(&mut self) -> &Solution {
-        Self::solve_into(
-            &self.tableau,
-            self.backend.as_mut(),
-            &mut self.solution,
-            &mut self.residual,
-        )
+        let Self {
+            tableau,
+            backend,
+            solution,
+            residual,
+            hierarchy,
+            on_conflict,
+        } = self;
+        solution.conflict.clear();
+        solution.iterations = 0;
+        if !Self::checked(tableau, solution) {
+            return solution;
+        }
+        let conflicts = match on_conflict {
+            OnConflict::Recover => hierarchy::Conflicts::Recover,
+            OnConflict::HoldStill => hierarchy::Conflicts::HoldStill,
+        };
+        if tableau.levels().single_solve() {
+            backend.solve(tableau, solution);
+            if matches!(solution.status, Status::Infeasible(_))
+                && *on_conflict == OnConflict::Recover
+            {
+                hierarchy.prepare(tableau, &|| backend.spawn());
+                hierarchy.solve(tableau, conflicts, solution);
+            }
+        } else {
+            hierarchy.prepare(tableau, &|| backend.spawn());
+            hierarchy.solve(tableau, conflicts, solution);
+        }
+        solution.objective = validate::objective(tableau, &solution.x, &solution.s, residual);
+        solution
     }
 
     /// Solves the same tableau again with another backend (a fallback), which is
@@ -222,20 +280,28 @@ impl ControlOptimizer {
     ) -> &'a Solution {
         out.conflict.clear();
         out.iterations = 0;
+        if Self::checked(t, out) {
+            backend.solve(t, out);
+        }
+        out.objective = validate::objective(t, &out.x, &out.s, residual);
+        out
+    }
+
+    /// Whether `t` may go to a backend; otherwise `out` holds still with
+    /// [`Status::Malformed`] or [`Status::Empty`].
+    fn checked(t: &Tableau, out: &mut Solution) -> bool {
         if let Err(m) = validate::check(t).and_then(|()| filled(t)) {
             out.hold_still(Status::Malformed(m));
-            return out;
+            return false;
         }
         let r = t.dims().rows;
         let rows = r.objective + r.slack_cost + r.inequality + r.equality;
         let bounded = t.ls.iter().chain(t.us.iter()).any(|v| v.is_finite());
         if t.dims().variables() == 0 || (rows == 0 && !bounded) {
             out.hold_still(Status::Empty);
-        } else {
-            backend.solve(t, out);
+            return false;
         }
-        out.objective = validate::objective(t, &out.x, &out.s, residual);
-        out
+        true
     }
 }
 

@@ -206,6 +206,11 @@ pub enum Status {
     Unsolved,
     /// `x`, `s` are an optimum.
     Optimal,
+    /// Some hard rows cannot all hold: `x`, `s` are the lexicographic optimum
+    /// with those rows relaxed by their least-squares violation (the step back
+    /// toward the allowed region that the levels above allow), and the
+    /// solution's `conflict` lists them. The command is that step.
+    Recovering,
     /// No `(x, s)` satisfies the constraints; the command is hold-still.
     Infeasible(Infeasibility),
     /// The tableau holds a bad entry; the command is hold-still.
@@ -227,6 +232,7 @@ impl Status {
         match self {
             Status::Unsolved => "unsolved",
             Status::Optimal => "optimal",
+            Status::Recovering => "recovering",
             Status::Infeasible(_) => "infeasible",
             Status::Malformed(_) => "malformed",
             Status::Empty => "empty",
@@ -236,9 +242,15 @@ impl Status {
         }
     }
 
-    /// Whether `x`, `s` are an optimum (otherwise they are the hold-still zeros).
+    /// Whether `x`, `s` are an optimum with every hard row holding.
     pub fn is_optimal(&self) -> bool {
         matches!(self, Status::Optimal)
+    }
+
+    /// Whether `x` is a step to send: an optimum, or the recovery step of
+    /// [`Status::Recovering`]. Otherwise it is the hold-still zero.
+    pub fn has_step(&self) -> bool {
+        matches!(self, Status::Optimal | Status::Recovering)
     }
 }
 
@@ -266,9 +278,9 @@ pub struct Multipliers {
 pub struct Solution {
     /// The outcome.
     pub status: Status,
-    /// Joint increments, `n`; zero unless optimal.
+    /// Joint increments, `n`; zero unless [`Status::has_step`].
     pub x: DVector<f64>,
-    /// Slack values, `ns`; zero unless optimal.
+    /// Slack values, `ns`; zero unless [`Status::has_step`].
     pub s: DVector<f64>,
     /// `||Cx x - d||^2 + ||Cs s||^2` at the returned `(x, s)`.
     pub objective: f64,
@@ -276,7 +288,8 @@ pub struct Solution {
     pub iterations: usize,
     /// Multipliers at the optimum; zero otherwise.
     pub multipliers: Multipliers,
-    /// When infeasible: rows that cannot hold together, where the backend can tell.
+    /// When infeasible: rows that cannot hold together, where the backend can
+    /// tell; when recovering: the rows relaxed.
     pub conflict: Vec<Row>,
 }
 

@@ -17,6 +17,7 @@
 //! [`Tableau::reset_indices`] again and one [`Tableau::piece`] per fixture, in the
 //! same order, each handing out that fixture's rows.
 
+use super::priority::{Priority, RowLevels};
 use super::storage::{relen, reshape};
 use nalgebra::{DMatrix, DMatrixViewMut, DVector, DVectorViewMut, Dim, Dyn, MatrixViewMut, U1};
 use std::ops::Range;
@@ -87,6 +88,11 @@ pub struct Tableau {
     allocated: Reservation,
     cursor: Reservation,
     generation: u64,
+    /// The reservations since the last reset, with their levels.
+    runs: Vec<(Reservation, Priority)>,
+    /// The reservations of the allocated structure.
+    allocated_runs: Vec<(Reservation, Priority)>,
+    levels: RowLevels,
     /// Objective matrix on the joints, `objective x n`.
     pub cx: DMatrix<f64>,
     /// Objective target, `objective`.
@@ -209,6 +215,9 @@ impl Tableau {
             allocated: Reservation::default(),
             cursor: Reservation::default(),
             generation: 0,
+            runs: Vec::new(),
+            allocated_runs: Vec::new(),
+            levels: RowLevels::default(),
             cx: z(0, n),
             d: DVector::zeros(0),
             cs: z(0, 0),
@@ -245,11 +254,30 @@ impl Tableau {
     /// Sets every index back to zero (the seed's `ResetIndices`).
     pub fn reset_indices(&mut self) {
         self.cursor = Reservation::default();
+        self.runs.clear();
     }
 
-    /// Advances the indices by one fixture's needs (the seed's `ReserveSpace`).
+    /// Advances the indices by one fixture's needs (the seed's `ReserveSpace`),
+    /// its rows at the [default](Priority::default) levels.
     pub fn reserve(&mut self, size: Reservation) {
+        self.reserve_with(size, Priority::default());
+    }
+
+    /// Advances the indices by one fixture's needs, its rows at `priority`'s
+    /// levels (see [`priority`](super::priority)).
+    pub fn reserve_with(&mut self, size: Reservation, priority: Priority) {
         self.cursor.add(size);
+        self.runs.push((size, priority));
+    }
+
+    /// The reservations of the allocated structure, in order, with their levels.
+    pub fn allocated_runs(&self) -> &[(Reservation, Priority)] {
+        &self.allocated_runs
+    }
+
+    /// The level of every row, as of the last [`Tableau::allocate`].
+    pub fn levels(&self) -> &RowLevels {
+        &self.levels
     }
 
     /// The sizes reserved since the last [`Tableau::reset_indices`].
@@ -261,10 +289,14 @@ impl Tableau {
     /// nothing, when the sizes are those of the previous call; a resize within
     /// sizes the tableau has had before reuses their memory.
     ///
-    /// Returns `true` when a size changed.
+    /// Returns `true` when a size or a level changed.
     pub fn allocate(&mut self) -> bool {
-        if self.cursor == self.allocated {
+        if self.cursor == self.allocated && self.runs == self.allocated_runs {
             return false;
+        }
+        if self.runs != self.allocated_runs {
+            self.levels.rebuild(&self.runs);
+            self.allocated_runs.clone_from(&self.runs);
         }
         let (n, r) = (self.n, self.cursor);
         reshape(&mut self.cx, r.objective, n, 0.0);

@@ -3,20 +3,28 @@
 //! 1. apply queued commands;
 //! 2. safety check of the robot state;
 //! 3. reset the indices; every used slack group, then every active fixture in the
-//!    order added, reserves its rows;
+//!    order added, reserves its rows at its priority levels;
 //! 4. allocate (only when sizes changed);
 //! 5. reset the indices; every group and fixture fills its piece;
-//! 6. solve, giving `dq` and the slack values.
+//! 6. solve, giving `dq` and the slack values;
+//! 7. record which fixtures were violated or relaxed (see `explain.rs`).
 //!
-//! A refused cycle (bad state) or a problem without solution gives the hold-still
-//! command `dq = 0`.
+//! A refused cycle (bad state), a malformed problem or a numerical failure gives
+//! the hold-still command `dq = 0`. When hard constraints cannot all hold, the
+//! default ([`OnConflict::Recover`]) is the recovery step of the priority
+//! levels: hardware limits on top, then the other hard constraints, then the
+//! objectives, each level as well as the ones above allow.
 
 use super::command::{Command, CommandQueue, CommandSender, Retired};
+use super::explain::{Violation, ViolationLog};
 use super::parameters::Parameters;
 use super::report::FixtureReport;
 use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
+pub use crate::optimizer::OnConflict;
 use crate::optimizer::clarabel::ClarabelSolver;
-use crate::optimizer::{BackendKind, ControlOptimizer, PieceOffsets, Row, Solution, problem};
+use crate::optimizer::{
+    BackendKind, ControlOptimizer, PieceOffsets, Priority, Row, Solution, problem,
+};
 use crate::state::{Registry, StateError};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::mpsc::{SyncSender, sync_channel};
@@ -41,7 +49,8 @@ pub enum Mode {
     },
 }
 
-/// What a cycle whose problem has no solution does.
+/// What a cycle whose solve gives no step (infeasible under
+/// [`OnConflict::HoldStill`], an iteration cap, a numerical failure) does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum OnInfeasible {
@@ -82,6 +91,14 @@ pub(super) struct Slot {
     pub(super) fixture: Box<dyn Fixture>,
     pub(super) active: bool,
     pub(super) offsets: PieceOffsets,
+    /// The level given by the user (`priority N`), if any.
+    pub(super) level: Option<u8>,
+    /// The levels its rows are reserved at.
+    pub(super) priority: Priority,
+    /// Where it is written (`file:line:column`), for loaded fixtures.
+    pub(super) source: Option<Arc<str>>,
+    /// When it was violated or relaxed.
+    pub(super) log: ViolationLog,
 }
 
 /// Owns the fixture set, the slack groups, the command queue and the optimizer.
@@ -109,8 +126,17 @@ pub struct Controller {
     pub limit_tolerance: f64,
     /// Position or velocity mode.
     pub mode: Mode,
-    /// What an infeasible (or unsolved) cycle does.
+    /// What a cycle whose solve gives no step does.
     pub on_infeasible: OnInfeasible,
+    /// What a cycle whose hard constraints cannot all hold does: the recovery
+    /// step (default) or hold still.
+    pub on_conflict: OnConflict,
+    /// A constraint counts as violated when its room is below minus this, in
+    /// its rows' unit (m, rad).
+    pub violation_tolerance: f64,
+    /// Cycles run (refused ones included).
+    pub(super) cycles: u64,
+    group_cost: Vec<u8>,
 }
 
 /// Commands that can wait in the queue at once.
@@ -153,6 +179,10 @@ impl Controller {
             limit_tolerance: 1e-9,
             mode: Mode::default(),
             on_infeasible: OnInfeasible::default(),
+            on_conflict: OnConflict::Recover,
+            violation_tolerance: 1e-6,
+            cycles: 0,
+            group_cost: Vec::new(),
         }
     }
 
@@ -168,6 +198,7 @@ impl Controller {
         self.groups.push(group);
         self.group_first.push(0);
         self.group_used.push(false);
+        self.group_cost.push(Priority::OBJECTIVES);
         SlackGroupId(self.groups.len() - 1)
     }
 
@@ -237,13 +268,52 @@ impl Controller {
     }
 
     fn insert(&mut self, id: FixtureId, name: Arc<str>, fixture: Box<dyn Fixture>, active: bool) {
+        let priority = Priority::default_for(fixture.is_hardware_limit());
         self.fixtures.push(Slot {
             id,
             name,
             fixture,
             active,
             offsets: PieceOffsets::default(),
+            level: None,
+            priority,
+            source: None,
+            log: ViolationLog::default(),
         });
+    }
+
+    /// Puts every row of fixture `id` at priority `level` (smaller is more
+    /// important), or back at the default levels with `None`: hardware limits
+    /// at [`Priority::HARDWARE`], other constraints at
+    /// [`Priority::CONSTRAINTS`], objectives and slack costs at
+    /// [`Priority::OBJECTIVES`]. Level 0 is refused (it is kept for rows that
+    /// must always hold). Returns whether `id` is in the set.
+    pub fn set_priority(&mut self, id: FixtureId, level: Option<u8>) -> bool {
+        let Some(i) = self.slot(id) else {
+            return false;
+        };
+        let slot = &mut self.fixtures[i];
+        slot.level = level.filter(|&l| l > 0);
+        slot.priority = match slot.level {
+            Some(l) => Priority::level(l),
+            None => Priority::default_for(slot.fixture.is_hardware_limit()),
+        };
+        true
+    }
+
+    /// The levels fixture `id`'s rows are reserved at.
+    pub fn priority(&self, id: FixtureId) -> Option<Priority> {
+        self.slot(id).map(|i| self.fixtures[i].priority)
+    }
+
+    /// Records where fixture `id` is written (`file:line:column`), for the
+    /// explanations of [`Controller::violations`]; loading a `.vf` file does it.
+    pub fn set_source(&mut self, id: FixtureId, source: &str) -> bool {
+        let Some(i) = self.slot(id) else {
+            return false;
+        };
+        self.fixtures[i].source = Some(source.into());
+        true
     }
 
     /// Every fixture in the set, active or not, in order: its id and name.
@@ -301,7 +371,12 @@ impl Controller {
             }
             Command::Update(id, fixture) => {
                 let old = match self.slot(id) {
-                    Some(i) => std::mem::replace(&mut self.fixtures[i].fixture, fixture),
+                    Some(i) => {
+                        let old = std::mem::replace(&mut self.fixtures[i].fixture, fixture);
+                        let level = self.fixtures[i].level;
+                        self.set_priority(id, level);
+                        old
+                    }
                     None => fixture,
                 };
                 retire(&self.retire, Retired::Fixture(old));
@@ -342,12 +417,14 @@ impl Controller {
         while let Ok(command) = self.queue.try_recv() {
             self.apply(command);
         }
+        self.cycles += 1;
         if let Err(e) = state.check(self.limit_tolerance) {
             self.optimizer.refuse();
             return Err(e.into());
         }
 
         self.group_used.fill(false);
+        self.group_cost.fill(u8::MAX);
         for slot in self.fixtures.iter().filter(|s| s.active) {
             for g in slot.fixture.groups() {
                 let Some(used) = self.group_used.get_mut(g.0) else {
@@ -355,6 +432,9 @@ impl Controller {
                     return Err(ControllerError::UnknownGroup(slot.name.clone()));
                 };
                 *used = true;
+                // A shared slack costs at the most important level among its users.
+                let cost = &mut self.group_cost[g.0];
+                *cost = (*cost).min(slot.priority.costs);
             }
         }
         let ctx = Context {
@@ -363,15 +443,16 @@ impl Controller {
             group_sizes: &self.group_sizes,
         };
         let opt = &mut self.optimizer;
+        opt.on_conflict = self.on_conflict;
         opt.reset_indices();
         for (g, group) in self.groups.iter().enumerate() {
             if self.group_used[g] {
-                opt.reserve(group.reservation());
+                opt.reserve_with(group.reservation(), Priority::level(self.group_cost[g]));
             }
         }
         for slot in self.fixtures.iter_mut().filter(|s| s.active) {
             slot.offsets.size = slot.fixture.reservation(&ctx);
-            opt.reserve(slot.offsets.size);
+            opt.reserve_with(slot.offsets.size, slot.priority);
         }
         opt.allocate();
 
@@ -402,12 +483,13 @@ impl Controller {
         if let Mode::Velocity { dt } = self.mode {
             opt.scale_joint_columns(dt);
         }
-        let optimal = opt.solve().status.is_optimal();
-        if !optimal && self.on_infeasible == OnInfeasible::Fallback {
+        let step = opt.solve().status.has_step();
+        if !step && self.on_infeasible == OnInfeasible::Fallback {
             let fallback = self.fallback.get_or_insert_with(ClarabelSolver::default);
-            return Ok(opt.solve_with(fallback));
+            opt.solve_with(fallback);
         }
-        Ok(opt.solution())
+        self.record_violations();
+        Ok(self.optimizer.solution())
     }
 
     /// The last cycle's report, one entry per active fixture, in order.
@@ -442,24 +524,66 @@ impl Controller {
         &self.optimizer
     }
 
-    /// Names of the active fixtures owning a row of the last solution's conflict.
+    /// Names of the active fixtures owning a row of the last solution's
+    /// conflict: the rows that cannot hold together when infeasible, the rows
+    /// relaxed when recovering.
     pub fn conflicting_fixtures(&self) -> impl Iterator<Item = &str> {
         let conflict = &self.optimizer.solution().conflict;
         self.fixtures
             .iter()
             .filter(|s| s.active)
-            .filter_map(move |s| {
-                let o = s.offsets;
-                let owns = conflict.iter().any(|row| match *row {
-                    Row::Inequality(i) => {
-                        (o.inequality..o.inequality + o.size.inequality).contains(&i)
-                    }
-                    Row::Equality(i) => (o.equality..o.equality + o.size.equality).contains(&i),
-                    Row::SlackLower(j) | Row::SlackUpper(j) => o.slacks().contains(&j),
-                });
-                owns.then_some(&*s.name)
-            })
+            .filter(move |s| owns_conflict(s.offsets, conflict))
+            .map(|s| &*s.name)
     }
+
+    /// Every fixture that has been violated or relaxed since it was added (or
+    /// since [`Controller::clear_violations`]): by name and source location,
+    /// with its first and last cycle and its worst depth in its rows' unit.
+    pub fn violations(&self) -> impl Iterator<Item = Violation<'_>> {
+        self.fixtures
+            .iter()
+            .filter(|s| s.log.cycles > 0)
+            .map(|s| Violation::of(&s.name, s.source.as_deref(), s.priority, &s.log))
+    }
+
+    /// Forgets the violations recorded so far.
+    pub fn clear_violations(&mut self) {
+        self.fixtures
+            .iter_mut()
+            .for_each(|s| s.log = ViolationLog::default());
+    }
+
+    /// Cycles run so far, refused ones included; the cycle numbers of
+    /// [`Violation`] count from 1.
+    pub fn cycles(&self) -> u64 {
+        self.cycles
+    }
+
+    fn record_violations(&mut self) {
+        let (t, sol) = (self.optimizer.tableau(), self.optimizer.solution());
+        let tolerance = self.violation_tolerance;
+        for s in self.fixtures.iter_mut().filter(|s| s.active) {
+            let relaxed = matches!(sol.status, crate::optimizer::Status::Recovering)
+                && owns_conflict(s.offsets, &sol.conflict);
+            s.log.observe(
+                self.cycles,
+                t,
+                s.offsets,
+                s.fixture.room_scale(),
+                relaxed,
+                tolerance,
+            );
+        }
+    }
+}
+
+/// Whether a row of `conflict` is one of the piece's.
+fn owns_conflict(o: PieceOffsets, conflict: &[Row]) -> bool {
+    conflict.iter().any(|row| match *row {
+        Row::Inequality(i) => (o.inequality..o.inequality + o.size.inequality).contains(&i),
+        Row::Equality(i) => (o.equality..o.equality + o.size.equality).contains(&i),
+        Row::SlackLower(j) | Row::SlackUpper(j) => o.slacks().contains(&j),
+    })
 }
 
 /// Hands `item` back to the senders' side; when that queue is full the item is

@@ -147,6 +147,10 @@ impl Controller {
                     self.push(spec.name.as_str().into(), fixture, active)
                 }
             };
+            self.set_priority(id, spec.priority.map(|(level, _)| level));
+            let (line, column) = program.sources.line_column(spec.file, spec.span.start);
+            let path = program.sources.path(spec.file).display();
+            self.set_source(id, &format!("{path}:{line}:{column}"));
             loaded.fixtures.push(spec.clone());
             registered.push((id, spec));
         }

@@ -2,12 +2,14 @@
 
 mod command;
 mod controller;
+mod explain;
 mod load;
 mod parameters;
 mod report;
 
 pub use command::{Command, CommandSender, SendError};
-pub use controller::{Controller, ControllerError, FixtureId, Mode, OnInfeasible};
+pub use controller::{Controller, ControllerError, FixtureId, Mode, OnConflict, OnInfeasible};
+pub use explain::Violation;
 pub use load::{LoadError, Loaded};
 pub use parameters::{ParameterError, Parameters};
 pub use report::FixtureReport;

@@ -215,6 +215,8 @@ fn a_slack_group_shared_by_two_planes_is_reserved_once() {
     let z = reg.frame(tip).pose.translation.vector.z;
     for (above, feasible) in [(0.01, true), (0.5, false)] {
         let mut ctl = Controller::new(N, BackendKind::Dense);
+        // Hold still names every row of the conflict, the joint limits too.
+        ctl.on_conflict = vfc::runtime::OnConflict::HoldStill;
         let group = ctl.add_slack_group(SlackGroup {
             size: 1,
             cost: 3.0,
@@ -505,6 +507,7 @@ fn fallback_policy_resolves_with_clarabel() {
     chain::set_q(&mut reg, arm, tip, &Q0);
     let mut ctl = Controller::new(N, BackendKind::Dense);
     ctl.on_infeasible = vfc::runtime::OnInfeasible::Fallback;
+    ctl.on_conflict = vfc::runtime::OnConflict::HoldStill;
     ctl.add(
         "steps",
         Box::new(JointLimits {

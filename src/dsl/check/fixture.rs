@@ -19,6 +19,10 @@ struct Body<'s> {
     /// Parameters given (even with a wrong value), and where.
     given: Vec<(&'static str, Span)>,
     active: Option<Arg>,
+    /// `priority N`, and where.
+    priority: Option<(u8, Span)>,
+    /// Where a `priority` clause was written (even a bad one).
+    priority_at: Option<Span>,
     /// An unknown parameter was met: a missing one may be it, misspelt.
     confused: bool,
     out: Vec<Diagnostic>,
@@ -104,6 +108,8 @@ impl Scope {
             },
             given: Vec::new(),
             active: None,
+            priority: None,
+            priority_at: None,
             confused: false,
             out: Vec::new(),
         };
@@ -117,15 +123,53 @@ impl Scope {
         let active = body
             .active
             .unwrap_or(Arg::fixed(Val::Flag(true), f.name.span));
+        if let Some((level, span)) = body.priority {
+            hardware_level(kind, level, span, file, out);
+        }
         (!failed).then(|| CompiledFixture {
             name: f.name.text.clone(),
             kind,
             args: body.args,
             active,
+            priority: body.priority,
             file,
             span: f.name.span,
         })
     }
+}
+
+/// W0003: a fixture beside or above the joint limits, or joint limits below
+/// other fixtures, lets the hardware limits give way in a conflict.
+fn hardware_level(kind: &Kind, level: u8, span: Span, file: FileId, out: &mut Vec<Diagnostic>) {
+    use crate::optimizer::Priority;
+    let hardware = kind.name == "joint_limits";
+    let (message, help) = match (hardware, level) {
+        (false, l) if l <= Priority::HARDWARE => (
+            format!(
+                "priority {l} puts this fixture level with or above the joint limits (level {})",
+                Priority::HARDWARE
+            ),
+            format!(
+                "when they conflict the joint limits give way too; use {} or more unless that is meant",
+                Priority::CONSTRAINTS
+            ),
+        ),
+        (true, l) if l > Priority::HARDWARE => (
+            format!(
+                "priority {l} puts the joint limits below the default level of hard constraints"
+            ),
+            format!(
+                "when they conflict the joint limits give way first; leave out `priority` to keep them on top (level {})",
+                Priority::HARDWARE
+            ),
+        ),
+        _ => return,
+    };
+    out.push(
+        Diagnostic::new(Code::HardwareLevel, file, span, message)
+            .label("hardware limits may give way")
+            .help(help),
+    );
 }
 
 fn article(word: &str) -> &'static str {
@@ -296,6 +340,7 @@ impl Body<'_> {
         let word = c.name.text.as_str();
         match word {
             "active" | "inactive" => return self.active_clause(c),
+            "priority" => return self.priority_clause(c),
             _ => {}
         }
         if let Some(param) = self.kind.param(word) {
@@ -337,6 +382,80 @@ impl Body<'_> {
         }
         self.unknown_parameter(word, c.name.span);
         self.scope.touch(&c.args);
+    }
+
+    /// `priority N;`: every row of the fixture at level `N` (1 is the most
+    /// important), a whole number fixed at load.
+    fn priority_clause(&mut self, c: &Clause) {
+        if let Some(first) = self.priority_at {
+            self.out.push(
+                Diagnostic::new(
+                    Code::Repeated,
+                    self.file,
+                    c.span,
+                    "the priority is given twice",
+                )
+                .label("again")
+                .also(self.file, first, "first here")
+                .help("keep one `priority N` clause"),
+            );
+            return;
+        }
+        self.priority_at = Some(c.span);
+        let help = "write `priority N;` with N a whole number from 1 (most important) to 255; \
+                    the defaults are 1 for joint limits, 2 for other constraints, 3 for objectives";
+        let [v] = c.args.as_slice() else {
+            let (code, span, message) = match c.args.as_slice() {
+                [] => (
+                    Code::Missing,
+                    c.name.span,
+                    "`priority` needs a level".to_string(),
+                ),
+                [_, extra @ ..] => (
+                    Code::Priority,
+                    extra[0].span.to(extra[extra.len() - 1].span),
+                    "`priority` takes one level, and more follow".to_string(),
+                ),
+            };
+            return self.error(code, span, message, "not a level", help.into());
+        };
+        let Some(e) = self.scope.eval(v, self.file, &mut self.out) else {
+            return;
+        };
+        if e.param.is_some() || !e.parts.is_empty() {
+            return self.error(
+                Code::Priority,
+                v.span,
+                "a priority is fixed at load; a runtime parameter cannot set it".into(),
+                "runtime parameter",
+                "use a number or a `const`; to change levels at run time, load another file".into(),
+            );
+        }
+        match e.val {
+            Val::Number { value, dim } if dim == crate::dsl::units::Dimension::NONE => {
+                if value.fract() == 0.0 && (1.0..=255.0).contains(&value) {
+                    self.priority = Some((value as u8, v.span));
+                } else {
+                    self.error(
+                        Code::Priority,
+                        v.span,
+                        format!("priority {value} is not a whole number from 1 to 255"),
+                        "not a level",
+                        help.into(),
+                    );
+                }
+            }
+            other => self.error(
+                Code::Priority,
+                v.span,
+                format!(
+                    "a priority is a plain whole number, found {}",
+                    other.describe()
+                ),
+                "not a level",
+                help.into(),
+            ),
+        }
     }
 
     fn active_clause(&mut self, c: &Clause) {

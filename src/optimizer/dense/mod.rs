@@ -335,6 +335,10 @@ impl Backend for DenseSolver {
         "dense"
     }
 
+    fn spawn(&self) -> Box<dyn Backend> {
+        Box::new(DenseSolver::new(self.settings))
+    }
+
     fn resize(&mut self, dims: Dims) {
         if dims == self.dims && !self.objective.chol.is_empty() {
             return;

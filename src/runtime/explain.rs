@@ -1,0 +1,149 @@
+//! Explanations in the user's terms: which constraint fixtures were violated
+//! or relaxed, where they are written, when, and by how much in their rows'
+//! physical unit.
+//!
+//! A constraint row `a' dq <= b` stands for a room `g` left in the row's unit
+//! (m for distances, rad for angles and joint ranges): `b = k g`, with `k` the
+//! fixture's [room scale](crate::fixture::Fixture::room_scale) (its approach
+//! gain). The depth of a fixture in a cycle is how far the robot is outside it
+//! at the start of the cycle:
+//!
+//! ```text
+//! depth = max( max_i -b_i / k ,  max_j |f_j| )     over its inequality rows i, equality rows j
+//! ```
+//!
+//! A cycle counts for a fixture when its depth exceeds the controller's
+//! tolerance (hard or soft rows alike) or when the solve relaxed one of its rows
+//! ([`Status::Recovering`](crate::optimizer::Status::Recovering)).
+
+use crate::optimizer::{PieceOffsets, Priority, Tableau};
+
+/// What the controller records of one fixture, without allocating.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(super) struct ViolationLog {
+    pub(super) first: u64,
+    pub(super) last: u64,
+    pub(super) cycles: u64,
+    pub(super) relaxed: u64,
+    pub(super) worst: f64,
+    pub(super) worst_cycle: u64,
+    pub(super) soft: bool,
+    pub(super) depth: f64,
+}
+
+impl ViolationLog {
+    /// Records cycle `cycle` of the piece at `o` in `t`.
+    pub(super) fn observe(
+        &mut self,
+        cycle: u64,
+        t: &Tableau,
+        o: PieceOffsets,
+        scale: f64,
+        relaxed: bool,
+        tolerance: f64,
+    ) {
+        let scale = if scale > 0.0 { scale } else { 1.0 };
+        let (mut depth, mut soft) = (0.0_f64, false);
+        for i in o.inequality..o.inequality + o.size.inequality {
+            let d = -t.b[i] / scale;
+            if d > depth {
+                depth = d;
+                soft = t.as_.row(i).iter().any(|v| *v != 0.0);
+            }
+        }
+        for j in o.equality..o.equality + o.size.equality {
+            let d = t.f[j].abs();
+            if d > depth {
+                depth = d;
+                soft = t.es.row(j).iter().any(|v| *v != 0.0);
+            }
+        }
+        if depth <= tolerance && !relaxed {
+            self.depth = 0.0;
+            return;
+        }
+        if self.cycles == 0 {
+            self.first = cycle;
+        }
+        self.last = cycle;
+        self.cycles += 1;
+        self.relaxed += u64::from(relaxed);
+        self.depth = depth;
+        if depth > self.worst {
+            (self.worst, self.worst_cycle, self.soft) = (depth, cycle, soft);
+        }
+    }
+}
+
+/// One fixture's violations since it was added: see the [module](self) docs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct Violation<'a> {
+    /// The fixture's name.
+    pub name: &'a str,
+    /// Where it is written, `file:line:column`, for fixtures loaded from `.vf`.
+    pub source: Option<&'a str>,
+    /// The levels of its rows.
+    pub priority: Priority,
+    /// The first cycle it was violated or relaxed in (cycles count from 1).
+    pub first_cycle: u64,
+    /// The last such cycle.
+    pub last_cycle: u64,
+    /// How many cycles it was violated or relaxed in.
+    pub cycles: u64,
+    /// In how many of them the solve relaxed its rows (recovery).
+    pub relaxed_cycles: u64,
+    /// The largest depth, in its rows' unit (m, rad).
+    pub worst_depth: f64,
+    /// The cycle of the largest depth.
+    pub worst_cycle: u64,
+    /// Whether that depth was on a soft row (one with a slack).
+    pub soft: bool,
+    /// The depth in the last cycle it was observed (0 when it then held).
+    pub depth: f64,
+}
+
+impl<'a> Violation<'a> {
+    pub(super) fn of(
+        name: &'a str,
+        source: Option<&'a str>,
+        priority: Priority,
+        log: &ViolationLog,
+    ) -> Self {
+        Self {
+            name,
+            source,
+            priority,
+            first_cycle: log.first,
+            last_cycle: log.last,
+            cycles: log.cycles,
+            relaxed_cycles: log.relaxed,
+            worst_depth: log.worst,
+            worst_cycle: log.worst_cycle,
+            soft: log.soft,
+            depth: log.depth,
+        }
+    }
+}
+
+impl std::fmt::Display for Violation<'_> {
+    /// `table (scene.vf:14:12): violated in cycles 3..=57 (55 cycles, 40
+    /// relaxed), worst 30.000 mm (hard) in cycle 3`
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.name)?;
+        if let Some(at) = self.source {
+            write!(f, " ({at})")?;
+        }
+        write!(
+            f,
+            ": violated in cycles {}..={} ({} cycles, {} relaxed), worst {:.6} ({}) in cycle {}",
+            self.first_cycle,
+            self.last_cycle,
+            self.cycles,
+            self.relaxed_cycles,
+            self.worst_depth,
+            if self.soft { "soft" } else { "hard" },
+            self.worst_cycle
+        )
+    }
+}
