@@ -44,6 +44,7 @@ pub mod tableau;
 pub mod validate;
 
 pub use backend::{Backend, BackendKind, UnknownBackend};
+pub use hierarchy::{Pass, StageView};
 pub use priority::{Priority, RowLevels};
 pub use status::{Block, Defect, Infeasibility, Malformed, Multipliers, Row, Solution, Status};
 pub use tableau::{Dims, Piece, PieceError, PieceOffsets, Reservation, Tableau};
@@ -208,6 +209,17 @@ impl ControlOptimizer {
     /// level; otherwise in one solve, and only when that is infeasible and
     /// [`OnConflict::Recover`] is set, level by level for the recovery step.
     pub fn solve(&mut self) -> &Solution {
+        self.solve_levels(false)
+    }
+
+    /// Solves level by level even where one solve would do (for a check of
+    /// the hierarchy against the single solve: on a feasible single-level
+    /// tableau both give the same answer).
+    pub fn solve_by_levels(&mut self) -> &Solution {
+        self.solve_levels(true)
+    }
+
+    fn solve_levels(&mut self, by_levels: bool) -> &Solution {
         let Self {
             tableau,
             backend,
@@ -218,6 +230,7 @@ impl ControlOptimizer {
         } = self;
         solution.conflict.clear();
         solution.iterations = 0;
+        hierarchy.forget();
         if !Self::checked(tableau, solution) {
             return solution;
         }
@@ -225,7 +238,7 @@ impl ControlOptimizer {
             OnConflict::Recover => hierarchy::Conflicts::Recover,
             OnConflict::HoldStill => hierarchy::Conflicts::HoldStill,
         };
-        if tableau.levels().single_solve() {
+        if tableau.levels().single_solve() && !by_levels {
             backend.solve(tableau, solution);
             if matches!(solution.status, Status::Infeasible(_))
                 && *on_conflict == OnConflict::Recover
@@ -239,6 +252,12 @@ impl ControlOptimizer {
         }
         solution.objective = validate::objective(tableau, &solution.x, &solution.s, residual);
         solution
+    }
+
+    /// The stages of the last solve when it went level by level (none when one
+    /// solve did): each stage's problem and solution, most important first.
+    pub fn stages(&self) -> impl Iterator<Item = StageView<'_>> {
+        self.hierarchy.ran()
     }
 
     /// Solves the same tableau again with another backend (a fallback), which is

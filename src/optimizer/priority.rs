@@ -15,8 +15,8 @@
 //! ```
 //!
 //! where a level above is kept by its relaxed hard rows and by its cost rows
-//! held at their optimum, `C_k z = C_k z_k*` (Kanoun et al. 2011; Escande et
-//! al. 2014).
+//! held at their optimum, `C_k z = C_k z_k*` to within `1e-7 (1 + |C_k z_k*|)`
+//! (Kanoun et al. 2011; Escande et al. 2014).
 
 use super::tableau::Reservation;
 

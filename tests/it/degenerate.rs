@@ -181,3 +181,50 @@ fn empty_tableau_holds_still() {
         assert!(sol.x.iter().all(|v| *v == 0.0));
     }
 }
+
+/// A problem without objective rows but with slack costs, solved twice on the
+/// same solver: `H` is built afresh (a stale buffer of the slack costs once
+/// entered the joints' block, and the second answer came out wrong).
+#[test]
+fn a_solver_reused_without_objective_rows_builds_h_afresh() {
+    use vfc::optimizer::{Reservation, Solution};
+    let build = || {
+        let size = Reservation::new(0, 1, 1, 2);
+        let mut t = vfc::optimizer::Tableau::new(3);
+        t.reserve(size);
+        t.allocate();
+        t.reset_indices();
+        let mut p = t.piece(size).unwrap();
+        p.cs[(0, 0)] = 3.0;
+        p.cs[(1, 1)] = 0.5;
+        p.ax[(0, 1)] = 1.0;
+        p.as_[(0, 0)] = -1.0;
+        p.b[0] = -1.0;
+        p.ex[(0, 2)] = 1.0;
+        p.es[(0, 1)] = 1.0;
+        p.f[0] = 0.5;
+        t
+    };
+    let (first, second) = (build(), build());
+    let mut reused = BackendKind::Dense.build();
+    let mut out = Solution::new(3, 2, 1, 1);
+    reused.resize(first.dims());
+    reused.solve(&first, &mut out);
+    reused.resize(second.dims());
+    reused.solve(&second, &mut out);
+    let fresh = common::solve(&second, BackendKind::Dense);
+    assert!(out.status.is_optimal() && fresh.status.is_optimal());
+    assert!(
+        (&out.x - &fresh.x).amax() < 1e-12,
+        "{} vs {}",
+        out.x,
+        fresh.x
+    );
+    assert!(
+        (&out.multipliers.inequality - &fresh.multipliers.inequality).amax() < 1e-12,
+        "{:?} vs {:?}",
+        out.multipliers,
+        fresh.multipliers
+    );
+    assert!(common::kkt(&second, &fresh).worst() < 1e-9);
+}

@@ -16,6 +16,7 @@ mod examples;
 mod fixture_geometry;
 mod fixture_more;
 mod fixtures;
+mod hierarchy;
 mod infeasible;
 mod kkt_proptest;
 mod known_answer;

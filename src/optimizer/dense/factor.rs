@@ -47,10 +47,14 @@ pub fn gram_into(
     }
     if m <= SHORT && pad.len() >= k {
         let pad = &mut pad[..k];
-        for (p, col) in pad.iter_mut().zip(c.chunks(m.max(1))) {
+        // Every entry is reset, also when `m = 0` and `c` has no columns to
+        // copy: a stale pad from the previous solve would enter `H`.
+        for (j, p) in pad.iter_mut().enumerate() {
             // Entry by entry: a `memcpy` call would cost more than six moves.
             *p = [0.0; SHORT];
-            p.iter_mut().zip(col).for_each(|(d, s)| *d = *s);
+            p.iter_mut()
+                .zip(&c[j * m..(j + 1) * m])
+                .for_each(|(d, s)| *d = *s);
         }
         for (j, cj) in pad.iter().enumerate() {
             let out = &mut h[(at + j) * big_n + at..(at + j) * big_n + at + j + 1];

@@ -23,13 +23,22 @@
 
 mod stage;
 
+pub use stage::Pass;
+
 use super::backend::Backend;
 use super::status::{Infeasibility, Row, Solution, Status};
 use super::tableau::Tableau;
-use stage::{Kept, Pass, Stage, residual, row_dot, zeroed};
+use stage::{Kept, Stage, residual, row_dot, zeroed};
 
-/// A relaxation below `RELAXED * (1 + |b|)` counts as rounding, not violation.
-const RELAXED: f64 = 1e-10;
+/// A relaxation below `ROUNDING * (1 + |b|)` is rounding: the row is kept
+/// unrelaxed.
+const ROUNDING: f64 = 1e-13;
+
+/// A relaxation below `DAMPED * (1 + |b|)` is kept (later stages stay
+/// feasible) but not reported as a conflict: the relax stage's damping
+/// (`lambda ||z||^2`, see [`damping`](super::damping)) leaves violations of
+/// about `1e-9 |z|` where none is needed.
+const DAMPED: f64 = 1e-7;
 
 /// The stages of every level and what they keep between levels.
 #[derive(Debug, Default)]
@@ -41,6 +50,23 @@ pub(super) struct Hierarchy {
     kept: Kept,
     /// Structure generation of the tableau the stages were built for.
     generation: u64,
+}
+
+/// One stage of the last hierarchical solve: a single-level problem of the
+/// form of the tableau, and its solution (see [`priority`](super::priority)).
+#[derive(Debug, Clone, Copy)]
+pub struct StageView<'a> {
+    /// Relax (least-squares violation of the level's hard rows) or optimise
+    /// (the level's costs).
+    pub pass: Pass,
+    /// The level.
+    pub level: u8,
+    /// The stage's problem: in a relax stage the violations are the slacks
+    /// after the tableau's own; kept costs of higher levels are the last
+    /// equality rows.
+    pub tableau: &'a Tableau,
+    /// Its solution.
+    pub solution: &'a Solution,
 }
 
 /// How the hierarchy treats a level whose hard rows cannot hold.
@@ -101,6 +127,7 @@ impl Hierarchy {
         let levels = t.levels();
         let count = levels.distinct.len();
         let mut skipped: Option<usize> = None;
+        // The stage whose solution answers the levels done so far.
         let mut last: Option<usize> = None;
         let mut k = 0;
         while k < count {
@@ -121,15 +148,34 @@ impl Hierarchy {
                     skipped = None;
                     k += 1;
                 }
-                Err(Stop::Infeasible(_))
-                    if skipped.is_some() && conflicts == Conflicts::Recover =>
-                {
+                Err(Stop::Infeasible(_)) if conflicts == Conflicts::HoldStill => {
+                    return self.stop(Stop::Infeasible(2 * k + 1), t, out);
+                }
+                Err(Stop::Infeasible(_)) if skipped.is_some() => {
                     // The skipped level's rows, held unrelaxed, are what cannot
                     // hold: relax it, then retry this level.
                     let s = skipped.take().unwrap_or(k);
-                    if let Err(stop) = self.relax(t, s, out) {
-                        return self.stop(stop, t, out);
+                    match self.relax(t, s, out) {
+                        Ok(stage) => last = Some(stage),
+                        Err(stop) => return self.stop(stop, t, out),
                     }
+                    // This level's stages so far were tried with those rows
+                    // unrelaxed; they are solved again.
+                    self.stages[2 * k].ran = false;
+                    self.stages[2 * k + 1].ran = false;
+                }
+                Err(Stop::Infeasible(index)) => {
+                    // A stage that is feasible by construction (the last
+                    // answer satisfies it) was found infeasible to rounding,
+                    // at a degenerate vertex. The last answer stands for this
+                    // level: its rows are relaxed by what it leaves, and its
+                    // costs are kept where that answer has them.
+                    let Some(good) = last else {
+                        return self.stop(Stop::Infeasible(index), t, out);
+                    };
+                    self.relax_at(t, level, good);
+                    self.keep(t, level, good);
+                    k += 1;
                 }
                 Err(stop) => return self.stop(stop, t, out),
             }
@@ -141,8 +187,26 @@ impl Hierarchy {
         self.finish(t, last, out);
     }
 
+    /// Marks every stage as not run (a new solve starts).
+    pub(super) fn forget(&mut self) {
+        self.stages.iter_mut().for_each(|s| s.ran = false);
+    }
+
+    /// The stages the last solve ran, most important level first, each
+    /// relax stage before the optimise stage of its level.
+    pub(super) fn ran(&self) -> impl Iterator<Item = StageView<'_>> {
+        self.stages.iter().filter(|s| s.ran).map(|s| StageView {
+            pass: s.pass,
+            level: s.level,
+            tableau: &s.tableau,
+            solution: &s.solution,
+        })
+    }
+
     /// The stages of level `k`; the index of the stage whose solution is the
-    /// level's answer.
+    /// level's answer. An infeasible optimise stage after the relax stage
+    /// (rounding at a degenerate vertex: the relax answer satisfies it) leaves
+    /// the relax answer as the level's, its costs unoptimised in this cycle.
     fn level(
         &mut self,
         t: &Tableau,
@@ -152,11 +216,12 @@ impl Hierarchy {
         conflicts: Conflicts,
         out: &mut Solution,
     ) -> Result<usize, Stop> {
+        let level = t.levels().distinct[k];
         let optimise = 2 * k + 1;
         if costs || conflicts == Conflicts::HoldStill {
             match self.run(t, optimise, out) {
                 Ok(()) => {
-                    self.keep(t, optimise);
+                    self.keep(t, level, optimise);
                     return Ok(optimise);
                 }
                 Err(Stop::Infeasible(_)) if hard && conflicts == Conflicts::Recover => {}
@@ -167,15 +232,26 @@ impl Hierarchy {
         if !costs {
             return Ok(relax);
         }
-        self.run(t, optimise, out)?;
-        self.keep(t, optimise);
-        Ok(optimise)
+        let answer = match self.run(t, optimise, out) {
+            Ok(()) => optimise,
+            Err(Stop::Infeasible(_)) => relax,
+            Err(stop) => return Err(stop),
+        };
+        self.keep(t, level, answer);
+        Ok(answer)
     }
 
     /// The relax stage of level `k`: records the relaxations of its rows.
     fn relax(&mut self, t: &Tableau, k: usize, out: &mut Solution) -> Result<usize, Stop> {
         let index = 2 * k;
         self.run(t, index, out)?;
+        self.relax_at(t, t.levels().distinct[k], index);
+        Ok(index)
+    }
+
+    /// Relaxes the hard rows of `level` by what stage `index`'s solution
+    /// leaves of them (the least-squares violation, for its relax stage).
+    fn relax_at(&mut self, t: &Tableau, level: u8, index: usize) {
         let stage = &self.stages[index];
         let ns = t.dims().ns();
         let (x, s) = (
@@ -184,9 +260,9 @@ impl Hierarchy {
         );
         let levels = t.levels();
         for (i, &l) in levels.inequality.iter().enumerate() {
-            if l == stage.level {
+            if l == level {
                 let r = residual(t, x, s, Row::Inequality(i));
-                self.kept.inequality[i] = if r > RELAXED * (1.0 + t.b[i].abs()) {
+                self.kept.inequality[i] = if r > ROUNDING * (1.0 + t.b[i].abs()) {
                     r
                 } else {
                     0.0
@@ -194,16 +270,15 @@ impl Hierarchy {
             }
         }
         for (i, &l) in levels.equality.iter().enumerate() {
-            if l == stage.level {
+            if l == level {
                 let r = residual(t, x, s, Row::Equality(i));
-                self.kept.equality[i] = if r.abs() > RELAXED * (1.0 + t.f[i].abs()) {
+                self.kept.equality[i] = if r.abs() > ROUNDING * (1.0 + t.f[i].abs()) {
                     r
                 } else {
                     0.0
                 };
             }
         }
-        Ok(index)
     }
 
     /// Solves stage `index`; its status when that is not optimal.
@@ -218,8 +293,9 @@ impl Hierarchy {
         }
     }
 
-    /// Holds the costs of the level optimised in stage `index` at their optimum.
-    fn keep(&mut self, t: &Tableau, index: usize) {
+    /// Holds the costs of `level` at their values in stage `index`'s solution
+    /// (its optimum, for its optimise stage).
+    fn keep(&mut self, t: &Tableau, level: u8, index: usize) {
         let stage = &self.stages[index];
         let levels = t.levels();
         let ns = t.dims().ns();
@@ -228,12 +304,12 @@ impl Hierarchy {
             &stage.solution.s.as_slice()[..ns],
         );
         for (i, &l) in levels.objective.iter().enumerate() {
-            if l == stage.level {
+            if l == level {
                 self.kept.objective[i] = row_dot(&t.cx, i, x);
             }
         }
         for (i, &l) in levels.slack_cost.iter().enumerate() {
-            if l == stage.level {
+            if l == level {
                 self.kept.slack_cost[i] = row_dot(&t.cs, i, s);
             }
         }
@@ -260,12 +336,12 @@ impl Hierarchy {
             .copy_from(&stage.solution.multipliers.slack_upper.rows(0, ns));
         out.conflict.clear();
         for (i, r) in self.kept.inequality.iter().enumerate() {
-            if *r != 0.0 {
+            if *r > DAMPED * (1.0 + t.b[i].abs()) {
                 out.conflict.push(Row::Inequality(i));
             }
         }
         for (i, r) in self.kept.equality.iter().enumerate() {
-            if *r != 0.0 {
+            if r.abs() > DAMPED * (1.0 + t.f[i].abs()) {
                 out.conflict.push(Row::Equality(i));
             }
         }

@@ -8,12 +8,13 @@
 //! ```text
 //! relax stage:     min ||w||^2        s.t. A_k z <= b_k + r_k (k < l),  A_l z - w <= b_l,
 //!                                          E_k z  = f_k + r_k (k < l),  E_l z - w  = f_l,
-//!                                          C_k z  = C_k z_k*  (k < l, levels with costs)
+//!                                          |C_k z - C_k z_k*| <= e  (k < l, levels with costs)
 //! optimise stage:  min ||C_l z - d_l||^2  s.t. A_k z <= b_k + r_k,  E_k z = f_k + r_k (k <= l),
-//!                                          C_k z  = C_k z_k*  (k < l)
+//!                                          |C_k z - C_k z_k*| <= e  (k < l)
 //! ```
 //!
-//! Rows keep the tableau's order within each block, so that an optimising stage
+//! with `e = 1e-7 (1 + |C_k z_k*|)`, the band a kept cost may move in. Rows
+//! keep the tableau's order within each block, so that an optimising stage
 //! of the last level with nothing relaxed is the tableau itself, row for row.
 
 use crate::optimizer::backend::Backend;
@@ -23,9 +24,13 @@ use crate::optimizer::storage::refill;
 use crate::optimizer::tableau::{Reservation, Tableau};
 use nalgebra::DMatrix;
 
+/// Half-width of the band a kept cost row may move in, relative to `1 + |v|`.
+const KEPT: f64 = 1e-7;
+
 /// Which problem a stage solves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Pass {
+#[non_exhaustive]
+pub enum Pass {
     /// Least-squares violation of the level's hard rows.
     Relax,
     /// The level's costs, its hard rows relaxed by what the relax stage found.
@@ -39,12 +44,14 @@ pub(super) struct Stage {
     pub(super) tableau: Tableau,
     pub(super) backend: Box<dyn Backend>,
     pub(super) solution: Solution,
-    /// Tableau inequality row of each stage inequality row.
+    /// Tableau inequality row of each stage inequality row (the rows that
+    /// keep higher levels' costs come after them and map to nothing).
     pub(super) inequality: Vec<usize>,
-    /// Tableau equality row of each stage equality row (the rows that keep
-    /// higher levels' costs come after them and map to nothing).
+    /// Tableau equality row of each stage equality row.
     pub(super) equality: Vec<usize>,
     size: Reservation,
+    /// Whether the last solve ran this stage.
+    pub(super) ran: bool,
 }
 
 impl std::fmt::Debug for Stage {
@@ -82,6 +89,7 @@ impl Stage {
             inequality: Vec::new(),
             equality: Vec::new(),
             size: Reservation::default(),
+            ran: false,
         }
     }
 
@@ -96,8 +104,8 @@ impl Stage {
         let hard = count(&levels.inequality, &at) + count(&levels.equality, &at);
         let keep = count(&levels.objective, &above) + count(&levels.slack_cost, &above);
         let ns = t.dims().ns();
-        let inequality = count(&levels.inequality, &upto);
-        let equality = count(&levels.equality, &upto) + keep;
+        let inequality = count(&levels.inequality, &upto) + 2 * keep;
+        let equality = count(&levels.equality, &upto);
         self.size = match pass {
             Pass::Relax => Reservation {
                 objective: 0,
@@ -136,6 +144,7 @@ impl Stage {
     /// Writes this cycle's stage problem from `t` and solves it.
     pub(super) fn solve(&mut self, t: &Tableau, levels: &RowLevels, kept: &Kept) -> &Solution {
         self.fill(t, levels, kept);
+        self.ran = true;
         let out = &mut self.solution;
         out.conflict.clear();
         out.iterations = 0;
@@ -148,9 +157,8 @@ impl Stage {
         let level = self.level;
         let relax = self.pass == Pass::Relax;
         self.tableau.reset_indices();
-        self.tableau.reserve(self.size);
-        // Sized in `new`; the piece clears every block and sets the limits to
-        // `-inf .. inf` (the violations' limits).
+        // Sized in `build`, so the piece is always there; it clears every block
+        // and sets the limits to `-inf .. inf` (the violations' limits).
         let Ok(mut p) = self.tableau.piece(self.size) else {
             return;
         };
@@ -183,30 +191,35 @@ impl Stage {
                 w += 1;
             }
         }
-        let mut row = self.equality.len();
-        for (i, _) in levels
-            .objective
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| **l < level)
-        {
-            for c in 0..n {
-                p.ex[(row, c)] = t.cx[(i, c)];
-            }
-            p.f[row] = kept.objective[i];
-            row += 1;
+        // Each kept cost row is a band of two inequalities, `|C_i z - v_i| <= e`,
+        // rather than an equality: at a vertex where a kept row meets a bound
+        // it duplicates (a slack held at 0 by `s >= 0` and by `Cs s = 0`), an
+        // equality made the pair look contradictory to rounding.
+        let mut row = self.inequality.len();
+        let mut band =
+            |p: &mut crate::optimizer::Piece<'_>,
+             value: f64,
+             entries: &dyn Fn(f64, &mut crate::optimizer::Piece<'_>, usize)| {
+                let e = KEPT * (1.0 + value.abs());
+                entries(1.0, p, row);
+                p.b[row] = value + e;
+                entries(-1.0, p, row + 1);
+                p.b[row + 1] = -value + e;
+                row += 2;
+            };
+        for i in (0..levels.objective.len()).filter(|&i| levels.objective[i] < level) {
+            band(&mut p, kept.objective[i], &|sign, p, r| {
+                for c in 0..n {
+                    p.ax[(r, c)] = sign * t.cx[(i, c)];
+                }
+            });
         }
-        for (i, _) in levels
-            .slack_cost
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| **l < level)
-        {
-            for c in 0..ns {
-                p.es[(row, c)] = t.cs[(i, c)];
-            }
-            p.f[row] = kept.slack_cost[i];
-            row += 1;
+        for i in (0..levels.slack_cost.len()).filter(|&i| levels.slack_cost[i] < level) {
+            band(&mut p, kept.slack_cost[i], &|sign, p, r| {
+                for c in 0..ns {
+                    p.as_[(r, c)] = sign * t.cs[(i, c)];
+                }
+            });
         }
         for j in 0..ns {
             p.ls[j] = t.ls[j];
