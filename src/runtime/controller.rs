@@ -495,10 +495,10 @@ impl Controller {
     /// The last cycle's report, one entry per active fixture, in order.
     pub fn report(&self) -> impl Iterator<Item = FixtureReport<'_>> {
         let (t, sol) = (self.optimizer.tableau(), self.optimizer.solution());
-        self.fixtures
-            .iter()
-            .filter(|s| s.active)
-            .map(move |s| FixtureReport::new(&s.name, s.offsets, t, sol))
+        self.fixtures.iter().filter(|s| s.active).map(move |s| {
+            let room = (s.fixture.room_scale(), s.fixture.room_unit());
+            FixtureReport::new(&s.name, s.offsets, room, t, sol)
+        })
     }
 
     /// The named slack groups that took part in the last cycle, with their slack
@@ -540,10 +540,10 @@ impl Controller {
     /// since [`Controller::clear_violations`]): by name and source location,
     /// with its first and last cycle and its worst depth in its rows' unit.
     pub fn violations(&self) -> impl Iterator<Item = Violation<'_>> {
-        self.fixtures
-            .iter()
-            .filter(|s| s.log.cycles > 0)
-            .map(|s| Violation::of(&s.name, s.source.as_deref(), s.priority, &s.log))
+        self.fixtures.iter().filter(|s| s.log.cycles > 0).map(|s| {
+            let unit = s.fixture.room_unit();
+            Violation::of(&s.name, s.source.as_deref(), s.priority, unit, &s.log)
+        })
     }
 
     /// Forgets the violations recorded so far.

@@ -9,7 +9,7 @@
 //! at the start of the cycle:
 //!
 //! ```text
-//! depth = max( max_i -b_i / k ,  max_j |f_j| )     over its inequality rows i, equality rows j
+//! depth = max( max_i -b_i / k ,  max_j |f_j| / k )     over its inequality rows i, equality rows j
 //! ```
 //!
 //! A cycle counts for a fixture when its depth exceeds the controller's
@@ -52,7 +52,7 @@ impl ViolationLog {
             }
         }
         for j in o.equality..o.equality + o.size.equality {
-            let d = t.f[j].abs();
+            let d = t.f[j].abs() / scale;
             if d > depth {
                 depth = d;
                 soft = t.es.row(j).iter().any(|v| *v != 0.0);
@@ -93,8 +93,10 @@ pub struct Violation<'a> {
     pub cycles: u64,
     /// In how many of them the solve relaxed its rows (recovery).
     pub relaxed_cycles: u64,
-    /// The largest depth, in its rows' unit (m, rad).
+    /// The largest depth, in [`Violation::unit`].
     pub worst_depth: f64,
+    /// The unit of the depths: `"m"`, `"rad"` or `"1"` (a plain number).
+    pub unit: &'static str,
     /// The cycle of the largest depth.
     pub worst_cycle: u64,
     /// Whether that depth was on a soft row (one with a slack).
@@ -108,9 +110,11 @@ impl<'a> Violation<'a> {
         name: &'a str,
         source: Option<&'a str>,
         priority: Priority,
+        unit: &'static str,
         log: &ViolationLog,
     ) -> Self {
         Self {
+            unit,
             name,
             source,
             priority,
@@ -126,9 +130,25 @@ impl<'a> Violation<'a> {
     }
 }
 
+impl Violation<'_> {
+    /// The worst depth with its unit, readably: mm for m, mrad for rad.
+    pub fn worst_text(&self) -> String {
+        depth_text(self.worst_depth, self.unit)
+    }
+}
+
+/// A depth in `unit` as text: mm for m, mrad for rad.
+pub fn depth_text(depth: f64, unit: &str) -> String {
+    match unit {
+        "m" => format!("{:.3} mm", depth * 1e3),
+        "rad" => format!("{:.3} mrad", depth * 1e3),
+        _ => format!("{depth:.3e}"),
+    }
+}
+
 impl std::fmt::Display for Violation<'_> {
-    /// `table (scene.vf:14:12): violated in cycles 3..=57 (55 cycles, 40
-    /// relaxed), worst 30.000 mm (hard) in cycle 3`
+    /// `table (scene.vf:14:12): cycles 3..=57 (55, 40 relaxed), worst 30.000
+    /// mm (hard row) in cycle 3`
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}", self.name)?;
         if let Some(at) = self.source {
@@ -136,12 +156,12 @@ impl std::fmt::Display for Violation<'_> {
         }
         write!(
             f,
-            ": violated in cycles {}..={} ({} cycles, {} relaxed), worst {:.6} ({}) in cycle {}",
+            ": cycles {}..={} ({}, {} relaxed), worst {} ({} row) in cycle {}",
             self.first_cycle,
             self.last_cycle,
             self.cycles,
             self.relaxed_cycles,
-            self.worst_depth,
+            self.worst_text(),
             if self.soft { "soft" } else { "hard" },
             self.worst_cycle
         )

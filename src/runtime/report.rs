@@ -1,5 +1,6 @@
-//! The per-cycle report: for each active fixture, its rows, how close its
-//! constraints are to binding and the values of its own slacks.
+//! The per-cycle report: for each active fixture, its rows, its rooms in
+//! physical units, how close its constraints are to binding and the values of
+//! its own slacks.
 
 use crate::optimizer::{PieceOffsets, Solution, Tableau};
 
@@ -10,6 +11,11 @@ pub struct FixtureReport<'a> {
     pub name: &'a str,
     /// Where its rows and slacks sit in the tableau.
     pub offsets: PieceOffsets,
+    /// The factor between its right-hand sides and its rooms
+    /// ([`Fixture::room_scale`](crate::fixture::Fixture::room_scale)).
+    pub scale: f64,
+    /// The unit of its rooms (`"m"`, `"rad"`, `"1"`).
+    pub unit: &'static str,
     tableau: &'a Tableau,
     solution: &'a Solution,
 }
@@ -18,19 +24,31 @@ impl<'a> FixtureReport<'a> {
     pub(super) fn new(
         name: &'a str,
         offsets: PieceOffsets,
+        (scale, unit): (f64, &'static str),
         tableau: &'a Tableau,
         solution: &'a Solution,
     ) -> Self {
         Self {
             name,
             offsets,
+            scale: if scale > 0.0 { scale } else { 1.0 },
+            unit,
             tableau,
             solution,
         }
     }
 
-    /// Margin of each inequality row, `b - Ax x - As s` (in the row's units; 0 is
-    /// binding, negative is violated).
+    /// Room of each inequality row at the start of the cycle, `b / k`, in the
+    /// row's physical unit ([`FixtureReport::unit`]; negative: the robot is
+    /// outside by that much). Not scaled by the approach gain.
+    pub fn rooms(&self) -> impl Iterator<Item = f64> + 'a {
+        let (t, o, k) = (self.tableau, self.offsets, self.scale);
+        (o.inequality..o.inequality + o.size.inequality).map(move |i| t.b[i] / k)
+    }
+
+    /// Margin of each inequality row after the step, `b - Ax x - As s`, as the
+    /// optimizer sees it: scaled by the approach gain (0 is binding, negative
+    /// is violated).
     pub fn margins(&self) -> impl Iterator<Item = f64> + 'a {
         let (t, sol) = (self.tableau, self.solution);
         let o = self.offsets;

@@ -10,6 +10,6 @@ mod sensors;
 
 pub use path::{Goal, Path};
 pub use robot::{SimError, SimRobot};
-pub use run::{Record, RunError, RunLog, simulate};
+pub use run::{Record, RunError, RunLog, ViolationRecord, simulate};
 pub use scenario::{ForceSpec, GoalSpec, ParamSet, Scenario, ScenarioError};
 pub use sensors::{SpringContact, WrenchProfile};

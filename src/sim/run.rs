@@ -29,11 +29,45 @@ pub struct Record {
     pub tip_z: Vector3<f64>,
     /// Goal position, m.
     pub goal: Option<Vector3<f64>>,
-    /// Per constraint column: the smallest room `b` of its rows (row units;
-    /// negative: violated at the start of the cycle). NaN when inactive.
+    /// Per constraint column: the smallest room of its rows at the start of
+    /// the cycle, in the rows' physical unit (m, rad; negative: outside by that
+    /// much), not scaled by the approach gain. NaN when inactive.
     pub rooms: Vec<f64>,
     /// Per slack column: the largest slack value.
     pub slacks: Vec<f64>,
+    /// The fixtures whose rows the solve relaxed (recovering) or found in
+    /// conflict (infeasible), joined by `;`.
+    pub conflict: String,
+}
+
+/// One fixture's violations over a run (see
+/// [`Violation`](crate::runtime::Violation)), owned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViolationRecord {
+    /// The fixture.
+    pub name: String,
+    /// Where it is written, `file:line:column`.
+    pub source: Option<String>,
+    /// First and last cycle (from 1) it was violated or relaxed in.
+    pub cycles: (u64, u64),
+    /// How many cycles, and how many of them relaxed.
+    pub count: (u64, u64),
+    /// The worst depth in its unit, and the cycle.
+    pub worst: (f64, u64),
+    /// `"m"`, `"rad"` or `"1"`.
+    pub unit: &'static str,
+    /// Whether the worst depth was on a soft row.
+    pub soft: bool,
+}
+
+impl ViolationRecord {
+    /// The first and last time, s, at `rate` Hz (cycle 1 is at t = 0).
+    pub fn times(&self, dt: f64) -> (f64, f64) {
+        (
+            (self.cycles.0 - 1) as f64 * dt,
+            (self.cycles.1 - 1) as f64 * dt,
+        )
+    }
 }
 
 /// A whole run.
@@ -52,9 +86,22 @@ pub struct RunLog {
     pub frames: Vec<(String, Isometry3<f64>)>,
     /// Every cycle.
     pub records: Vec<Record>,
-    /// The worst violation of a hard constraint row at the start of a cycle
-    /// (row units) and the fixture it belongs to.
-    pub worst: (f64, String),
+    /// Every fixture violated or relaxed during the run, in the set's order.
+    pub violations: Vec<ViolationRecord>,
+    /// The cycle time, s.
+    pub dt: f64,
+}
+
+impl RunLog {
+    /// The deepest violation of the run, hard or soft rows alike (depths in
+    /// metres ranked before those in other units).
+    pub fn worst(&self) -> Option<&ViolationRecord> {
+        self.violations.iter().max_by(|a, b| {
+            (a.unit == "m", a.worst.0)
+                .partial_cmp(&(b.unit == "m", b.worst.0))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+    }
 }
 
 /// Why a run could not start.
@@ -116,6 +163,7 @@ pub fn simulate(
     };
     let mut controller = Controller::new(robot.chain.dofs(), backend);
     controller.mode = s.mode;
+    controller.on_conflict = s.on_conflict;
     let mut fixtures = Vec::new();
     for file in &s.fixtures {
         fixtures.extend(controller.load_file(file, &registry)?.fixtures);
@@ -167,7 +215,8 @@ pub fn simulate(
         fixtures,
         frames: s.frames.clone(),
         records: Vec::with_capacity(s.cycles.min(100_000)),
-        worst: (0.0, String::new()),
+        violations: Vec::new(),
+        dt,
     };
     for k in 0..s.cycles {
         let t = k as f64 * dt;
@@ -197,7 +246,7 @@ pub fn simulate(
         registry.update_derived();
         let result = controller.cycle(&registry);
         let cycle_us = started.elapsed().as_secs_f64() * 1e6;
-        let outcome = result.map(|sol| (sol.status.name(), sol.status.is_optimal(), sol.x.clone()));
+        let outcome = result.map(|sol| (sol.status.name(), sol.status.has_step(), sol.x.clone()));
         let tip_pose = registry.frame(tip).pose;
         let mut record = Record {
             t,
@@ -211,12 +260,13 @@ pub fn simulate(
                 .map(|(id, _)| registry.frame(*id).pose.translation.vector),
             rooms: vec![f64::NAN; log.room_columns.len()],
             slacks: vec![0.0; log.slack_columns.len()],
+            conflict: String::new(),
         };
         match outcome {
-            Ok((status, optimal, x)) => {
+            Ok((status, step, x)) => {
                 record.status = status;
-                observe(&controller, &mut log, &mut record);
-                if optimal {
+                observe(&controller, &log, &mut record);
+                if step {
                     // In velocity mode the solution is dq / dt.
                     let dq = match s.mode {
                         Mode::Position => x,
@@ -232,30 +282,29 @@ pub fn simulate(
         log.records.push(record);
         progress(k + 1, s.cycles);
     }
+    log.violations = controller
+        .violations()
+        .map(|v| ViolationRecord {
+            name: v.name.to_string(),
+            source: v.source.map(str::to_string),
+            cycles: (v.first_cycle, v.last_cycle),
+            count: (v.cycles, v.relaxed_cycles),
+            worst: (v.worst_depth, v.worst_cycle),
+            unit: v.unit,
+            soft: v.soft,
+        })
+        .collect();
     Ok(log)
 }
 
-/// Rooms, slacks and the worst hard violation of the last cycle.
-fn observe(controller: &Controller, log: &mut RunLog, record: &mut Record) {
-    let t = controller.optimizer().tableau();
+/// Rooms, slacks and the conflicting fixtures of the last cycle.
+fn observe(controller: &Controller, log: &RunLog, record: &mut Record) {
     for r in controller.report() {
-        let o = r.offsets;
-        let rows = o.inequality..o.inequality + o.size.inequality;
         if let Some(col) = log.room_columns.iter().position(|c| c == r.name) {
-            record.rooms[col] = rows.clone().map(|i| t.b[i]).fold(f64::INFINITY, f64::min);
+            record.rooms[col] = r.rooms().fold(f64::INFINITY, f64::min);
         }
         if let Some(col) = log.slack_columns.iter().position(|c| c == r.name) {
             record.slacks[col] = r.slacks().iter().copied().fold(0.0, f64::max);
-        }
-        let hard = rows
-            .filter(|&i| t.as_.row(i).iter().all(|v| *v == 0.0))
-            .map(|i| -t.b[i]);
-        let equal = (o.equality..o.equality + o.size.equality)
-            .filter(|&i| t.es.row(i).iter().all(|v| *v == 0.0))
-            .map(|i| t.f[i].abs());
-        let worst = hard.chain(equal).fold(0.0, f64::max);
-        if worst > log.worst.0 {
-            log.worst = (worst, r.name.to_string());
         }
     }
     for (name, values) in controller.slack_group_values() {
@@ -263,4 +312,8 @@ fn observe(controller: &Controller, log: &mut RunLog, record: &mut Record) {
             record.slacks[col] = values.iter().copied().fold(0.0, f64::max);
         }
     }
+    record.conflict = controller
+        .conflicting_fixtures()
+        .collect::<Vec<_>>()
+        .join(";");
 }

@@ -6,7 +6,7 @@ use super::{Path, SpringContact, WrenchProfile};
 use crate::dsl::check::eval_value;
 use crate::dsl::units::Dimension;
 use crate::dsl::value::Val;
-use crate::runtime::Mode;
+use crate::runtime::{Mode, OnConflict};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3, Vector6};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -25,6 +25,7 @@ struct Raw {
     rate: f64,
     cycles: usize,
     mode: Option<String>,
+    on_conflict: Option<String>,
     #[serde(default)]
     frames: BTreeMap<String, RawFrame>,
     goal: Option<RawGoal>,
@@ -139,6 +140,10 @@ pub struct Scenario {
     /// What the optimizer's variables are: joint increments (`position`, the
     /// default) or joint velocities (`velocity`, with `dt = 1 / rate`).
     pub mode: Mode,
+    /// What a cycle whose hard constraints cannot all hold does:
+    /// `"recover"` (the default: the step back of the priority levels) or
+    /// `"hold_still"`.
+    pub on_conflict: OnConflict,
     /// Static frames.
     pub frames: Vec<(String, Isometry3<f64>)>,
     /// The moving goal.
@@ -287,6 +292,15 @@ impl Scenario {
                 ));
             }
         };
+        let on_conflict = match raw.on_conflict.as_deref() {
+            None | Some("recover") => OnConflict::Recover,
+            Some("hold_still") => OnConflict::HoldStill,
+            Some(other) => {
+                return r.fail(format!(
+                    "`on_conflict` must be \"recover\" or \"hold_still\", not \"{other}\""
+                ));
+            }
+        };
         let q0 = match r.value("q0", &raw.q0)? {
             Val::Vector { values, .. } if values.iter().all(|v| v.is_finite()) => values,
             Val::Number { value, .. } if value.is_finite() => vec![value],
@@ -341,6 +355,7 @@ impl Scenario {
             rate: raw.rate,
             cycles: raw.cycles,
             mode,
+            on_conflict,
             frames,
             goal,
             force,

@@ -6,21 +6,119 @@ use std::path::Path;
 use vfc::optimizer::BackendKind;
 use vfc::sim::{RunLog, Scenario, simulate};
 
-fn run(example: &str, cycles: Option<usize>) -> RunLog {
+fn scenario(example: &str) -> Scenario {
     let file = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("examples")
         .join(example)
         .join("scenario.toml");
-    let mut s = Scenario::read(&file).unwrap_or_else(|e| panic!("{e}"));
+    Scenario::read(&file).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn simulated(s: &Scenario) -> RunLog {
+    simulate(s, BackendKind::Dense, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run(example: &str, cycles: Option<usize>) -> RunLog {
+    let mut s = scenario(example);
     if let Some(c) = cycles {
         s.cycles = c;
     }
-    let log = simulate(&s, BackendKind::Dense, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+    let log = simulated(&s);
     assert!(
         log.records.iter().all(|r| r.status == "optimal"),
         "{example}: a cycle was not optimal"
     );
     log
+}
+
+/// The first time from which `inside` holds for every later cycle.
+fn inside_from(log: &RunLog, inside: impl Fn(&vfc::sim::Record) -> bool) -> Option<f64> {
+    let last_out = log.records.iter().rposition(|r| !inside(r));
+    match last_out {
+        None => Some(0.0),
+        Some(i) => log.records.get(i + 1).map(|r| r.t),
+    }
+}
+
+/// Starting 53.5 mm outside a hard box under joint speed limits: the tip is
+/// back inside within 50 ms and stays; the recovering cycles name the box;
+/// then the goal is followed. With hold-still the robot never moves.
+#[test]
+fn a_start_outside_the_box_recovers_within_50_ms_and_stays() {
+    let s = scenario("outside_box");
+    let log = simulated(&s);
+    let inside = |r: &vfc::sim::Record| r.tip.x <= 0.55 + 1e-6;
+    let back = inside_from(&log, inside).expect("the tip never came back");
+    assert!(back <= 0.05, "inside only from {back} s");
+    assert_eq!(log.records[0].status, "recovering");
+    assert!(
+        log.records
+            .iter()
+            .all(|r| r.status == "optimal" || r.status == "recovering")
+    );
+    assert!(
+        log.records
+            .iter()
+            .filter(|r| r.status == "recovering")
+            .all(|r| r.conflict == "box" && r.t < back),
+        "only the box is relaxed, and only on the way back"
+    );
+    let v = &log.violations;
+    assert_eq!(v.len(), 1, "{v:?}");
+    assert_eq!(v[0].name, "box");
+    assert!(
+        v[0].source
+            .as_deref()
+            .is_some_and(|s| s.ends_with("outside_box.vf:16:12")),
+        "{:?}",
+        v[0].source
+    );
+    assert!((v[0].worst.0 - 0.0535).abs() < 1e-3 && !v[0].soft, "{v:?}");
+    let last = log.records.last().unwrap();
+    assert!(
+        (last.tip - last.goal.unwrap()).norm() < 1e-3,
+        "follows the goal afterwards"
+    );
+
+    let mut held = s.clone();
+    held.on_conflict = vfc::runtime::OnConflict::HoldStill;
+    held.cycles = 200;
+    let frozen = simulated(&held);
+    assert!(frozen.records.iter().all(|r| r.status == "infeasible"));
+    assert!((frozen.records.last().unwrap().tip - log.records[0].tip).norm() < 1e-12);
+}
+
+/// A floor raised by 3 cm past the resting tool at 1 s: the tool is on the
+/// new floor within 50 ms and stays above it; before the raise it rests on
+/// the old one.
+#[test]
+fn a_floor_raised_past_the_tool_lifts_it_within_50_ms() {
+    let log = simulated(&scenario("raised_floor"));
+    let at = |t: f64| log.records.iter().find(|r| r.t >= t - 1e-9).unwrap();
+    assert!(
+        (at(0.9).tip.z - 0.10).abs() < 2e-4,
+        "on the old floor: {}",
+        at(0.9).tip.z
+    );
+    let after: Vec<_> = log.records.iter().filter(|r| r.t >= 1.0 - 1e-9).collect();
+    let last_below = after.iter().rposition(|r| r.tip.z < 0.13 - 1e-6).unwrap();
+    let back = after[last_below + 1].t;
+    assert!(back <= 1.05, "on the new floor only from {back} s");
+    assert!(log.records.iter().any(|r| r.status == "recovering"));
+    assert!(
+        log.records
+            .iter()
+            .all(|r| r.status == "optimal" || r.status == "recovering")
+    );
+    let v = &log.violations;
+    assert!(
+        v.len() == 1 && v[0].name == "table" && (v[0].worst.0 - 0.03).abs() < 1e-4,
+        "{v:?}"
+    );
+    assert!(
+        (v[0].times(log.dt).0 - 1.0).abs() < 1e-9,
+        "first violated at the raise"
+    );
 }
 
 #[test]
@@ -169,6 +267,8 @@ fn every_example_has_a_readme_with_its_plot() {
         "rcm",
         "workspace",
         "shared_slack",
+        "outside_box",
+        "raised_floor",
     ] {
         let readme = std::fs::read_to_string(dir.join(e).join("README.md"))
             .unwrap_or_else(|_| panic!("{e}: README"));

@@ -9,6 +9,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use vfc::optimizer::BackendKind;
+use vfc::runtime::depth_text;
 use vfc::sim::{RunError, RunLog, Scenario};
 
 /// Median and p99 of the cycle times, µs.
@@ -26,23 +27,66 @@ pub fn timing(log: &RunLog) -> (f64, f64) {
 /// The summary printed after a run.
 pub fn summary(name: &str, log: &RunLog) -> String {
     let count = |s: &str| log.records.iter().filter(|r| r.status == s).count();
-    let optimal = count("optimal");
-    let refused = count("refused");
+    let (optimal, recovering, refused) = (count("optimal"), count("recovering"), count("refused"));
     let (median, p99) = timing(log);
     let mut out = format!("{name}\n");
     out += &format!("  cycles              {}\n", log.records.len());
     out += &format!("  optimal             {optimal}\n");
+    out += &format!("  recovering          {recovering}\n");
     out += &format!("  refused             {refused}\n");
     out += &format!(
         "  infeasible/other    {}\n",
-        log.records.len() - optimal - refused
+        log.records.len() - optimal - recovering - refused
     );
-    if log.worst.1.is_empty() {
-        out += "  worst violation     none\n";
-    } else {
+    match log.worst() {
+        None => out += "  worst violation     none\n",
+        Some(w) => {
+            out += &format!(
+                "  worst violation     {} in `{}` ({} row, cycle {})\n",
+                depth_text(w.worst.0, w.unit),
+                w.name,
+                if w.soft { "soft" } else { "hard" },
+                w.worst.1
+            );
+        }
+    }
+    for v in &log.violations {
+        let (from, to) = v.times(log.dt);
         out += &format!(
-            "  worst violation     {:.3e} (row units) in `{}`\n",
-            log.worst.0, log.worst.1
+            "  violated            `{}`{}: {:.3} s to {:.3} s, {} cycles ({} relaxed), worst {}\n",
+            v.name,
+            v.source
+                .as_deref()
+                .map_or(String::new(), |s| format!(" at {s}")),
+            from,
+            to,
+            v.count.0,
+            v.count.1,
+            depth_text(v.worst.0, v.unit),
+        );
+    }
+    // Which fixtures the solves relaxed (recovering) or found in conflict
+    // (infeasible, held still), in order of first appearance.
+    let mut conflicts: Vec<(&str, &str, usize)> = Vec::new();
+    for r in log.records.iter().filter(|r| !r.conflict.is_empty()) {
+        match conflicts
+            .iter_mut()
+            .find(|c| c.0 == r.conflict && c.1 == r.status)
+        {
+            Some(c) => c.2 += 1,
+            None => conflicts.push((&r.conflict, r.status, 1)),
+        }
+    }
+    for (names, status, cycles) in conflicts {
+        let names: Vec<String> = names.split(';').map(|n| format!("`{n}`")).collect();
+        out += &format!(
+            "  {:<19} {} in {cycles} cycles\n",
+            if status == "recovering" {
+                "relaxed"
+            } else {
+                "in conflict"
+            },
+            names.join(" + "),
         );
     }
     if let (Some(first), Some(last)) = (log.records.first(), log.records.last())
@@ -62,13 +106,16 @@ pub fn summary(name: &str, log: &RunLog) -> String {
     out
 }
 
-/// The log as CSV: time, status, cycle time, joints, tip, goal, rooms, slacks.
+/// The log as CSV: time, status, cycle time, joints, tip, goal, rooms (in
+/// the rows' units, m or rad, not scaled by the approach gain), slacks, and
+/// the fixtures in conflict.
 pub fn csv(log: &RunLog) -> String {
     let mut head = vec!["t_s".to_string(), "status".into(), "cycle_us".into()];
     head.extend(log.joints.iter().map(|(n, ..)| format!("q_{n}")));
     head.extend(["tip_x", "tip_y", "tip_z", "goal_x", "goal_y", "goal_z"].map(String::from));
     head.extend(log.room_columns.iter().map(|c| format!("room_{c}")));
     head.extend(log.slack_columns.iter().map(|c| format!("slack_{c}")));
+    head.push("conflict".into());
     let mut out = head.join(",") + "\n";
     for r in &log.records {
         let mut row = vec![
@@ -86,6 +133,7 @@ pub fn csv(log: &RunLog) -> String {
                 format!("{v:.9}")
             }
         }));
+        row.push(r.conflict.clone());
         out += &(row.join(",") + "\n");
     }
     out
@@ -111,8 +159,9 @@ fn progress_bar(enabled: bool) -> impl FnMut(usize, usize) {
     }
 }
 
-/// Runs `vfc run`. Exit 0 when every cycle was optimal, 1 when some were not
-/// (or a `.vf` file did not load), 2 for a usage or I/O error.
+/// Runs `vfc run`. Exit 0 when every cycle gave a step (optimal or
+/// recovering), 1 when some held still (or a `.vf` file did not load), 2 for
+/// a usage or I/O error.
 pub fn run(
     file: &Path,
     backend: BackendKind,
@@ -153,7 +202,13 @@ pub fn run(
         }
         say!("  plot                {}", p.display());
     }
-    if log.records.iter().all(|r| r.status == "optimal") {
+    // Recovering cycles moved the robot as the priority levels allow; a
+    // refused, infeasible or failed cycle held it still.
+    if log
+        .records
+        .iter()
+        .all(|r| r.status == "optimal" || r.status == "recovering")
+    {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
