@@ -22,6 +22,7 @@ mod kkt_proptest;
 mod known_answer;
 mod malformed;
 mod planar_arm;
+mod priority;
 mod shapes;
 mod state;
 mod urdf;

@@ -77,7 +77,10 @@ fn a_run_prints_its_summary_and_writes_the_log_and_the_plot() {
     let csv = std::fs::read_to_string(dir.join("scenario.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.starts_with("t_s,status,cycle_us,q_a1,"), "{header}");
-    assert!(header.ends_with("room_table,room_limits"), "{header}");
+    assert!(
+        header.ends_with("room_table,room_limits,conflict"),
+        "{header}"
+    );
     assert_eq!(csv.lines().count(), 51);
     let lowest = csv
         .lines()
