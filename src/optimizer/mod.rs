@@ -238,7 +238,10 @@ impl ControlOptimizer {
             OnConflict::Recover => hierarchy::Conflicts::Recover,
             OnConflict::HoldStill => hierarchy::Conflicts::HoldStill,
         };
-        if tableau.levels().single_solve() && !by_levels {
+        // While recovering, the single solve would only find the conflict
+        // again: the levels go first, and end in it once nothing is relaxed.
+        let recovering = solution.status == Status::Recovering;
+        if tableau.levels().single_solve() && !by_levels && !recovering {
             backend.solve(tableau, solution);
             if matches!(solution.status, Status::Infeasible(_))
                 && *on_conflict == OnConflict::Recover

@@ -382,3 +382,62 @@ fn objectives_at_two_levels_are_strictly_ordered() {
         assert!(kkt(s.tableau, s.solution).worst() < 1e-9);
     }
 }
+
+/// The examples' fixture sets, cycle after cycle on the test arm: where every
+/// level can hold, solving level by level gives the single solve's `dq` (the
+/// controller's answer) to 1e-12. Both are cold solves of the cycle's
+/// tableau: the controller's own warm-started solve may differ from a cold one
+/// at a degenerate vertex (6e-8 was seen on `workspace.vf`).
+#[test]
+fn the_examples_by_levels_give_the_single_solve() {
+    use common::chain;
+    use vfc::runtime::Controller;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/vf");
+    for file in [
+        "teleop.vf",
+        "cooperative.vf",
+        "rcm.vf",
+        "workspace.vf",
+        "shared_slack.vf",
+    ] {
+        let (mut reg, arm, tip, goal) = chain::registry();
+        reg.add_frame("table", arm).unwrap();
+        reg.add_frame("workspace", arm).unwrap();
+        reg.add_sensor("wrench", vfc::state::SensorKind::Wrench)
+            .unwrap();
+        let mut q = vec![0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
+        chain::set_q(&mut reg, arm, tip, &q);
+        let mut goal_pose = reg.frame(tip).pose;
+        goal_pose.translation.vector += nalgebra::Vector3::new(0.03, 0.01, -0.02);
+        reg.frame_mut(goal).pose = goal_pose;
+        let mut ctl = Controller::new(chain::N, BackendKind::Dense);
+        ctl.load_file(dir.join(file), &reg)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut compared = 0;
+        for k in 0..60 {
+            let sol = ctl.cycle(&reg).unwrap().clone();
+            if sol.status.is_optimal() {
+                let mut alone = ControlOptimizer::new(chain::N, BackendKind::Dense);
+                alone.load(ctl.optimizer().tableau()).unwrap();
+                let single = alone.solve().clone();
+                let by_levels = alone.solve_by_levels();
+                assert!(
+                    by_levels.status.is_optimal(),
+                    "{file} cycle {k}: {:?}",
+                    by_levels.status
+                );
+                let gap = (&by_levels.x - &single.x).amax();
+                assert!(
+                    gap <= 1e-12 * (1.0 + single.x.amax()),
+                    "{file} cycle {k}: {gap:e}"
+                );
+                compared += 1;
+            }
+            for (qi, dq) in q.iter_mut().zip(sol.x.iter()) {
+                *qi += dq;
+            }
+            chain::set_q(&mut reg, arm, tip, &q);
+        }
+        assert!(compared >= 50, "{file}: {compared} optimal cycles");
+    }
+}

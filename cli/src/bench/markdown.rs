@@ -33,6 +33,14 @@ pub const SCENARIOS: &[(&str, &str)] = &[
         "the whole controller cycle: state write, safety check, reserve, fill and solve of follow, joint limits and a soft plane",
     ),
     (
+        "teleop7-levels",
+        "`controller-teleop7` in three strict levels: joint limits; a hard plane and the goal's position; the goal's orientation",
+    ),
+    (
+        "teleop7-recover",
+        "`controller-teleop7` with a hard plane out of reach under 1 mrad joint steps: every cycle is a recovery step (`optimal`: steps)",
+    ),
+    (
         "panda-teleop",
         "the Panda's URDF kinematics plus the controller loaded from `teleop.vf` (29 inequality rows)",
     ),

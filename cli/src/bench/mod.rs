@@ -72,7 +72,8 @@ struct Measured {
 /// The outcome of one benchmark cycle.
 #[derive(Debug, Clone, Copy)]
 pub struct Outcome {
-    /// Whether the cycle ended optimal.
+    /// Whether the cycle gave a step: optimal, or the recovery step of
+    /// priority levels in conflict.
     pub optimal: bool,
     /// Its objective value.
     pub objective: f64,
@@ -84,7 +85,7 @@ impl Outcome {
     fn of(opt: &ControlOptimizer) -> Self {
         let sol = opt.solution();
         Self {
-            optimal: sol.status.is_optimal(),
+            optimal: sol.status.has_step(),
             objective: sol.objective,
             scale: opt.tableau().d.norm_squared(),
         }
@@ -264,6 +265,9 @@ pub fn suite(instances: usize) -> Vec<Box<dyn Workload>> {
         .map(|s| Box::new(s) as Box<dyn Workload>)
         .collect();
     all.push(Box::new(teleop::Teleop::new(instances, 13)));
+    for variant in [teleop::Variant::Levels, teleop::Variant::Recover] {
+        all.push(Box::new(teleop::Teleop::new(instances, 13).with(variant)));
+    }
     all.push(Box::new(panda::PandaTeleop::new(instances, 17)));
     all
 }

@@ -4,6 +4,15 @@
 //! (cost 1, limit 0.01 m). Every cycle writes the joint positions, the tip's pose
 //! and Jacobian and the goal into the registry, then runs the controller's whole
 //! cycle (commands, safety check, reserve, allocate, fill, solve).
+//!
+//! Two variants measure the priority levels:
+//!
+//! - `teleop7-levels`: the same set in three strict levels: the joint limits
+//!   (1); the plane, hard, and the goal's position (2); the goal's orientation
+//!   (3), optimised only where it leaves the position's optimum.
+//! - `teleop7-recover`: the default levels with the plane hard and 3 to 13 cm
+//!   above the tip, and joint steps of at most 1 mrad (14 more rows): the plane
+//!   cannot hold, and every cycle is the recovery step.
 
 use super::rng::Rng;
 use super::{Outcome, Runner, Workload};
@@ -23,9 +32,21 @@ pub(super) struct Instance {
     pub(super) goal: Isometry3<f64>,
 }
 
+/// Which fixture set a [`Teleop`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variant {
+    /// `controller-teleop7`: one level's worth, the default levels.
+    Single,
+    /// `teleop7-levels`: three strict levels.
+    Levels,
+    /// `teleop7-recover`: a hard plane out of reach, every cycle recovering.
+    Recover,
+}
+
 /// The scenario's instances.
 pub struct Teleop {
     pub(super) instances: Vec<Instance>,
+    variant: Variant,
 }
 
 impl Teleop {
@@ -56,7 +77,17 @@ impl Teleop {
                 }
             })
             .collect();
-        Self { instances }
+        Self {
+            instances,
+            variant: Variant::Single,
+        }
+    }
+
+    /// The same instances with the fixture set of `variant`.
+    #[must_use]
+    pub fn with(mut self, variant: Variant) -> Self {
+        self.variant = variant;
+        self
     }
 }
 
@@ -87,7 +118,11 @@ impl Runner for TeleopRunner<'_> {
 
 impl Workload for Teleop {
     fn name(&self) -> &str {
-        "controller-teleop7"
+        match self.variant {
+            Variant::Single => "controller-teleop7",
+            Variant::Levels => "teleop7-levels",
+            Variant::Recover => "teleop7-recover",
+        }
     }
 
     fn instances(&self) -> usize {
@@ -111,37 +146,66 @@ impl Workload for Teleop {
             .add_frame("goal", arm)
             .expect("a fresh registry takes any name");
         let mut controller = Controller::new(N, kind);
-        let follow = Follow {
+        let follow = |rows| Follow {
             current: tip,
             goal,
-            rows: FollowRows::Both,
+            rows,
             gain: 1.0,
             weight: 1.0,
         };
-        let limits = JointLimits {
+        let limits = |mode| JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Absolute,
+            mode,
             softness: Softness::Hard,
         };
-        let plane = Plane {
+        let plane = |z, softness| Plane {
             frame: tip,
             normal: Unit::new_normalize(Vector3::z()),
-            point: Vector3::new(0.0, 0.0, -0.02),
-            softness: Softness::Own {
-                cost: 1.0,
-                limit: 0.01,
-            },
+            point: Vector3::new(0.0, 0.0, z),
+            softness,
         };
-        controller
-            .add("follow", Box::new(follow), true)
-            .expect("the names are distinct");
-        controller
-            .add("limits", Box::new(limits), true)
-            .expect("the names are distinct");
-        controller
-            .add("plane", Box::new(plane), true)
-            .expect("the names are distinct");
+        let soft = Softness::Own {
+            cost: 1.0,
+            limit: 0.01,
+        };
+        let mut add = |name: &str, f: Box<dyn vfc::fixture::Fixture>, level: Option<u8>| {
+            let id = controller
+                .add(name, f, true)
+                .expect("the names are distinct");
+            controller.set_priority(id, level);
+        };
+        match self.variant {
+            Variant::Single => {
+                add("follow", Box::new(follow(FollowRows::Both)), None);
+                add("limits", Box::new(limits(LimitMode::Absolute)), None);
+                add("plane", Box::new(plane(-0.02, soft)), None);
+            }
+            Variant::Levels => {
+                add(
+                    "position",
+                    Box::new(follow(FollowRows::Translation)),
+                    Some(2),
+                );
+                add(
+                    "orientation",
+                    Box::new(follow(FollowRows::Rotation)),
+                    Some(3),
+                );
+                add("limits", Box::new(limits(LimitMode::Absolute)), Some(1));
+                add("plane", Box::new(plane(-0.02, Softness::Hard)), Some(2));
+            }
+            Variant::Recover => {
+                let step = LimitMode::Step {
+                    lower: -1e-3,
+                    upper: 1e-3,
+                };
+                add("follow", Box::new(follow(FollowRows::Both)), None);
+                add("limits", Box::new(limits(LimitMode::Absolute)), None);
+                add("steps", Box::new(limits(step)), None);
+                add("plane", Box::new(plane(0.08, Softness::Hard)), None);
+            }
+        }
         Box::new(TeleopRunner {
             instances: &self.instances,
             registry,

@@ -190,3 +190,60 @@ fn applying_commands_frees_nothing_on_the_control_thread() {
     drop(ctl);
     assert_eq!(dropped.load(SeqCst), 6);
 }
+
+/// Recovering cycles (a floor far above the tip under step limits) and a set
+/// in four priority levels allocate nothing once their stages are built.
+#[test]
+fn recovering_and_multi_level_cycles_allocate_nothing() {
+    use common::chain;
+    use vfc::optimizer::Status;
+    use vfc::runtime::Controller;
+    let sets = [
+        "uses frame tip, goal;\n\
+         objective follow_goal { follow tip -> goal; }\n\
+         constraint floor { plane tip normal (0, 0, 1) through (0, 0, FLOOR); }\n\
+         constraint limits { joint_limits all step lower -1 mrad upper 1 mrad; }\n",
+        "uses frame tip, goal;\n\
+         objective follow_goal { follow tip -> goal; rows translation; priority 3; }\n\
+         objective home { posture all reference (0, 0, 0, 0, 0, 0, 0) deg; priority 4; }\n\
+         constraint floor { plane tip normal (0, 0, 1) through (0, 0, FLOOR); soft cost 10 limit 1 mm; }\n\
+         constraint limits { joint_limits all step lower -1 mrad upper 1 mrad; }\n",
+    ];
+    for (i, text) in sets.iter().enumerate() {
+        let (mut reg, arm, tip, goal) = chain::registry();
+        let mut q = vec![0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
+        chain::set_q(&mut reg, arm, tip, &q);
+        let z = reg.frame(tip).pose.translation.vector.z;
+        let mut goal_pose = reg.frame(tip).pose;
+        goal_pose.translation.vector += nalgebra::Vector3::new(0.03, 0.01, -0.02);
+        reg.frame_mut(goal).pose = goal_pose;
+        let text = text.replace("FLOOR", &format!("{}", z + 0.05));
+        let mut ctl = Controller::new(chain::N, BackendKind::Dense);
+        ctl.load_str("levels.vf", &text, &reg)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let (mut in_cycles, mut recovering) = (0, 0);
+        for k in 0..40 {
+            let before = allocations();
+            let sol = ctl.cycle(&reg).unwrap();
+            let after = allocations();
+            if k >= 1 {
+                in_cycles += after - before;
+            }
+            recovering += usize::from(sol.status == Status::Recovering);
+            assert!(
+                sol.status.has_step(),
+                "set {i}, cycle {k}: {:?}",
+                sol.status
+            );
+            for (qi, dq) in q.iter_mut().zip(sol.x.iter()) {
+                *qi += dq;
+            }
+            chain::set_q(&mut reg, arm, tip, &q);
+        }
+        assert!(
+            recovering > 30 || i == 1,
+            "set {i}: {recovering} recovering cycles"
+        );
+        assert_eq!(in_cycles, 0, "set {i}: a cycle allocated");
+    }
+}

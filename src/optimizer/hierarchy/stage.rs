@@ -49,6 +49,9 @@ pub(super) struct Stage {
     pub(super) inequality: Vec<usize>,
     /// Tableau equality row of each stage equality row.
     pub(super) equality: Vec<usize>,
+    /// Stage inequality row of each tableau inequality row (`usize::MAX`
+    /// where the stage has none).
+    position: Vec<usize>,
     size: Reservation,
     /// Whether the last solve ran this stage.
     pub(super) ran: bool,
@@ -88,6 +91,7 @@ impl Stage {
             solution: Solution::default(),
             inequality: Vec::new(),
             equality: Vec::new(),
+            position: Vec::new(),
             size: Reservation::default(),
             ran: false,
         }
@@ -139,6 +143,10 @@ impl Stage {
         };
         pick(&mut self.inequality, &levels.inequality);
         pick(&mut self.equality, &levels.equality);
+        refill(&mut self.position, levels.inequality.len(), usize::MAX);
+        for (row, &i) in self.inequality.iter().enumerate() {
+            self.position[i] = row;
+        }
     }
 
     /// Writes this cycle's stage problem from `t` and solves it.
@@ -158,18 +166,18 @@ impl Stage {
         let relax = self.pass == Pass::Relax;
         self.tableau.reset_indices();
         // Sized in `build`, so the piece is always there; it clears every block
-        // and sets the limits to `-inf .. inf` (the violations' limits).
-        let Ok(mut p) = self.tableau.piece(self.size) else {
+        // and sets the limits to `-inf .. inf` (the violations' limits). The
+        // blocks are then written whole, column by column.
+        if self.tableau.piece(self.size).is_err() {
             return;
-        };
+        }
+        let p = &mut self.tableau;
+        gather(&mut p.ax, &t.ax, &self.inequality, n);
+        gather(&mut p.as_, &t.as_, &self.inequality, ns);
+        gather(&mut p.ex, &t.ex, &self.equality, n);
+        gather(&mut p.es, &t.es, &self.equality, ns);
         let mut w = ns;
         for (row, &i) in self.inequality.iter().enumerate() {
-            for c in 0..n {
-                p.ax[(row, c)] = t.ax[(i, c)];
-            }
-            for c in 0..ns {
-                p.as_[(row, c)] = t.as_[(i, c)];
-            }
             p.b[row] = t.b[i] + kept.inequality[i];
             if relax && levels.inequality[i] == level {
                 p.as_[(row, w)] = -1.0;
@@ -178,12 +186,6 @@ impl Stage {
             }
         }
         for (row, &i) in self.equality.iter().enumerate() {
-            for c in 0..n {
-                p.ex[(row, c)] = t.ex[(i, c)];
-            }
-            for c in 0..ns {
-                p.es[(row, c)] = t.es[(i, c)];
-            }
             p.f[row] = t.f[i] + kept.equality[i];
             if relax && levels.equality[i] == level {
                 p.es[(row, w)] = -1.0;
@@ -196,35 +198,24 @@ impl Stage {
         // it duplicates (a slack held at 0 by `s >= 0` and by `Cs s = 0`), an
         // equality made the pair look contradictory to rounding.
         let mut row = self.inequality.len();
-        let mut band =
-            |p: &mut crate::optimizer::Piece<'_>,
-             value: f64,
-             entries: &dyn Fn(f64, &mut crate::optimizer::Piece<'_>, usize)| {
-                let e = KEPT * (1.0 + value.abs());
-                entries(1.0, p, row);
-                p.b[row] = value + e;
-                entries(-1.0, p, row + 1);
-                p.b[row + 1] = -value + e;
-                row += 2;
-            };
         for i in (0..levels.objective.len()).filter(|&i| levels.objective[i] < level) {
-            band(&mut p, kept.objective[i], &|sign, p, r| {
-                for c in 0..n {
-                    p.ax[(r, c)] = sign * t.cx[(i, c)];
-                }
-            });
+            let (v, e) = band(kept.objective[i]);
+            for c in 0..n {
+                (p.ax[(row, c)], p.ax[(row + 1, c)]) = (t.cx[(i, c)], -t.cx[(i, c)]);
+            }
+            (p.b[row], p.b[row + 1]) = (v + e, e - v);
+            row += 2;
         }
         for i in (0..levels.slack_cost.len()).filter(|&i| levels.slack_cost[i] < level) {
-            band(&mut p, kept.slack_cost[i], &|sign, p, r| {
-                for c in 0..ns {
-                    p.as_[(r, c)] = sign * t.cs[(i, c)];
-                }
-            });
+            let (v, e) = band(kept.slack_cost[i]);
+            for c in 0..ns {
+                (p.as_[(row, c)], p.as_[(row + 1, c)]) = (t.cs[(i, c)], -t.cs[(i, c)]);
+            }
+            (p.b[row], p.b[row + 1]) = (v + e, e - v);
+            row += 2;
         }
-        for j in 0..ns {
-            p.ls[j] = t.ls[j];
-            p.us[j] = t.us[j];
-        }
+        p.ls.rows_mut(0, ns).copy_from(&t.ls);
+        p.us.rows_mut(0, ns).copy_from(&t.us);
         if relax {
             return;
         }
@@ -241,6 +232,20 @@ impl Stage {
         }
     }
 
+    /// The stage row of a tableau inequality row or slack bound, if the stage
+    /// has it.
+    pub(super) fn stage_row(&self, row: Row) -> Option<Row> {
+        match row {
+            Row::Inequality(i) => self
+                .position
+                .get(i)
+                .filter(|&&p| p != usize::MAX)
+                .map(|&p| Row::Inequality(p)),
+            Row::SlackLower(_) | Row::SlackUpper(_) => Some(row),
+            Row::Equality(_) => None,
+        }
+    }
+
     /// The tableau row of a stage conflict row, if it is one (a kept cost row
     /// or a violation's limit is not).
     pub(super) fn tableau_row(&self, row: Row, ns: usize) -> Option<Row> {
@@ -250,6 +255,31 @@ impl Stage {
             Row::SlackLower(j) if j < ns => Some(Row::SlackLower(j)),
             Row::SlackUpper(j) if j < ns => Some(Row::SlackUpper(j)),
             _ => None,
+        }
+    }
+}
+
+/// A kept cost `v` and its band's half-width.
+fn band(v: f64) -> (f64, f64) {
+    (v, KEPT * (1.0 + v.abs()))
+}
+
+/// Writes rows `rows` of `src`'s first `cols` columns into the first rows of
+/// `dst`, column by column (both column-major).
+fn gather(dst: &mut DMatrix<f64>, src: &DMatrix<f64>, rows: &[usize], cols: usize) {
+    let (dr, sr) = (dst.nrows(), src.nrows());
+    let (d, s) = (dst.as_mut_slice(), src.as_slice());
+    let all = rows.len() == sr;
+    for c in 0..cols {
+        let to = &mut d[c * dr..c * dr + rows.len()];
+        let from = &s[c * sr..(c + 1) * sr];
+        if all {
+            // Every row, in order (`rows` is `0..sr`).
+            to.copy_from_slice(from);
+        } else {
+            for (x, &i) in to.iter_mut().zip(rows) {
+                *x = from[i];
+            }
         }
     }
 }
