@@ -47,7 +47,9 @@ int main(int argc, char **argv) {
             }
             ctl.set_frame("goal", goal);
             ctl.set_state(q, qd);
-            if (ctl.cycle(dq) == vfc::Outcome::Optimal) {
+            // Optimal, or the recovery step of fixtures in conflict: both are commands.
+            const vfc::Outcome outcome = ctl.cycle(dq);
+            if (outcome == vfc::Outcome::Optimal || outcome == vfc::Outcome::Recovering) {
                 for (std::size_t j = 0; j < n; j++) {
                     const double next = std::clamp(q[j] + dq[j], lower[j], upper[j]);
                     qd[j] = (next - q[j]) / dt;

@@ -25,6 +25,7 @@
 #ifndef VFC_H
 #define VFC_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -43,11 +44,18 @@ typedef enum vfc_status {
 } vfc_status;
 
 /* What vfc_cycle returns when the call itself was valid (a bad call returns
- * minus its vfc_status). dq is zero unless the cycle is optimal. */
+ * minus its vfc_status). dq is zero unless the cycle is optimal or recovering. */
 #define VFC_CYCLE_OPTIMAL 0    /* dq is the command */
-#define VFC_CYCLE_INFEASIBLE 1 /* the fixtures cannot all hold: vfc_conflict names them */
+#define VFC_CYCLE_INFEASIBLE 1 /* the fixtures cannot all hold (VFC_HOLD_STILL): vfc_conflict names them */
 #define VFC_CYCLE_REFUSED 2    /* the state failed the safety check: vfc_last_error says which entry */
 #define VFC_CYCLE_UNSOLVED 3   /* iteration limit or numerical trouble */
+#define VFC_CYCLE_RECOVERING 4 /* the fixtures cannot all hold: dq is the step back of the priority
+                                  levels (joint limits, then constraints, then objectives);
+                                  vfc_conflict names the fixtures relaxed */
+
+/* vfc_set_on_conflict's policies. */
+#define VFC_RECOVER 0    /* relax by the priority levels: VFC_CYCLE_RECOVERING (the default) */
+#define VFC_HOLD_STILL 1 /* hold still: VFC_CYCLE_INFEASIBLE, dq = 0 */
 
 typedef struct VfcRobot vfc_robot;
 typedef struct VfcController vfc_controller;
@@ -61,6 +69,20 @@ typedef struct vfc_diagnostic_info {
     size_t line;   /* 1-based */
     size_t column; /* 1-based, in characters */
 } vfc_diagnostic_info;
+
+/* A fixture violated or relaxed since it was loaded (vfc_violation); its
+ * strings live until the next vfc_violation call, load or free. */
+typedef struct vfc_violation_info {
+    const char *name;
+    const char *source; /* "file:line:column" of the fixture, or "" */
+    const char *unit;   /* of the depth: "m", "rad" or "1" */
+    uint64_t first_cycle; /* cycles count from 1 */
+    uint64_t last_cycle;
+    uint64_t cycles;         /* cycles it was violated or relaxed in */
+    uint64_t relaxed_cycles; /* of them, relaxed by the solve */
+    double worst_depth;      /* how far outside, in unit */
+    bool soft;               /* the worst depth was on a soft row */
+} vfc_violation_info;
 
 /* This thread's last error message ("" when none). */
 const char *vfc_last_error(void);
@@ -113,8 +135,18 @@ vfc_status vfc_set_sensor(vfc_controller *controller, const char *name, const do
  * or minus a vfc_status for a bad call. */
 int32_t vfc_cycle(vfc_controller *controller, double *dq, size_t n);
 size_t vfc_conflict_count(const vfc_controller *controller);
-/* Conflicting fixture i of the last infeasible cycle (null when out of range). */
+/* Fixture i relaxed (recovering) or in conflict (infeasible) in the last cycle
+ * (null when out of range); valid until the next cycle. */
 const char *vfc_conflict(const vfc_controller *controller, size_t i);
+/* VFC_RECOVER (the default) or VFC_HOLD_STILL. */
+vfc_status vfc_set_on_conflict(vfc_controller *controller, int32_t policy);
+/* Every row of fixture name at priority level 1 (most important) to 255, or
+ * back at the defaults with 0 (joint limits 1, constraints 2, objectives 3). */
+vfc_status vfc_set_priority(vfc_controller *controller, const char *name, int32_t level);
+/* The fixtures violated or relaxed since they were loaded: by name, source,
+ * first and last cycle and depth. */
+size_t vfc_violation_count(const vfc_controller *controller);
+vfc_status vfc_violation(vfc_controller *controller, size_t i, vfc_violation_info *out);
 
 /* A remote: runtime parameters and activation of one controller from another
  * thread (an operator console, a ROS parameter callback). Make it on the

@@ -41,6 +41,15 @@ enum class Outcome : int32_t {
     Infeasible = VFC_CYCLE_INFEASIBLE,
     Refused = VFC_CYCLE_REFUSED,
     Unsolved = VFC_CYCLE_UNSOLVED,
+    Recovering = VFC_CYCLE_RECOVERING,
+};
+
+/// A fixture violated or relaxed, owned.
+struct Violation {
+    std::string name, source, unit;
+    uint64_t first_cycle, last_cycle, cycles, relaxed_cycles;
+    double worst_depth;
+    bool soft;
 };
 
 /// A URDF chain with its kinematics.
@@ -148,17 +157,35 @@ class Controller {
     void set_sensor(const char *name, std::span<const double> values) {
         detail::check(vfc_set_sensor(handle_, name, values.data(), values.size()));
     }
-    /// One cycle: `dq` receives the command (zero unless Optimal). Throws only
-    /// for a bad call (null handle, wrong size); allocates nothing.
+    /// One cycle: `dq` receives the command (zero unless Optimal or
+    /// Recovering). Throws only for a bad call (null handle, wrong size);
+    /// allocates nothing.
     Outcome cycle(std::span<double> dq) {
         int32_t r = vfc_cycle(handle_, dq.data(), dq.size());
         if (r < 0) throw Error(static_cast<vfc_status>(-r), vfc_last_error());
         return static_cast<Outcome>(r);
     }
-    /// The fixtures named by the last infeasible cycle.
+    /// The fixtures relaxed (Recovering) or in conflict (Infeasible) in the last cycle.
     std::vector<std::string> conflicts() const {
         std::vector<std::string> out;
         for (std::size_t i = 0; i < vfc_conflict_count(handle_); i++) out.emplace_back(vfc_conflict(handle_, i));
+        return out;
+    }
+    /// Recover by the priority levels (true, the default) or hold still.
+    void recover(bool on) { detail::check(vfc_set_on_conflict(handle_, on ? VFC_RECOVER : VFC_HOLD_STILL)); }
+    /// Every row of `name` at `level` (1..255), or the defaults with 0.
+    void set_priority(const std::string &name, int level) {
+        detail::check(vfc_set_priority(handle_, name.c_str(), level));
+    }
+    /// The fixtures violated or relaxed since they were loaded.
+    std::vector<Violation> violations() {
+        std::vector<Violation> out;
+        for (std::size_t i = 0; i < vfc_violation_count(handle_); i++) {
+            vfc_violation_info v;
+            detail::check(vfc_violation(handle_, i, &v));
+            out.push_back({v.name, v.source, v.unit, v.first_cycle, v.last_cycle, v.cycles, v.relaxed_cycles,
+                           v.worst_depth, v.soft});
+        }
         return out;
     }
 

@@ -61,7 +61,13 @@ pub struct VfcController {
     /// Diagnostics of the last load: (code, severity, message, file, line, column).
     diagnostics: Vec<Diagnostic>,
     rendered: std::ffi::CString,
-    conflicts: Vec<std::ffi::CString>,
+    /// The fixtures' names as C strings, made when the set is loaded, so that
+    /// naming a conflict allocates nothing in the cycle.
+    names: Vec<std::ffi::CString>,
+    /// Indices into `names` of the last cycle's conflicting fixtures.
+    conflicts: Vec<usize>,
+    /// The strings of the last `vfc_violation`.
+    violation: [std::ffi::CString; 3],
 }
 
 struct Diagnostic {
@@ -98,6 +104,38 @@ pub const VFC_CYCLE_INFEASIBLE: i32 = 1;
 pub const VFC_CYCLE_REFUSED: i32 = 2;
 /// Any other unsolved cycle (iteration limit, numerical trouble): dq is zero.
 pub const VFC_CYCLE_UNSOLVED: i32 = 3;
+/// The fixtures cannot all hold: dq is the step back that the priority levels
+/// allow, `vfc_conflict` names the fixtures relaxed.
+pub const VFC_CYCLE_RECOVERING: i32 = 4;
+
+/// `vfc_set_on_conflict`: relax by the priority levels (the default).
+pub const VFC_RECOVER: i32 = 0;
+/// `vfc_set_on_conflict`: hold still (`VFC_CYCLE_INFEASIBLE`).
+pub const VFC_HOLD_STILL: i32 = 1;
+
+/// One violated or relaxed fixture as C sees it (`vfc_violation`); the
+/// strings live until the next `vfc_violation` call, load or free.
+#[repr(C)]
+pub struct VfcViolation {
+    /// The fixture's name.
+    pub name: *const c_char,
+    /// Where it is written, `file:line:column`, or empty.
+    pub source: *const c_char,
+    /// The unit of the depths: `m`, `rad` or `1`.
+    pub unit: *const c_char,
+    /// First and last cycle it was violated or relaxed in (from 1).
+    pub first_cycle: u64,
+    /// See `first_cycle`.
+    pub last_cycle: u64,
+    /// Cycles violated or relaxed, and of them relaxed.
+    pub cycles: u64,
+    /// See `cycles`.
+    pub relaxed_cycles: u64,
+    /// The worst depth, in `unit`.
+    pub worst_depth: f64,
+    /// Whether that was on a soft row.
+    pub soft: bool,
+}
 
 fn cstring(s: &str) -> std::ffi::CString {
     std::ffi::CString::new(s.replace('\0', " ")).unwrap_or_default()
@@ -224,7 +262,9 @@ pub extern "C" fn vfc_controller_new(
             qd: vec![0.0; n],
             diagnostics: Vec::new(),
             rendered: std::ffi::CString::default(),
+            names: Vec::new(),
             conflicts: Vec::with_capacity(64),
+            violation: Default::default(),
         };
         // SAFETY: `out` is non-null (checked) and points to the caller's slot.
         unsafe { *out = Box::into_raw(Box::new(ctl)) };
@@ -276,6 +316,10 @@ fn loaded(
     match result {
         Ok(l) => {
             keep_diagnostics(c, &l.warnings, &l.sources);
+            // The set's names as C strings, for conflicts without allocation.
+            c.names.clear();
+            let names: Vec<_> = c.controller.fixtures().map(|(_, n)| cstring(n)).collect();
+            c.names.extend(names);
             Ok(())
         }
         Err(e) => {
@@ -524,11 +568,13 @@ pub extern "C" fn vfc_set_sensor(
     })
 }
 
-/// Runs one cycle and writes `dq` (`n` doubles, zero unless optimal). Returns
-/// `VFC_CYCLE_OPTIMAL`, `VFC_CYCLE_INFEASIBLE`, `VFC_CYCLE_REFUSED` (the
-/// message says which entry of the state) or `VFC_CYCLE_UNSOLVED`, or a
-/// negative `vfc_status` for a bad call. Allocates nothing on an optimal or
-/// refused cycle.
+/// Runs one cycle and writes `dq` (`n` doubles, zero unless optimal or
+/// recovering). Returns `VFC_CYCLE_OPTIMAL`, `VFC_CYCLE_RECOVERING` (the
+/// step back of the priority levels; `vfc_conflict` names the fixtures
+/// relaxed), `VFC_CYCLE_INFEASIBLE` (with `VFC_HOLD_STILL`), `VFC_CYCLE_REFUSED`
+/// (the message says which entry of the state) or `VFC_CYCLE_UNSOLVED`, or a
+/// negative `vfc_status` for a bad call. Allocates nothing on an optimal,
+/// recovering or refused cycle of fixtures loaded from `.vf`.
 #[unsafe(no_mangle)]
 pub extern "C" fn vfc_cycle(controller: *mut VfcController, dq: *mut f64, n: usize) -> i32 {
     let outcome = run(|| {
@@ -540,6 +586,7 @@ pub extern "C" fn vfc_cycle(controller: *mut VfcController, dq: *mut f64, n: usi
         c.registry.update_derived();
         let outcome = match c.controller.cycle(&c.registry) {
             Ok(sol) if sol.status.is_optimal() => VFC_CYCLE_OPTIMAL,
+            Ok(sol) if sol.status == vfc::optimizer::Status::Recovering => VFC_CYCLE_RECOVERING,
             Ok(sol) if matches!(sol.status, vfc::optimizer::Status::Infeasible(_)) => {
                 VFC_CYCLE_INFEASIBLE
             }
@@ -550,16 +597,26 @@ pub extern "C" fn vfc_cycle(controller: *mut VfcController, dq: *mut f64, n: usi
             }
         };
         out.copy_from_slice(c.controller.optimizer().solution().x.as_slice());
-        if outcome == VFC_CYCLE_INFEASIBLE {
-            let names: Vec<_> = c.controller.conflicting_fixtures().map(cstring).collect();
-            c.conflicts.extend(names);
+        if outcome == VFC_CYCLE_INFEASIBLE || outcome == VFC_CYCLE_RECOVERING {
+            for name in c.controller.conflicting_fixtures() {
+                // A fixture added since the last load (by a remote) has no
+                // C string yet: made here, once.
+                let at = match c.names.iter().position(|n| n.as_bytes() == name.as_bytes()) {
+                    Some(at) => at,
+                    None => {
+                        c.names.push(cstring(name));
+                        c.names.len() - 1
+                    }
+                };
+                c.conflicts.push(at);
+            }
         }
         Ok(outcome)
     });
     outcome.unwrap_or_else(|status| -(status as i32))
 }
 
-/// Number of fixtures named by the last infeasible cycle.
+/// Number of fixtures named by the last infeasible or recovering cycle.
 #[unsafe(no_mangle)]
 pub extern "C" fn vfc_conflict_count(controller: *const VfcController) -> usize {
     // SAFETY: non-null pointers are handles made by `vfc_controller_new`.
@@ -572,8 +629,119 @@ pub extern "C" fn vfc_conflict_count(controller: *const VfcController) -> usize 
 pub extern "C" fn vfc_conflict(controller: *const VfcController, i: usize) -> *const c_char {
     // SAFETY: non-null pointers are handles made by `vfc_controller_new`.
     unsafe { controller.as_ref() }
-        .and_then(|c| c.conflicts.get(i))
+        .and_then(|c| c.conflicts.get(i).and_then(|&at| c.names.get(at)))
         .map_or(std::ptr::null(), |s| s.as_ptr())
+}
+
+/// Chooses what a cycle whose fixtures cannot all hold does: `VFC_RECOVER`
+/// (the default) or `VFC_HOLD_STILL`.
+#[unsafe(no_mangle)]
+pub extern "C" fn vfc_set_on_conflict(controller: *mut VfcController, policy: i32) -> Status {
+    catch(|| {
+        let c = controller_mut(controller)?;
+        c.controller.on_conflict = match policy {
+            VFC_RECOVER => vfc::runtime::OnConflict::Recover,
+            VFC_HOLD_STILL => vfc::runtime::OnConflict::HoldStill,
+            other => {
+                return Err(fail(
+                    Status::Value,
+                    &format!("policy {other} is neither VFC_RECOVER (0) nor VFC_HOLD_STILL (1)"),
+                ));
+            }
+        };
+        Ok(())
+    })
+}
+
+/// Puts every row of fixture `name` at priority `level` (1 most important to
+/// 255), or back at the default levels with 0.
+#[unsafe(no_mangle)]
+pub extern "C" fn vfc_set_priority(
+    controller: *mut VfcController,
+    name: *const c_char,
+    level: i32,
+) -> Status {
+    catch(|| {
+        let c = controller_mut(controller)?;
+        let name = required(name, "the fixture name")?;
+        let level = match level {
+            0 => None,
+            1..=255 => Some(level as u8),
+            other => {
+                return Err(fail(
+                    Status::Value,
+                    &format!(
+                        "priority {other} is not a level: 1 (most important) to 255, or 0 for the defaults"
+                    ),
+                ));
+            }
+        };
+        let id = c
+            .controller
+            .id(name)
+            .ok_or_else(|| fail(Status::Name, &format!("no fixture `{name}` is loaded")))?;
+        c.controller.set_priority(id, level);
+        Ok(())
+    })
+}
+
+/// Number of fixtures violated or relaxed since they were loaded.
+#[unsafe(no_mangle)]
+pub extern "C" fn vfc_violation_count(controller: *const VfcController) -> usize {
+    // SAFETY: non-null pointers are handles made by `vfc_controller_new`.
+    unsafe { controller.as_ref() }.map_or(0, |c| c.controller.violations().count())
+}
+
+/// Violated or relaxed fixture `i` into `out`: its name, source, first and
+/// last cycle and worst depth (`VFC_VALUE` when `i` is out of range).
+#[unsafe(no_mangle)]
+pub extern "C" fn vfc_violation(
+    controller: *mut VfcController,
+    i: usize,
+    out: *mut VfcViolation,
+) -> Status {
+    catch(|| {
+        let c = controller_mut(controller)?;
+        if out.is_null() {
+            return Err(fail(Status::Null, "out is null"));
+        }
+        let count = c.controller.violations().count();
+        let v = c
+            .controller
+            .violations()
+            .nth(i)
+            .ok_or_else(|| fail(Status::Value, &format!("violation {i} of {count}")))?;
+        let strings = [
+            cstring(v.name),
+            cstring(v.source.unwrap_or("")),
+            cstring(v.unit),
+        ];
+        let record = (
+            v.first_cycle,
+            v.last_cycle,
+            v.cycles,
+            v.relaxed_cycles,
+            v.worst_depth,
+            v.soft,
+        );
+        c.violation = strings;
+        let [name, source, unit] = &c.violation;
+        // SAFETY: `out` is non-null (checked) and points to the caller's struct.
+        unsafe {
+            *out = VfcViolation {
+                name: name.as_ptr(),
+                source: source.as_ptr(),
+                unit: unit.as_ptr(),
+                first_cycle: record.0,
+                last_cycle: record.1,
+                cycles: record.2,
+                relaxed_cycles: record.3,
+                worst_depth: record.4,
+                soft: record.5,
+            };
+        }
+        Ok(())
+    })
 }
 
 /// Heap allocations made by vfc on this thread so far (for tests that a

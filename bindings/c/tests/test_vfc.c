@@ -154,20 +154,55 @@ int main(void) {
     CHECK(pose[11] >= 0.12 - 1e-9, "the raised table holds: tip at %.9f m", pose[11]);
     expect(vfc_remote_new(NULL, &remote), VFC_NULL, "controller", "null controller remote");
 
-    /* Fixtures that cannot all hold name themselves. */
-    CHECK(vfc_load_str(ctl, "uses frame tip;\nconstraint ceiling { plane tip normal (0, 0, -1) through (0, 0, 5 cm); }\n", NULL) == VFC_OK,
+    /* Fixtures that cannot all hold: the ceiling at 5 cm is below the table at
+     * 12 cm. Recovery, the default: a step that the joint limits allow, the
+     * ceiling named among the fixtures relaxed, with its source. */
+    CHECK(vfc_load_str(ctl, "uses frame tip;\nconstraint ceiling { plane tip normal (0, 0, -1) through (0, 0, 5 cm); }\n", "ceiling.vf") == VFC_OK,
           "%s", vfc_last_error());
     vfc_set_state(ctl, q, NULL, 7);
-    CHECK(vfc_cycle(ctl, dq, 7) == VFC_CYCLE_INFEASIBLE, "table above the ceiling");
-    /* The ceiling at 5 cm cannot be reached within the speed limits (or at all,
-     * with the table at 10 cm): the ceiling is among the conflicting fixtures. */
+    CHECK(vfc_cycle(ctl, dq, 7) == VFC_CYCLE_RECOVERING, "table above the ceiling: recovering");
     int ceiling = 0;
     for (size_t i = 0; i < vfc_conflict_count(ctl); i++) {
         ceiling += strcmp(vfc_conflict(ctl, i), "ceiling") == 0;
     }
-    CHECK(ceiling == 1 && vfc_conflict_count(ctl) >= 2, "conflicts: %zu, first %s",
-          vfc_conflict_count(ctl), vfc_conflict(ctl, 0));
+    CHECK(ceiling == 1, "relaxed: %zu, first %s", vfc_conflict_count(ctl), vfc_conflict(ctl, 0));
     CHECK(vfc_conflict(ctl, 99) == NULL, "out of range");
+    /* The first recovering cycle built the levels' stages; the next allocates nothing. */
+    vfc_set_state(ctl, q, NULL, 7);
+    uint64_t before = vfc_allocations();
+    CHECK(vfc_cycle(ctl, dq, 7) == VFC_CYCLE_RECOVERING, "still recovering");
+    CHECK(vfc_allocations() - before == 0, "a recovering cycle made %llu allocations",
+          (unsigned long long)(vfc_allocations() - before));
+    /* (The remote deactivated joint_speed: the position limits bound the step.) */
+    double largest = 0;
+    for (int i = 0; i < 7; i++) {
+        largest = fabs(dq[i]) > largest ? fabs(dq[i]) : largest;
+        CHECK(q[i] + dq[i] >= lo[i] - 1e-9 && q[i] + dq[i] <= hi[i] + 1e-9, "joint %d leaves its limits", i);
+    }
+    CHECK(largest > 0, "the recovery step moves");
+    vfc_violation_info v;
+    int found = 0;
+    for (size_t i = 0; i < vfc_violation_count(ctl); i++) {
+        CHECK(vfc_violation(ctl, i, &v) == VFC_OK, "%s", vfc_last_error());
+        if (strcmp(v.name, "ceiling") == 0) {
+            found = 1;
+            CHECK(strcmp(v.source, "ceiling.vf:2:12") == 0, "source %s", v.source);
+            CHECK(strcmp(v.unit, "m") == 0 && v.worst_depth > 0.04 && v.relaxed_cycles == 2,
+                  "depth %g %s, relaxed %llu", v.worst_depth, v.unit, (unsigned long long)v.relaxed_cycles);
+        }
+    }
+    CHECK(found, "the ceiling is among the violations");
+    expect(vfc_violation(ctl, 99, &v), VFC_VALUE, "violation 99", "violation out of range");
+    /* Hold still, on request: infeasible, dq = 0, the conflict named. */
+    CHECK(vfc_set_on_conflict(ctl, VFC_HOLD_STILL) == VFC_OK, "%s", vfc_last_error());
+    vfc_set_state(ctl, q, NULL, 7);
+    CHECK(vfc_cycle(ctl, dq, 7) == VFC_CYCLE_INFEASIBLE, "hold still");
+    for (int i = 0; i < 7; i++) CHECK(dq[i] == 0.0, "dq[%d] = %g", i, dq[i]);
+    CHECK(vfc_conflict_count(ctl) >= 2, "conflicts: %zu", vfc_conflict_count(ctl));
+    expect(vfc_set_on_conflict(ctl, 7), VFC_VALUE, "policy 7", "bad policy");
+    CHECK(vfc_set_priority(ctl, "ceiling", 2) == VFC_OK, "%s", vfc_last_error());
+    expect(vfc_set_priority(ctl, "ceiling", 300), VFC_VALUE, "priority 300", "bad level");
+    expect(vfc_set_priority(ctl, "roof", 2), VFC_NAME, "roof", "unknown fixture");
 
     vfc_controller_free(ctl);
     vfc_robot_free(robot);

@@ -25,7 +25,9 @@ use vfc::state::{FrameId, JointsId, Registry};
 /// :meth:`set_state`), the extra ``frames`` and the ``sensors`` (name to kind:
 /// ``"wrench"``, ``"force"``, ``"torque"``, ``"scalar"`` or ``"vector[k]"``).
 /// ``mode`` is ``"position"`` (``dq`` is this cycle's increment) or
-/// ``"velocity"`` (``dq / dt``).
+/// ``"velocity"`` (``dq / dt``). ``on_conflict`` is ``"recover"`` (when
+/// fixtures cannot all hold, the step back of the priority levels: status
+/// ``"recovering"``) or ``"hold_still"`` (status ``"infeasible"``, ``dq = 0``).
 #[pyclass(module = "vfc", unsendable)]
 pub struct Controller {
     controller: runtime::Controller,
@@ -44,11 +46,15 @@ pub struct Controller {
 /// The outcome of one cycle.
 #[pyclass(module = "vfc", frozen, get_all)]
 pub struct Cycle {
-    /// The joint command (zeros when the status is not ``"optimal"``).
+    /// The joint command (zeros unless the status is ``"optimal"`` or
+    /// ``"recovering"``).
     dq: Py<PyArray1<f64>>,
-    /// ``"optimal"``, ``"infeasible"``, ``"refused"`` (a bad state), ...
+    /// ``"optimal"``, ``"recovering"`` (fixtures in conflict: ``dq`` is the
+    /// step back that the priority levels allow), ``"infeasible"``,
+    /// ``"refused"`` (a bad state), ...
     status: Py<PyString>,
-    /// Names of the fixtures whose rows conflict (an infeasible cycle).
+    /// Names of the fixtures whose rows were relaxed (recovering) or conflict
+    /// (infeasible).
     conflicts: Py<PyList>,
     /// Why the cycle was refused (the state check's message), else ``None``.
     message: Option<String>,
@@ -125,6 +131,17 @@ fn unknown(name: &str, known: &[String]) -> String {
 
 /// A 4 x 4 homogeneous transform as a pose; NaN stays NaN (the state check
 /// refuses it), a non-rotation is an error.
+/// `"recover"` or `"hold_still"`.
+fn conflict_policy(text: &str) -> PyResult<runtime::OnConflict> {
+    match text {
+        "recover" => Ok(runtime::OnConflict::Recover),
+        "hold_still" => Ok(runtime::OnConflict::HoldStill),
+        other => Err(PyValueError::new_err(format!(
+            "on_conflict is \"recover\" or \"hold_still\", not {other:?}"
+        ))),
+    }
+}
+
 fn pose_of(m: &Bound<'_, PyAny>) -> PyResult<Isometry3<f64>> {
     let mut h = Matrix4::zeros();
     read2(m, "a pose", (4, 4), |r, c, v| h[(r, c)] = v)?;
@@ -189,7 +206,7 @@ impl Controller {
 #[pymethods]
 impl Controller {
     #[new]
-    #[pyo3(signature = (robot, frames = Vec::new(), sensors = HashMap::new(), backend = "dense", mode = "position", dt = None))]
+    #[pyo3(signature = (robot, frames = Vec::new(), sensors = HashMap::new(), backend = "dense", mode = "position", dt = None, on_conflict = "recover"))]
     fn new(
         robot: &Robot,
         frames: Vec<String>,
@@ -197,7 +214,9 @@ impl Controller {
         backend: &str,
         mode: &str,
         dt: Option<f64>,
+        on_conflict: &str,
     ) -> PyResult<Self> {
+        let on_conflict = conflict_policy(on_conflict)?;
         let value = |e: vfc::state::StateError| PyValueError::new_err(e.to_string());
         let backend: BackendKind = backend
             .parse()
@@ -238,6 +257,7 @@ impl Controller {
         }
         let mut controller = runtime::Controller::new(robot.chain.dofs(), backend);
         controller.mode = mode;
+        controller.on_conflict = on_conflict;
         Ok(Self {
             controller,
             registry,
@@ -287,6 +307,78 @@ impl Controller {
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.registry.joints(self.joints).names().to_vec()
+    }
+
+    /// What a cycle whose fixtures cannot all hold does: ``"recover"`` or
+    /// ``"hold_still"``.
+    #[getter]
+    fn on_conflict(&self) -> &'static str {
+        match self.controller.on_conflict {
+            runtime::OnConflict::HoldStill => "hold_still",
+            _ => "recover",
+        }
+    }
+
+    #[setter(on_conflict)]
+    fn set_on_conflict(&mut self, policy: &str) -> PyResult<()> {
+        self.controller.on_conflict = conflict_policy(policy)?;
+        Ok(())
+    }
+
+    /// The priority levels of fixture ``name``'s rows: ``(constraints,
+    /// costs)``; smaller is more important.
+    fn priority(&self, name: &str) -> PyResult<(u8, u8)> {
+        let p = self
+            .controller
+            .priority(self.fixture(name)?)
+            .ok_or_else(|| PyKeyError::new_err(format!("no fixture `{name}` is loaded")))?;
+        Ok((p.constraints, p.costs))
+    }
+
+    /// Puts every row of fixture ``name`` at priority ``level`` (1 to 255, 1
+    /// most important), or back at the default levels with ``None``.
+    #[pyo3(signature = (name, level))]
+    fn set_priority(&mut self, name: &str, level: Option<i64>) -> PyResult<()> {
+        let level = match level {
+            None => None,
+            Some(l @ 1..=255) => Some(l as u8),
+            Some(l) => {
+                return Err(PyValueError::new_err(format!(
+                    "priority {l} is not a level; levels are 1 (most important) to 255, or None for the defaults"
+                )));
+            }
+        };
+        let id = self.fixture(name)?;
+        self.controller.set_priority(id, level);
+        Ok(())
+    }
+
+    /// Every fixture violated or relaxed since it was loaded, as dicts:
+    /// ``name``, ``source`` (``file:line:column``), ``first_cycle``,
+    /// ``last_cycle`` (cycles count from 1), ``cycles``, ``relaxed_cycles``,
+    /// ``worst_depth`` (in ``unit``: ``"m"``, ``"rad"`` or ``"1"``),
+    /// ``worst_cycle``, ``soft``, ``depth`` (in the last cycle it was seen)
+    /// and ``text`` (one line for a log).
+    fn violations<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, pyo3::types::PyDict>>> {
+        self.controller
+            .violations()
+            .map(|v| {
+                let d = pyo3::types::PyDict::new(py);
+                d.set_item("name", v.name)?;
+                d.set_item("source", v.source)?;
+                d.set_item("first_cycle", v.first_cycle)?;
+                d.set_item("last_cycle", v.last_cycle)?;
+                d.set_item("cycles", v.cycles)?;
+                d.set_item("relaxed_cycles", v.relaxed_cycles)?;
+                d.set_item("worst_depth", v.worst_depth)?;
+                d.set_item("worst_cycle", v.worst_cycle)?;
+                d.set_item("unit", v.unit)?;
+                d.set_item("soft", v.soft)?;
+                d.set_item("depth", v.depth)?;
+                d.set_item("text", v.to_string())?;
+                Ok(d)
+            })
+            .collect()
     }
 
     /// Lets fixture ``name`` take part from the next cycle on.
@@ -394,15 +486,20 @@ impl Controller {
         })
     }
 
-    /// Per active fixture of the last cycle: ``name``, ``margins`` (of its
-    /// constraint rows; 0 binds, negative is violated), ``residuals`` (of its
-    /// objective rows), ``slacks`` and ``binding``.
+    /// Per active fixture of the last cycle: ``name``, ``rooms`` (of its
+    /// constraint rows at the start of the cycle, in ``unit``, m or rad, not
+    /// scaled by the approach gain; negative: outside by that much),
+    /// ``margins`` (after the step, as the optimizer sees them: 0 binds,
+    /// negative is violated), ``residuals`` (of its objective rows),
+    /// ``slacks`` and ``binding``.
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, pyo3::types::PyDict>>> {
         self.controller
             .report()
             .map(|r| {
                 let d = pyo3::types::PyDict::new(py);
                 d.set_item("name", r.name)?;
+                d.set_item("rooms", PyArray1::from_iter(py, r.rooms()))?;
+                d.set_item("unit", r.unit)?;
                 d.set_item("margins", PyArray1::from_iter(py, r.margins()))?;
                 d.set_item("residuals", PyArray1::from_iter(py, r.residuals()))?;
                 d.set_item("slacks", PyArray1::from_slice(py, r.slacks()))?;

@@ -61,11 +61,36 @@ pub fn run<'py>(py: Python<'py>, path: PathBuf, backend: &str) -> PyResult<Bound
         r.iter().filter(|x| x.status == "optimal").count(),
     )?;
     summary.set_item(
+        "recovering",
+        r.iter().filter(|x| x.status == "recovering").count(),
+    )?;
+    summary.set_item(
         "refused",
         r.iter().filter(|x| x.status == "refused").count(),
     )?;
-    summary.set_item("worst_violation", log.worst.0)?;
-    summary.set_item("worst_fixture", &log.worst.1)?;
+    let worst = log.worst();
+    summary.set_item("worst_violation", worst.map_or(0.0, |w| w.worst.0))?;
+    summary.set_item("worst_unit", worst.map(|w| w.unit))?;
+    summary.set_item("worst_fixture", worst.map_or("", |w| w.name.as_str()))?;
+    let violations = log
+        .violations
+        .iter()
+        .map(|v| {
+            let d = PyDict::new(py);
+            d.set_item("name", &v.name)?;
+            d.set_item("source", v.source.as_deref())?;
+            d.set_item("first_cycle", v.cycles.0)?;
+            d.set_item("last_cycle", v.cycles.1)?;
+            d.set_item("cycles", v.count.0)?;
+            d.set_item("relaxed_cycles", v.count.1)?;
+            d.set_item("worst_depth", v.worst.0)?;
+            d.set_item("worst_cycle", v.worst.1)?;
+            d.set_item("unit", v.unit)?;
+            d.set_item("soft", v.soft)?;
+            Ok(d)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    summary.set_item("violations", violations)?;
     summary.set_item("median_us", at(0.5))?;
     summary.set_item("p99_us", at(0.99))?;
     let out = PyDict::new(py);
@@ -80,6 +105,10 @@ pub fn run<'py>(py: Python<'py>, path: PathBuf, backend: &str) -> PyResult<Bound
         PyArray1::from_iter(py, r.iter().map(|x| x.cycle_us)),
     )?;
     out.set_item("status", r.iter().map(|x| x.status).collect::<Vec<_>>())?;
+    out.set_item(
+        "conflict",
+        r.iter().map(|x| x.conflict.as_str()).collect::<Vec<_>>(),
+    )?;
     out.set_item(
         "q",
         stack(py, rows, n, r.iter().flat_map(|x| x.q.iter().copied()))?,

@@ -183,10 +183,48 @@ def test_fixtures_that_cannot_all_hold_name_themselves(robot):
     ctl.load_str(
         "uses frame tip;\n"
         "constraint floor { plane tip normal (0, 0, 1) through (0, 0, 30 cm); }\n"
-        "constraint ceiling { plane tip normal (0, 0, -1) through (0, 0, 20 cm); }\n"
+        "constraint ceiling { plane tip normal (0, 0, -1) through (0, 0, 20 cm); }\n",
+        path="planes.vf",
     )
     ctl.set_state(Q0)
+    # Recovery (the default): both planes give way by the least squares, so the
+    # step aims the tip half way, at z = 25 cm (to first order).
+    step = ctl.cycle()
+    assert step.status == "recovering"
+    assert sorted(step.conflicts) == ["ceiling", "floor"]
+    z = robot.pose(Q0)[2, 3] + (robot.jacobian(Q0) @ step.dq)[2]
+    assert z == pytest.approx(0.25, abs=1e-6)
+    found = {v["name"]: v for v in ctl.violations()}
+    assert found["floor"]["source"] == "planes.vf:2:12"
+    assert found["floor"]["first_cycle"] == found["floor"]["last_cycle"] == 1
+    assert found["floor"]["worst_depth"] == pytest.approx(0.30 - robot.pose(Q0)[2, 3])
+    assert found["floor"]["unit"] == "m" and found["floor"]["relaxed_cycles"] == 1
+    # Hold still: the old behaviour, on request.
+    ctl.on_conflict = "hold_still"
     step = ctl.cycle()
     assert step.status == "infeasible"
     assert sorted(step.conflicts) == ["ceiling", "floor"]
     assert np.all(step.dq == 0.0), "hold still"
+    with pytest.raises(ValueError, match="recover"):
+        ctl.on_conflict = "stop"
+
+
+def test_priorities_are_read_and_set_by_name(robot):
+    ctl = vfc.Controller(robot, frames=["goal"])
+    ctl.load_str(
+        "uses frame tip, goal;\n"
+        "objective follow_goal { follow tip -> goal; priority 4; }\n"
+        "constraint floor { plane tip normal (0, 0, 1) through (0, 0, 0); }\n"
+        "constraint limits { joint_limits all velocity dt 2 ms; }\n"
+    )
+    assert ctl.priority("follow_goal") == (4, 4)
+    assert ctl.priority("floor") == (2, 3)
+    assert ctl.priority("limits") == (1, 3)
+    ctl.set_priority("floor", 1)
+    assert ctl.priority("floor") == (1, 1)
+    ctl.set_priority("floor", None)
+    assert ctl.priority("floor") == (2, 3)
+    with pytest.raises(ValueError, match="1 \\(most important\\) to 255"):
+        ctl.set_priority("floor", 0)
+    with pytest.raises(KeyError, match="no fixture `roof`"):
+        ctl.priority("roof")

@@ -82,7 +82,16 @@ class Controller:
         backend: str = "dense",
         mode: str = "position",
         dt: float | None = None,
+        on_conflict: str = "recover",
     ) -> None: ...
+    on_conflict: str
+    """``"recover"`` (the step back of the priority levels) or ``"hold_still"``."""
+    def priority(self, name: str) -> tuple[int, int]:
+        """The levels (constraints, costs) of fixture ``name``'s rows."""
+    def set_priority(self, name: str, level: int | None) -> None:
+        """Every row of ``name`` at ``level`` (1..255), or the defaults with None."""
+    def violations(self) -> list[dict[str, object]]:
+        """Fixtures violated or relaxed: name, source, first/last cycle, depth."""
     def load_file(self, path: Path) -> list[Diagnostic]:
         """Loads a ``.vf`` file; returns its warnings; raises LoadError."""
     def load_str(self, text: str, path: str = "<string>") -> list[Diagnostic]:
