@@ -75,7 +75,14 @@ impl ViolationLog {
     }
 }
 
-/// One fixture's violations since it was added: see the [module](self) docs.
+/// One fixture's violations since it was added.
+///
+/// Its depth in a cycle is how far the robot is outside it at the start of the
+/// cycle, in its rows' physical unit, not scaled by the approach gain `k`:
+/// `max(max_i -b_i / k, max_j |f_j| / k)` over its inequality rows `i` and
+/// equality rows `j`. A cycle counts when the depth exceeds the controller's
+/// `violation_tolerance` (hard and soft rows alike) or when the solve relaxed
+/// one of its rows.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub struct Violation<'a> {
