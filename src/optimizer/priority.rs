@@ -79,6 +79,9 @@ pub struct RowLevels {
     pub equality: Vec<u8>,
     /// The distinct levels in use, most important first.
     pub distinct: Vec<u8>,
+    /// Not [`RowLevels::single_solve`], computed once per structure (false,
+    /// one solve, for a tableau never allocated).
+    layered: bool,
 }
 
 impl RowLevels {
@@ -112,6 +115,7 @@ impl RowLevels {
         }
         self.distinct.sort_unstable();
         self.distinct.dedup();
+        self.layered = !self.compute_single();
     }
 
     /// Whether some hard row sits at `level`.
@@ -127,6 +131,10 @@ impl RowLevels {
     /// Whether one solve of the whole tableau is the lexicographic optimum when
     /// it is feasible: every cost row at one level, no hard row below it.
     pub fn single_solve(&self) -> bool {
+        !self.layered
+    }
+
+    fn compute_single(&self) -> bool {
         let costs = self.objective.iter().chain(&self.slack_cost);
         let (lo, hi) = costs.fold((u8::MAX, 0), |(lo, hi), &l| (lo.min(l), hi.max(l)));
         let hard = self.inequality.iter().chain(&self.equality);

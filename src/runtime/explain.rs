@@ -43,19 +43,26 @@ impl ViolationLog {
         tolerance: f64,
     ) {
         let scale = if scale > 0.0 { scale } else { 1.0 };
+        // The deepest row without a division per row: the smallest `b`, the
+        // largest `|f|`; most cycles stop at the comparison below.
+        let rows = o.inequality..o.inequality + o.size.inequality;
+        let (low, at) = rows.fold((f64::INFINITY, usize::MAX), |(v, at), i| {
+            if t.b[i] < v { (t.b[i], i) } else { (v, at) }
+        });
+        let eqs = o.equality..o.equality + o.size.equality;
+        let (high, eq_at) = eqs.fold((0.0_f64, usize::MAX), |(v, at), j| {
+            let a = t.f[j].abs();
+            if a > v { (a, j) } else { (v, at) }
+        });
         let (mut depth, mut soft) = (0.0_f64, false);
-        for i in o.inequality..o.inequality + o.size.inequality {
-            let d = -t.b[i] / scale;
-            if d > depth {
-                depth = d;
-                soft = t.as_.row(i).iter().any(|v| *v != 0.0);
+        if -low > tolerance * scale || high > tolerance * scale || relaxed {
+            if at != usize::MAX && -low / scale > depth {
+                depth = -low / scale;
+                soft = t.as_.row(at).iter().any(|v| *v != 0.0);
             }
-        }
-        for j in o.equality..o.equality + o.size.equality {
-            let d = t.f[j].abs() / scale;
-            if d > depth {
-                depth = d;
-                soft = t.es.row(j).iter().any(|v| *v != 0.0);
+            if eq_at != usize::MAX && high / scale > depth {
+                depth = high / scale;
+                soft = t.es.row(eq_at).iter().any(|v| *v != 0.0);
             }
         }
         if depth <= tolerance && !relaxed {
