@@ -47,6 +47,7 @@ codes! {
     Io = "E0002", Error, "a file named by `include` or `robot` cannot be read";
     IncludeCycle = "E0003", Error, "files include each other in a cycle";
     Robot = "E0004", Error, "the robot file is not a valid manifest or URDF";
+    Encoding = "E0005", Error, "a file that is not UTF-8 text";
     UnknownFrame = "E0101", Error, "a frame that is not declared or not in the robot";
     UnknownSensor = "E0102", Error, "a sensor that is not declared or not in the robot";
     UnknownGroup = "E0103", Error, "a slack group that is not declared";

@@ -472,5 +472,12 @@ fn token_at(text: &str, at: usize) -> (String, usize) {
         let len = word.len();
         return (format!("`{word}`"), len);
     }
+    if c.is_control() {
+        // A tab or a NUL would show as blank space between the backquotes.
+        return (
+            format!("the control character {}", c.escape_unicode()),
+            c.len_utf8(),
+        );
+    }
     (format!("`{c}`"), c.len_utf8())
 }

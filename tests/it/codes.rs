@@ -43,7 +43,8 @@ fn write(dir: &Path, block: &str) -> PathBuf {
 }
 
 /// A folder with what the examples name around them: an included `limits.vf`
-/// and `common.vf`, a file that is no robot, and `../robots/arm7.toml`.
+/// and `common.vf`, a file that is no robot, one that is not UTF-8, and
+/// `../robots/arm7.toml`.
 fn workspace(code: Code) -> PathBuf {
     let top = std::env::temp_dir().join(format!("vfc-codes-{}-{code}", std::process::id()));
     let dir = top.join("codes");
@@ -61,6 +62,8 @@ fn workspace(code: Code) -> PathBuf {
     .unwrap();
     std::fs::write(dir.join("common.vf"), "const reach = 25 cm;\nconstraint ball { sphere tip center (0, 0, 0) radius reach; }\nuses frame tip;\n").unwrap();
     std::fs::write(dir.join("arm.txt"), "an arm with seven joints\n").unwrap();
+    // `// tolerance 5 µm` saved as Latin-1 (E0005).
+    std::fs::write(dir.join("latin1.vf"), b"// tolerance 5 \xb5m\n").unwrap();
     dir
 }
 

@@ -21,6 +21,7 @@ mod infeasible;
 mod kkt_proptest;
 mod known_answer;
 mod malformed;
+mod one_diagnostic;
 mod planar_arm;
 mod priority;
 mod shapes;

@@ -144,18 +144,19 @@ fn json_diagnostics_carry_every_field() {
     }
     assert_eq!(d["code"], "E0406");
     assert_eq!(d["severity"], "error");
+    // At the group's declaration, where the fix is; the coupling is a label.
     assert_eq!(
         (d["line"].as_u64(), d["column"].as_u64()),
-        (Some(6), Some(10))
+        (Some(3), Some(7))
     );
     assert_eq!(
         (d["end_line"].as_u64(), d["end_column"].as_u64()),
-        (Some(6), Some(16))
+        (Some(3), Some(13))
     );
     assert_eq!(
         d["labels"].as_array().unwrap().len(),
         2,
-        "the coupling and the group's declaration"
+        "the group's declaration and the coupling"
     );
 }
 

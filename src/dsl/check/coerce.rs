@@ -218,7 +218,12 @@ impl Scope {
                     .map(|(n, _)| n.as_str())
                     .collect();
                 let help = match suggest(w, known.iter().copied()) {
-                    Some(s) => format!("did you mean `{s}`? Otherwise declare it: `{decl}`"),
+                    Some(s) => {
+                        // The declaration this was meant to be counts as used:
+                        // one mistake, one diagnostic (no W0002 for it too).
+                        self.lookup(s);
+                        format!("did you mean `{s}`? Otherwise declare it: `{decl}`")
+                    }
                     None => format!("declare it: `{decl}`"),
                 };
                 out.push(error(

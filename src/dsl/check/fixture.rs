@@ -576,9 +576,13 @@ impl Body<'_> {
                     Val::Word(w) => {
                         let groups = self.scope.groups.iter().map(|g| g.name.as_str());
                         let help = match suggest(&w, groups) {
-                            Some(s) => format!(
-                                "did you mean `{s}`? Otherwise declare it: `slack {w}[1] cost 100 limits 0 .. 1 mm;`"
-                            ),
+                            Some(s) => {
+                                // The group meant counts as used (no W0001 too).
+                                self.scope.lookup(s);
+                                format!(
+                                    "did you mean `{s}`? Otherwise declare it: `slack {w}[1] cost 100 limits 0 .. 1 mm;`"
+                                )
+                            }
                             None => format!(
                                 "declare it: `slack {w}[1] cost 100 limits 0 .. 1 mm;`, or use own slacks: `soft cost 100 limit 1 mm;`"
                             ),
@@ -718,19 +722,11 @@ impl Body<'_> {
             return;
         }
         let (name, size, span) = (name.clone(), *size, arg.span);
-        let message = match rows {
-            Some(1) => format!(
-                "slack group `{name}` has {size} slacks, and `{}` has one row",
-                self.kind.name
-            ),
-            Some(r) => format!(
-                "slack group `{name}` has {size} slacks, and `{}` has {r} rows",
-                self.kind.name
-            ),
-            None => format!(
-                "slack group `{name}` has {size} slacks, and `{}` has a varying number of rows",
-                self.kind.name
-            ),
+        let kind = self.kind.name;
+        let coupling = match rows {
+            Some(1) => format!("`{kind}` couples its one row here"),
+            Some(r) => format!("`{kind}` couples its {r} rows here"),
+            None => format!("`{kind}` couples a varying number of rows here"),
         };
         let help = match rows {
             Some(1) => "size the group 1".into(),
@@ -739,13 +735,18 @@ impl Body<'_> {
             }
             None => "size the group 1: one slack shared by every row".into(),
         };
-        let mut d = Diagnostic::new(Code::GroupSize, self.file, span, message)
-            .label("coupled here")
-            .help(help);
-        if let Some(g) = self.scope.groups.iter().find(|g| g.name == name) {
-            d = d.also(g.file, g.span, format!("declared with {size} slacks"));
-        }
-        self.out.push(d);
+        let message = format!(
+            "slack group `{name}` has {size} slacks; a fixture that uses it needs 1 (shared by its rows) or one per row"
+        );
+        // The fix is at the declaration: the diagnostic is there, and each
+        // coupling is a label (the checker merges the couplings of one group).
+        let d = match self.scope.groups.iter().find(|g| g.name == name) {
+            Some(g) => Diagnostic::new(Code::GroupSize, g.file, g.span, message)
+                .label(format!("declared with {size} slacks"))
+                .also(self.file, span, coupling),
+            None => Diagnostic::new(Code::GroupSize, self.file, span, message).label(coupling),
+        };
+        self.out.push(d.help(help));
     }
 }
 

@@ -32,8 +32,21 @@ pub trait Loader {
 pub struct FsLoader;
 
 impl Loader for FsLoader {
+    /// The file's text; a file that is not UTF-8 is an `InvalidData` error
+    /// naming the first bad byte, its offset and its line.
     fn read(&self, path: &Path) -> std::io::Result<String> {
-        std::fs::read_to_string(path)
+        String::from_utf8(std::fs::read(path)?).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let bytes = e.as_bytes();
+            let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!(
+                    "byte 0x{:02X} at offset {at}, line {line}",
+                    bytes.get(at).copied().unwrap_or(0)
+                ),
+            )
+        })
     }
 
     fn robot(&self, path: &Path) -> Result<Schema, RobotError> {
@@ -133,13 +146,13 @@ pub fn check_file(path: &Path, options: &CheckOptions<'_>) -> Checked {
         Ok(text) => check_in(sources, path, text, options),
         Err(e) => {
             let file = sources.add(path, "");
-            let d = Diagnostic::new(
-                Code::Io,
-                file,
-                Span::default(),
-                format!("cannot read `{}`: {e}", path.display()),
-            )
-            .help("check the path");
+            let d = unreadable(path, &e, file, Span::default()).help(
+                if e.kind() == std::io::ErrorKind::InvalidData {
+                    "save the file as UTF-8 text"
+                } else {
+                    "check the path"
+                },
+            );
             Checked {
                 program: Program {
                     sources,
@@ -182,12 +195,36 @@ fn check_in(
     scope.compile(&items, &mut program, &mut diagnostics);
     scope.warn_unused(&mut diagnostics);
     program.sources = sources;
+    merge_couplings(&mut diagnostics);
     diagnostic::sort(&mut diagnostics);
     dedup(&mut diagnostics);
     Checked {
         program,
         diagnostics,
     }
+}
+
+/// One E0406 per slack group: the couplings of the fixtures that use a group
+/// of the wrong size become labels of one diagnostic at its declaration.
+fn merge_couplings(diagnostics: &mut Vec<Diagnostic>) {
+    let mut merged: Vec<Diagnostic> = Vec::with_capacity(diagnostics.len());
+    for d in diagnostics.drain(..) {
+        let first = merged.iter_mut().find(|m| {
+            m.code == Code::GroupSize && d.code == Code::GroupSize && m.primary == d.primary
+        });
+        match first {
+            Some(m) => {
+                m.secondary.extend(d.secondary);
+                if m.help != d.help {
+                    m.help = Some(
+                        "size the group 1: one slack shared by every row of every fixture".into(),
+                    );
+                }
+            }
+            None => merged.push(d),
+        }
+    }
+    *diagnostics = merged;
 }
 
 fn dedup(diagnostics: &mut Vec<Diagnostic>) {
@@ -251,17 +288,33 @@ fn splice(
                 splice(child, sources, stack, loader, out, diagnostics);
                 stack.pop();
             }
-            Err(e) => diagnostics.push(
-                Diagnostic::new(
-                    Code::Io,
-                    id,
-                    *span,
-                    format!("cannot read `{}`: {e}", target.display()),
-                )
-                .label("this file")
-                .help("include paths are relative to the including file"),
-            ),
+            Err(e) => diagnostics.push(unreadable(&target, &e, id, *span).label("this file").help(
+                if e.kind() == std::io::ErrorKind::InvalidData {
+                    "save the included file as UTF-8 text"
+                } else {
+                    "include paths are relative to the including file"
+                },
+            )),
         }
+    }
+}
+
+/// E0005 for a file that is not UTF-8 text, else E0002.
+fn unreadable(path: &Path, e: &std::io::Error, file: FileId, span: Span) -> Diagnostic {
+    if e.kind() == std::io::ErrorKind::InvalidData {
+        Diagnostic::new(
+            Code::Encoding,
+            file,
+            span,
+            format!("`{}` is not UTF-8 text: {e}", path.display()),
+        )
+    } else {
+        Diagnostic::new(
+            Code::Io,
+            file,
+            span,
+            format!("cannot read `{}`: {e}", path.display()),
+        )
     }
 }
 

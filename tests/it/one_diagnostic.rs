@@ -1,0 +1,98 @@
+//! One mistake, one diagnostic: a misspelt name does not also make the
+//! declaration it meant unused; a slack group of the wrong size used twice is
+//! one error at its declaration with each coupling labelled; unreadable bytes
+//! and control characters are named as what they are.
+
+use vfc::dsl::check::{CheckOptions, check_source};
+use vfc::dsl::diagnostic::Diagnostic;
+
+fn check(text: &str) -> Vec<Diagnostic> {
+    check_source("one.vf", text, &CheckOptions::default()).diagnostics
+}
+
+fn codes(d: &[Diagnostic]) -> Vec<&str> {
+    d.iter().map(|d| d.code.as_str()).collect()
+}
+
+#[test]
+fn a_misspelt_frame_is_one_error_and_its_declaration_counts_as_used() {
+    let d = check("uses frame tip, goal;\nobjective follow_goal { follow tpi -> goal; }\n");
+    assert_eq!(codes(&d), ["E0101"], "{d:?}");
+    assert!(
+        d[0].help
+            .as_deref()
+            .unwrap()
+            .contains("did you mean `tip`?")
+    );
+    // A name that resembles nothing still leaves the declaration unused.
+    let d = check("uses frame tip, goal;\nobjective follow_goal { follow nowhere -> goal; }\n");
+    assert_eq!(codes(&d), ["W0002", "E0101"], "{d:?}");
+}
+
+#[test]
+fn a_misspelt_slack_group_is_one_error() {
+    let d = check(
+        "uses frame tip;\nslack margin[1] cost 100;\n\
+         constraint table { plane tip normal (0, 0, 1) through (0, 0, 0); soft margni; }\n",
+    );
+    assert_eq!(codes(&d), ["E0103"], "{d:?}");
+}
+
+#[test]
+fn a_group_of_the_wrong_size_is_one_error_at_its_declaration() {
+    let text = "uses frame tip;\nslack margin[2] cost 100;\n\
+                constraint table { plane tip normal (0, 0, 1) through (0, 0, 0); soft margin; }\n\
+                constraint wall { plane tip normal (1, 0, 0) through (0, 0, 0); soft margin; }\n";
+    let d = check(text);
+    assert_eq!(codes(&d), ["E0406"], "{d:?}");
+    let at = |s: vfc::dsl::ast::Span| &text[s.start..s.end];
+    assert_eq!(at(d[0].primary.span), "margin");
+    assert_eq!(d[0].primary.text, "declared with 2 slacks");
+    let couplings: Vec<_> = d[0]
+        .secondary
+        .iter()
+        .map(|l| (at(l.span), l.text.as_str()))
+        .collect();
+    assert_eq!(
+        couplings,
+        [
+            ("margin", "`plane` couples its one row here"),
+            ("margin", "`plane` couples its one row here")
+        ]
+    );
+    assert!(d[0].secondary[0].span.start < d[0].secondary[1].span.start);
+}
+
+#[test]
+fn bytes_that_are_not_text_are_named_as_such() {
+    let dir = std::env::temp_dir().join(format!("vfc-bytes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("latin1.vf");
+    std::fs::write(&file, b"uses frame tip;\n// 5 \xb5m\n").unwrap();
+    let d = vfc::dsl::check::check_file(&file, &CheckOptions::default()).diagnostics;
+    assert_eq!(codes(&d), ["E0005"], "{d:?}");
+    assert!(
+        d[0].message.ends_with("byte 0xB5 at offset 21, line 2"),
+        "{}",
+        d[0].message
+    );
+    // Included, it is the same error at the `include`.
+    let main = dir.join("main.vf");
+    std::fs::write(&main, "include \"latin1.vf\";\n").unwrap();
+    let d = vfc::dsl::check::check_file(&main, &CheckOptions::default()).diagnostics;
+    assert_eq!(codes(&d), ["E0005"], "{d:?}");
+    std::fs::remove_dir_all(&dir).ok();
+    // A control character is shown escaped, not as blank space.
+    for (c, shown) in [('\u{0}', "\\u{0}"), ('\u{1}', "\\u{1}")] {
+        let d = check(&format!(
+            "uses frame tip;\nconstraint t {{ plane tip normal (0, 0, 1) through (0, 0, {c}); }}\n"
+        ));
+        assert_eq!(codes(&d), ["E0001"], "{d:?}");
+        assert!(
+            d[0].message
+                .contains(&format!("the control character {shown}")),
+            "{}",
+            d[0].message
+        );
+    }
+}
