@@ -142,8 +142,14 @@ pub fn fmt(files: &[std::path::PathBuf], check_only: bool) -> ExitCode {
         };
         match vfc::dsl::format::format(&text) {
             Ok(formatted) if formatted == text => {}
-            Ok(_) if check_only => {
-                tell!("{}: not formatted", file.display());
+            Ok(formatted) if check_only => {
+                // What would change, as a unified diff on stdout.
+                let path = file.display().to_string();
+                say!(
+                    "{}",
+                    crate::diff::unified(&path, &text, &formatted).trim_end()
+                );
+                tell!("{path}: not formatted (the diff above is what `vfc fmt` would change)");
                 code = code.max(1);
             }
             Ok(formatted) => {

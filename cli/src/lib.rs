@@ -38,6 +38,7 @@ pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
 
 pub mod bench;
 pub mod check;
+pub mod diff;
 pub mod robot;
 pub mod run;
 pub mod solve;
@@ -136,7 +137,8 @@ pub enum Command {
         /// The files.
         #[arg(required = true)]
         files: Vec<PathBuf>,
-        /// Only report files that are not formatted; change nothing.
+        /// Only report files that are not formatted, with a unified diff of
+        /// what would change; change nothing.
         #[arg(long)]
         check: bool,
     },

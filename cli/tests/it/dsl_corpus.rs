@@ -381,7 +381,18 @@ fn fmt_rewrites_in_place_checks_and_refuses_broken_files() {
     )
     .unwrap();
     let path = messy.to_str().unwrap();
-    assert_eq!(vfc(&["fmt", "--check", path]).0, 1, "not formatted yet");
+    let (code, diff, err) = vfc(&["fmt", "--check", path]);
+    assert_eq!(code, 1, "not formatted yet");
+    assert!(err.contains("not formatted"), "{err}");
+    assert_eq!(
+        diff.trim_end(),
+        format!(
+            "--- {path}\n+++ {path} (formatted)\n@@ -1,1 +1,4 @@\n\
+             -uses frame tip;constraint t{{plane tip normal(0,0,1)through(0,0,0);}} // end\n\
+             +uses frame tip;\n+constraint t {{\n+    plane tip normal (0, 0, 1) through (0, 0, 0);\n+}} // end"
+        ),
+        "the diff of what would change"
+    );
     assert_eq!(vfc(&["fmt", path]).0, 0);
     let once = std::fs::read_to_string(&messy).unwrap();
     assert_eq!(
