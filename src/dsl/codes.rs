@@ -65,6 +65,7 @@ codes! {
     SensorKind = "E0304", Error, "a sensor of the wrong kind";
     Unit = "E0305", Error, "a quantity in the wrong unit (a length where an angle is expected)";
     Role = "E0306", Error, "a constraint kind used as an objective, or the reverse";
+    UnknownUnit = "E0307", Error, "a unit the language does not have";
     Bounds = "E0401", Error, "a lower limit above the upper one";
     Negative = "E0402", Error, "a negative cost or weight";
     ZeroVector = "E0403", Error, "a zero vector where a direction is needed";

@@ -154,6 +154,12 @@ pub enum UnitError {
     Incomplete(String),
 }
 
+/// The unit names the language knows (products and quotients of them are
+/// units too: `mm/N`, `rad/(N m)`).
+pub const UNIT_NAMES: &[&str] = &[
+    "m", "cm", "mm", "um", "rad", "mrad", "deg", "s", "ms", "N", "mN",
+];
+
 fn base(name: &str) -> Option<Unit> {
     let (scale, dimension) = match name {
         "m" => (1.0, Dimension::LENGTH),

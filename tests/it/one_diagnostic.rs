@@ -96,3 +96,32 @@ fn bytes_that_are_not_text_are_named_as_such() {
         );
     }
 }
+
+#[test]
+fn a_misspelt_unit_is_named_as_a_unit() {
+    for (text, word, unit) in [
+        ("radius 5 mmm", "mmm", "mm"),
+        ("radius 30 degs", "degs", "deg"),
+        ("center (0, 0, 1) mmm radius 2 cm", "mmm", "mm"),
+    ] {
+        let d = check(
+            &format!(
+                "uses frame tip;\nconstraint ball {{ sphere tip center (0, 0, 0); {text}; }}\n"
+            )
+            .replace("center (0, 0, 0); center", "center"),
+        );
+        assert_eq!(codes(&d), ["E0307"], "{text}: {d:?}");
+        assert_eq!(d[0].message, format!("`{word}` is not a unit"));
+        assert!(
+            d[0].help
+                .as_deref()
+                .unwrap()
+                .starts_with(&format!("did you mean `{unit}`?"))
+        );
+    }
+    // A word closer to a parameter is that parameter, misspelt.
+    let d = check(
+        "uses frame tip;\nconstraint ball { sphere tip center (0, 0, 0) radius 5 cm sid inside; }\n",
+    );
+    assert_eq!(codes(&d), ["E0105"], "{d:?}");
+}

@@ -227,8 +227,38 @@ impl Body<'_> {
         matches!(&v.kind, ValueKind::Ref(w) if self.kind.param(w).is_some() && !matches!(self.kind.param(w).map(|p| p.ty), Some(Ty::Frame | Ty::Sensor)))
     }
 
+    /// E0307 when `word` right after the unitless number `prev` looks like a
+    /// misspelt unit (`5 mmm`): the number would otherwise silently be SI.
+    fn unit_typo(&mut self, prev: Option<&Value>, word: &str, span: Span) -> bool {
+        let unitless = matches!(
+            prev.map(|v| &v.kind),
+            Some(ValueKind::Number { unit: None, .. } | ValueKind::Vector { unit: None, .. })
+        );
+        // A word closer to one of the kind's parameters is that, misspelt.
+        let parameter = suggest(word, self.kind.params.iter().map(|p| p.name)).is_some();
+        let Some(unit) = (unitless && !parameter)
+            .then(|| suggest(word, crate::dsl::units::UNIT_NAMES.iter().copied()))
+            .flatten()
+        else {
+            return false;
+        };
+        self.confused = true;
+        self.error(
+            Code::UnknownUnit,
+            span,
+            format!("`{word}` is not a unit"),
+            "unknown unit",
+            format!(
+                "did you mean `{unit}`? The units are {} and their products and quotients (`mm/N`)",
+                crate::dsl::units::UNIT_NAMES.join(", ")
+            ),
+        );
+        true
+    }
+
     /// `key value key value ...`, and bare words of word-valued parameters.
     fn keywords(&mut self, mut args: &[Value]) {
+        let mut prev: Option<&Value> = None;
         while let Some((first, rest)) = args.split_first() {
             let ValueKind::Ref(word) = &first.kind else {
                 self.error(
@@ -255,9 +285,14 @@ impl Body<'_> {
                     return;
                 }
                 self.assign(param, &rest[..take], span);
+                prev = rest[..take].last();
                 args = &rest[take..];
             } else if let Some(param) = self.word_param(word) {
                 self.assign(param, std::slice::from_ref(first), first.span);
+                prev = Some(first);
+                args = rest;
+            } else if self.unit_typo(prev, word, first.span) {
+                prev = None;
                 args = rest;
             } else {
                 self.unknown_parameter(word, first.span);
@@ -356,6 +391,14 @@ impl Body<'_> {
                 return;
             }
             let take = self.values_taken(param, &c.args);
+            if take == 1
+                && c.args.len() == 2
+                && let ValueKind::Ref(word) = &c.args[1].kind
+                && self.unit_typo(Some(&c.args[0]), word, c.args[1].span)
+            {
+                self.given.push((param.name, c.name.span));
+                return;
+            }
             if take < c.args.len() {
                 let extra = c.args[take].span.to(c.args[c.args.len() - 1].span);
                 self.error(
