@@ -104,7 +104,7 @@ fn by_hand(reg: &Registry, reach: f64) -> Controller {
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Absolute,
+            mode: LimitMode::Absolute { margin: 0.0 },
             softness: Softness::Hard,
         }),
         true,
@@ -527,4 +527,42 @@ fn a_parameter_inside_a_list_of_points_moves_that_vertex() {
         "the vertex changes the rows"
     );
     assert!(close(&tableau_after_cycle(&mut c, &reg), &want));
+}
+
+/// `margin` keeps the rows that far inside the position limits, `scale` takes
+/// that fraction of the rated speeds: the rows are the plain limits' minus
+/// the margin, and half the speed rows.
+#[test]
+fn joint_limits_take_a_margin_and_a_speed_scale() {
+    let reg = registry();
+    let b = |text: &str| -> Vec<f64> {
+        tableau_of(&reg, text)["b"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let plain = b("constraint l { joint_limits all absolute; }\n");
+    let inside = b("constraint l { joint_limits all absolute margin 5 deg; }\n");
+    assert_eq!(plain.len(), 2 * N);
+    for (p, i) in plain.iter().zip(&inside) {
+        assert!((p - i - 5f64.to_radians()).abs() < 1e-12, "{p} {i}");
+    }
+    let rated = b("constraint v { joint_limits all velocity dt 2 ms; }\n");
+    let half = b("constraint v { joint_limits all velocity dt 2 ms scale 0.5; }\n");
+    for (r, h) in rated.iter().zip(&half) {
+        assert!((0.5 * r - h).abs() < 1e-15, "{r} {h}");
+    }
+    let checked = vfc::dsl::check::check_source(
+        "x.vf",
+        "constraint v { joint_limits all velocity dt 2 ms margin 1 deg; }\n",
+        &vfc::dsl::check::CheckOptions::default(),
+    );
+    let codes: Vec<_> = checked
+        .diagnostics
+        .iter()
+        .map(|d| d.code.as_str())
+        .collect();
+    assert_eq!(codes, ["E0405"], "{:?}", checked.diagnostics);
 }

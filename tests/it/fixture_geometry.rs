@@ -188,7 +188,7 @@ fn step_limits(reg: &Registry, dt: f64) -> Box<dyn Fixture> {
     Box::new(JointLimits {
         joints: arm,
         only: None,
-        mode: LimitMode::Velocity { dt },
+        mode: LimitMode::Velocity { dt, scale: 1.0 },
         softness: Softness::Hard,
     })
 }

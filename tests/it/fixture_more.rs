@@ -131,7 +131,10 @@ fn steps(arm: vfc::state::JointsId) -> Box<dyn Fixture> {
     Box::new(JointLimits {
         joints: arm,
         only: None,
-        mode: LimitMode::Velocity { dt: 0.005 },
+        mode: LimitMode::Velocity {
+            dt: 0.005,
+            scale: 1.0,
+        },
         softness: Softness::Hard,
     })
 }

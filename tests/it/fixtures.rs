@@ -85,7 +85,7 @@ fn joint_limit_rows_bound_the_step_by_the_distance_to_the_limits() {
     let limits = JointLimits {
         joints: arm,
         only: None,
-        mode: LimitMode::Absolute,
+        mode: LimitMode::Absolute { margin: 0.0 },
         softness: Softness::Hard,
     };
     let t = fill_one(&limits, &reg);
@@ -97,7 +97,10 @@ fn joint_limit_rows_bound_the_step_by_the_distance_to_the_limits() {
     let vel = JointLimits {
         joints: arm,
         only: None,
-        mode: LimitMode::Velocity { dt: 0.01 },
+        mode: LimitMode::Velocity {
+            dt: 0.01,
+            scale: 1.0,
+        },
         softness: Softness::Hard,
     };
     let t = fill_one(&vel, &reg);
@@ -149,7 +152,7 @@ fn teleop(softness: Softness) -> (Controller, vfc::state::Registry, Vec<f64>, f6
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Absolute,
+            mode: LimitMode::Absolute { margin: 0.0 },
             softness: Softness::Hard,
         }),
         true,
@@ -160,7 +163,10 @@ fn teleop(softness: Softness) -> (Controller, vfc::state::Registry, Vec<f64>, f6
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Velocity { dt: 0.01 },
+            mode: LimitMode::Velocity {
+                dt: 0.01,
+                scale: 1.0,
+            },
             softness: Softness::Hard,
         }),
         true,
@@ -228,7 +234,10 @@ fn a_slack_group_shared_by_two_planes_is_reserved_once() {
             Box::new(JointLimits {
                 joints: arm,
                 only: None,
-                mode: LimitMode::Velocity { dt: 0.001 },
+                mode: LimitMode::Velocity {
+                    dt: 0.001,
+                    scale: 1.0,
+                },
                 softness: Softness::Hard,
             }),
             true,
@@ -513,7 +522,10 @@ fn fallback_policy_resolves_with_clarabel() {
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Velocity { dt: 0.001 },
+            mode: LimitMode::Velocity {
+                dt: 0.001,
+                scale: 1.0,
+            },
             softness: Softness::Hard,
         }),
         true,
@@ -625,7 +637,7 @@ fn a_group_smaller_than_the_rows_couples_only_the_rows_it_has() {
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Absolute,
+            mode: LimitMode::Absolute { margin: 0.0 },
             softness: Softness::Group(group),
         }),
         true,

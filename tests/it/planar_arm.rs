@@ -68,7 +68,7 @@ fn follow_converges_within_the_joint_limits() {
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Absolute,
+            mode: LimitMode::Absolute { margin: 0.0 },
             softness: Softness::Hard,
         }),
         true,
@@ -79,7 +79,10 @@ fn follow_converges_within_the_joint_limits() {
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Velocity { dt: 0.01 },
+            mode: LimitMode::Velocity {
+                dt: 0.01,
+                scale: 1.0,
+            },
             softness: Softness::Hard,
         }),
         true,
@@ -129,7 +132,10 @@ fn a_tracked_surface_plane_is_respected() {
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Velocity { dt: 0.01 },
+            mode: LimitMode::Velocity {
+                dt: 0.01,
+                scale: 1.0,
+            },
             softness: Softness::Hard,
         }),
         true,
@@ -163,7 +169,7 @@ fn commands_sent_while_cycles_run_take_effect_between_cycles() {
         Box::new(JointLimits {
             joints: arm,
             only: None,
-            mode: LimitMode::Absolute,
+            mode: LimitMode::Absolute { margin: 0.0 },
             softness: Softness::Hard,
         }),
         true,

@@ -178,7 +178,11 @@ impl Workload for Teleop {
         match self.variant {
             Variant::Single => {
                 add("follow", Box::new(follow(FollowRows::Both)), None);
-                add("limits", Box::new(limits(LimitMode::Absolute)), None);
+                add(
+                    "limits",
+                    Box::new(limits(LimitMode::Absolute { margin: 0.0 })),
+                    None,
+                );
                 add("plane", Box::new(plane(-0.02, soft)), None);
             }
             Variant::Levels => {
@@ -192,7 +196,11 @@ impl Workload for Teleop {
                     Box::new(follow(FollowRows::Rotation)),
                     Some(3),
                 );
-                add("limits", Box::new(limits(LimitMode::Absolute)), Some(1));
+                add(
+                    "limits",
+                    Box::new(limits(LimitMode::Absolute { margin: 0.0 })),
+                    Some(1),
+                );
                 add("plane", Box::new(plane(-0.02, Softness::Hard)), Some(2));
             }
             Variant::Recover => {
@@ -201,7 +209,11 @@ impl Workload for Teleop {
                     upper: 1e-3,
                 };
                 add("follow", Box::new(follow(FollowRows::Both)), None);
-                add("limits", Box::new(limits(LimitMode::Absolute)), None);
+                add(
+                    "limits",
+                    Box::new(limits(LimitMode::Absolute { margin: 0.0 })),
+                    None,
+                );
                 add("steps", Box::new(limits(step)), None);
                 add("plane", Box::new(plane(0.08, Softness::Hard)), None);
             }

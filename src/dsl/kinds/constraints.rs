@@ -74,7 +74,7 @@ pub(super) const KINDS: &[Kind] = &[
     Kind {
         name: "joint_limits",
         roles: CONSTRAINT,
-        summary: "keep joints within limits: `joint_limits all absolute;`",
+        summary: "keep joints within limits: `joint_limits all absolute margin 5 deg;`",
         positional: &["joints"],
         params: &[
             JOINTS,
@@ -91,6 +91,20 @@ pub(super) const KINDS: &[Kind] = &[
                 default: Default::Optional,
                 check: Check::Positive,
                 doc: "cycle time, for velocity limits",
+            },
+            Param {
+                name: "margin",
+                ty: Ty::Scalar(JOINT),
+                default: Default::Optional,
+                check: Check::NonNegative,
+                doc: "distance kept inside each position limit, for absolute limits (none: 0)",
+            },
+            Param {
+                name: "scale",
+                ty: Ty::Scalar(PLAIN),
+                default: Default::Optional,
+                check: Check::Fraction,
+                doc: "fraction of the rated speed allowed, for velocity limits, in (0, 1] (none: 1)",
             },
             Param {
                 name: "lower",
@@ -428,6 +442,36 @@ fn joint_limit_problems(a: &Args) -> Vec<Problem> {
         )),
         _ => {}
     }
+    // A margin or a scale where its mode does not read it is a mistake.
+    let mode = a.choice("mode", &LIMIT_MODE).ok();
+    for (param, used, fix) in [
+        (
+            "margin",
+            LimitWord::Absolute,
+            "write `joint_limits all absolute margin 5 deg;`",
+        ),
+        (
+            "scale",
+            LimitWord::Velocity,
+            "write `joint_limits all velocity dt 1 ms scale 0.5;`",
+        ),
+    ] {
+        if a.has(param) && mode.is_some_and(|m| m != used) {
+            out.push(problem(
+                Code::Range,
+                param,
+                format!(
+                    "`{param}` applies to {} limits only",
+                    if param == "margin" {
+                        "absolute"
+                    } else {
+                        "velocity"
+                    }
+                ),
+                fix,
+            ));
+        }
+    }
     if let (Ok(l), Ok(u)) = (a.number("lower"), a.number("upper"))
         && l > u
     {
@@ -445,12 +489,15 @@ fn joint_limits(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
     let mode = match a.choice("mode", &LIMIT_MODE)? {
         LimitWord::Velocity => LimitMode::Velocity {
             dt: a.number("dt")?,
+            scale: a.number_or("scale", 1.0)?,
         },
         LimitWord::Step => LimitMode::Step {
             lower: a.number_or("lower", f64::NEG_INFINITY)?,
             upper: a.number_or("upper", f64::INFINITY)?,
         },
-        LimitWord::Absolute => LimitMode::Absolute,
+        LimitWord::Absolute => LimitMode::Absolute {
+            margin: a.number_or("margin", 0.0)?,
+        },
     };
     Ok(Box::new(JointLimits {
         joints: a.joints("joints")?.0,
