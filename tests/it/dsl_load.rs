@@ -566,3 +566,23 @@ fn joint_limits_take_a_margin_and_a_speed_scale() {
         .collect();
     assert_eq!(codes, ["E0405"], "{:?}", checked.diagnostics);
 }
+
+/// `joint_rows`' right-hand side takes the joints' units: `(2) deg` moves the
+/// row's bound (`rhs - A q`, on positions) by 2° in rad.
+#[test]
+fn joint_rows_take_their_right_hand_side_in_degrees() {
+    let reg = registry();
+    let rows = |rhs: &str| {
+        tableau_of(
+            &reg,
+            &format!(
+                "constraint r {{ joint_rows all matrix ((1, -1, 0, 0, 0, 0, 0)) rhs {rhs}; }}\n"
+            ),
+        )["b"][0]
+            .as_f64()
+            .unwrap()
+    };
+    let zero = rows("(0)");
+    assert!((rows("(2) deg") - zero - 2f64.to_radians()).abs() < 1e-15);
+    assert!((rows("(0.5)") - zero - 0.5).abs() < 1e-15);
+}

@@ -189,10 +189,10 @@ pub(super) const KINDS: &[Kind] = &[
             },
             Param {
                 name: "rhs",
-                ty: Ty::Vector(&[Dimension::NONE]),
+                ty: Ty::Vector(&[Dimension::NONE, Dimension::ANGLE, Dimension::LENGTH]),
                 default: Default::Required,
                 check: Check::Any,
-                doc: "one right-hand side per row",
+                doc: "one right-hand side per row, in the joints' unit (rad or m; `(2, 5) deg` converts)",
             },
             Param {
                 name: "on",
