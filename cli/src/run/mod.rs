@@ -187,6 +187,20 @@ pub fn run(
             return ExitCode::from(2);
         }
     };
+    // The start pose against the hard constraints: the first cycle's rooms.
+    for v in log.violations.iter().filter(|v| v.cycles.0 == 1 && !v.soft) {
+        let column = log.room_columns.iter().position(|c| *c == v.name);
+        let room = column.and_then(|c| log.records.first().map(|r| r.rooms[c]));
+        let depth = room.filter(|r| r.is_finite()).map_or(v.worst.0, |r| -r);
+        tell!(
+            "warning: the start pose is outside `{}`{} by {}",
+            v.name,
+            v.source
+                .as_deref()
+                .map_or(String::new(), |s| format!(" ({s})")),
+            depth_text(depth.max(0.0), v.unit)
+        );
+    }
     say!("{}", summary(&scenario.name, &log).trim_end());
     let csv_path = csv_path.map_or_else(|| file.with_extension("csv"), Path::to_path_buf);
     if let Err(e) = std::fs::write(&csv_path, csv(&log)) {

@@ -316,3 +316,36 @@ proptest! {
         }
     }
 }
+
+/// A start outside a hard constraint is a warning before the summary, naming
+/// the fixture, where it is written and the distance; the run recovers, so
+/// the exit code is 0.
+#[test]
+fn a_start_outside_a_hard_constraint_is_a_warning_with_the_distance() {
+    let scenario = Path::new(crate::ROOT).join("examples/outside_box/scenario.toml");
+    let csv = std::env::temp_dir().join("vfc-outside-box.csv");
+    let (code, out, err) = vfc(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning: the start pose is outside `box` (")
+            && err.contains("outside_box.vf:16:12) by 53.525 mm"),
+        "{err}"
+    );
+    assert!(out.contains("  recovering          13"), "{out}");
+    assert!(
+        out.contains("  relaxed             `box` in 13 cycles"),
+        "{out}"
+    );
+    let log = std::fs::read_to_string(&csv).unwrap();
+    assert!(log.lines().next().unwrap().ends_with(",conflict"));
+    assert!(
+        log.lines().nth(1).unwrap().ends_with(",box"),
+        "{}",
+        log.lines().nth(1).unwrap()
+    );
+}
