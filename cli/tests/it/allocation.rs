@@ -78,16 +78,7 @@ fn cycles_of_fixtures_loaded_from_vf_files_allocate_nothing() {
         "workspace.vf",
         "shared_slack.vf",
     ] {
-        let (mut reg, arm, tip, goal) = chain::registry();
-        reg.add_frame("table", arm).unwrap();
-        reg.add_frame("workspace", arm).unwrap();
-        reg.add_sensor("wrench", vfc::state::SensorKind::Wrench)
-            .unwrap();
-        let mut q = vec![0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
-        chain::set_q(&mut reg, arm, tip, &q);
-        let mut goal_pose = reg.frame(tip).pose;
-        goal_pose.translation.vector += nalgebra::Vector3::new(0.03, 0.01, -0.02);
-        reg.frame_mut(goal).pose = goal_pose;
+        let (mut reg, arm, tip, mut q) = chain::examples_registry();
         let mut ctl = Controller::new(chain::N, BackendKind::Dense);
         ctl.load_file(dir.join(file), &reg)
             .unwrap_or_else(|e| panic!("{e}"));

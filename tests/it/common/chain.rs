@@ -70,6 +70,23 @@ pub fn registry() -> (Registry, JointsId, FrameId, FrameId) {
     (reg, arm, tip, goal)
 }
 
+/// The registry the example fixture sets (`fixtures/vf`) load into: the arm
+/// with `tip`, `goal`, `table` and `workspace` frames and a `wrench` sensor,
+/// at a start `q` with the goal 3 cm ahead, 1 cm aside and 2 cm below the tip.
+pub fn examples_registry() -> (Registry, JointsId, FrameId, Vec<f64>) {
+    let (mut reg, arm, tip, goal) = registry();
+    reg.add_frame("table", arm).unwrap();
+    reg.add_frame("workspace", arm).unwrap();
+    reg.add_sensor("wrench", vfc::state::SensorKind::Wrench)
+        .unwrap();
+    let q = vec![0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2];
+    set_q(&mut reg, arm, tip, &q);
+    let mut goal_pose = reg.frame(tip).pose;
+    goal_pose.translation.vector += nalgebra::Vector3::new(0.03, 0.01, -0.02);
+    reg.frame_mut(goal).pose = goal_pose;
+    (reg, arm, tip, q)
+}
+
 /// Writes `q` and the tip's kinematics into the registry.
 pub fn set_q(reg: &mut Registry, arm: JointsId, tip: FrameId, q: &[f64]) {
     reg.joints_mut(arm).position.copy_from_slice(q);
