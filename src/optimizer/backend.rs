@@ -1,6 +1,6 @@
 //! The solver interface shared by every backend, and the choice between them.
 
-use super::status::{Row, Solution};
+use super::status::Solution;
 use super::tableau::{Dims, Tableau};
 use std::fmt;
 use std::str::FromStr;
@@ -27,21 +27,6 @@ pub trait Backend: Send {
     /// A new solver of the same kind and settings, for the stages of a
     /// priority hierarchy (each keeps its own warm start).
     fn spawn(&self) -> Box<dyn Backend>;
-
-    /// The inequality rows and slack bounds of the last optimal working set,
-    /// in the tableau's numbering, written into `out` (cleared first). The
-    /// default knows none.
-    fn working_set(&self, out: &mut Vec<Row>) {
-        out.clear();
-    }
-
-    /// Offers `rows` as the next solve's warm start, in place of the
-    /// backend's own last working set (a priority hierarchy hands an
-    /// optimising stage the rows its relax stage ended with). The default
-    /// ignores them.
-    fn offer(&mut self, rows: &[Row]) {
-        let _ = rows;
-    }
 }
 
 /// The available backends.

@@ -339,29 +339,6 @@ impl Backend for DenseSolver {
         Box::new(DenseSolver::new(self.settings))
     }
 
-    fn working_set(&self, out: &mut Vec<Row>) {
-        out.clear();
-        if self.warm.generation.is_some() {
-            out.extend(self.warm.rows.iter().map(|&k| self.row_of(k)));
-        }
-    }
-
-    fn offer(&mut self, rows: &[Row]) {
-        let (me, md, ns) = (self.me(), self.dense_rows(), self.dims.ns());
-        let mi = md - me;
-        self.warm.rows.clear();
-        self.warm.rows.extend(rows.iter().filter_map(|&r| match r {
-            Row::Inequality(i) if i < mi => Some(me + i),
-            Row::SlackLower(j) if j < ns => Some(md + j),
-            Row::SlackUpper(j) if j < ns => Some(md + ns + j),
-            _ => None,
-        }));
-        // A working set has at most one member per variable; rows of another
-        // problem may be more (a vertex where more rows meet).
-        self.warm.rows.truncate(self.dims.variables());
-        self.warm.offered = true;
-    }
-
     fn resize(&mut self, dims: Dims) {
         if dims == self.dims && !self.objective.chol.is_empty() {
             return;
@@ -436,15 +413,13 @@ impl Backend for DenseSolver {
             }
         }
 
-        let offered = std::mem::take(&mut self.warm.offered);
-        let warm =
-            self.settings.warm_start && (offered || self.warm.generation == Some(t.generation()));
+        let warm = self.settings.warm_start && self.warm.generation == Some(t.generation());
         // Random, unrelated cycles rarely share a working set; after two misses in
         // a row the direct warm start is only retried now and then (`Retry`).
         // Offering the old rows first to `pick` also stops then: on unrelated
         // cycles they are poor choices that must be dropped again (measured: 20%
         // more working-set changes on `medium`, 10% on `large`).
-        let due = self.warm.retry.due() || offered;
+        let due = self.warm.retry.due();
         let try_warm = warm && due;
         // Without equalities the previous working set is tried first, as a
         // trial; when it is accepted the iterate never starts at z0.

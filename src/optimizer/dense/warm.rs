@@ -42,11 +42,7 @@ pub(super) struct WarmStart {
     pub(super) rows: Vec<RowIndex>,
     /// The tableau structure (`Tableau::generation`) they belong to.
     pub(super) generation: Option<u64>,
-    /// `rows` were offered from outside ([`Backend::offer`]) for the next
-    /// solve, whatever its generation.
-    ///
-    /// [`Backend::offer`]: crate::optimizer::Backend::offer
-    pub(super) offered: bool,
+
     /// When the warm start is tried.
     pub(super) retry: Retry,
     /// The trial's workspace (whitened rows, `R_D`, multipliers).

@@ -50,10 +50,6 @@ pub(super) struct Hierarchy {
     kept: Kept,
     /// Structure generation of the tableau the stages were built for.
     generation: u64,
-    /// The working set of the last stage solved, handed to the next.
-    handed: Vec<Row>,
-    /// The last stage solved to optimality in this solve.
-    previous: Option<usize>,
 }
 
 /// One stage of the last hierarchical solve: a single-level problem of the
@@ -110,9 +106,6 @@ impl Hierarchy {
             }
         }
         let r = t.dims().rows;
-        self.handed.clear();
-        self.handed
-            .reserve(r.inequality + 2 * r.slack_cost + 2 * t.dims().ns() + t.dims().variables());
         zeroed(&mut self.kept.inequality, r.inequality);
         zeroed(&mut self.kept.equality, r.equality);
         zeroed(&mut self.kept.objective, r.objective);
@@ -131,7 +124,6 @@ impl Hierarchy {
             v.fill(0.0);
         }
         out.iterations = 0;
-        self.previous = None;
         let levels = t.levels();
         let count = levels.distinct.len();
         let mut skipped: Option<usize> = None;
@@ -291,37 +283,9 @@ impl Hierarchy {
 
     /// Solves stage `index`; its status when that is not optimal.
     fn run(&mut self, t: &Tableau, index: usize, out: &mut Solution) -> Result<(), Stop> {
-        // Once a level is relaxed, the last stage's working set (the limits
-        // that bind on the way back) starts this one, in this stage's
-        // numbering. While nothing is, each stage starts as the single solve
-        // would, and the last one gives its answer bit for bit.
-        let relaxed = self
-            .kept
-            .inequality
-            .iter()
-            .chain(&self.kept.equality)
-            .any(|r| *r != 0.0);
-        if let Some(p) = self.previous.filter(|&p| p != index && relaxed) {
-            self.stages[p].backend.working_set(&mut self.handed);
-            let (from, to) = (&self.stages[p], &self.stages[index]);
-            let ns = t.dims().ns();
-            self.handed.retain_mut(|r| {
-                match from.tableau_row(*r, ns).and_then(|r| to.stage_row(r)) {
-                    Some(mapped) => {
-                        *r = mapped;
-                        true
-                    }
-                    None => false,
-                }
-            });
-            self.stages[index].backend.offer(&self.handed);
-        }
         let stage = &mut self.stages[index];
         let status = stage.solve(t, t.levels(), &self.kept).status;
         out.iterations += stage.solution.iterations;
-        if status == Status::Optimal {
-            self.previous = Some(index);
-        }
         match status {
             Status::Optimal => Ok(()),
             Status::Infeasible(_) => Err(Stop::Infeasible(index)),

@@ -49,9 +49,7 @@ pub(super) struct Stage {
     pub(super) inequality: Vec<usize>,
     /// Tableau equality row of each stage equality row.
     pub(super) equality: Vec<usize>,
-    /// Stage inequality row of each tableau inequality row (`usize::MAX`
-    /// where the stage has none).
-    position: Vec<usize>,
+
     size: Reservation,
     /// Whether the last solve ran this stage.
     pub(super) ran: bool,
@@ -91,7 +89,6 @@ impl Stage {
             solution: Solution::default(),
             inequality: Vec::new(),
             equality: Vec::new(),
-            position: Vec::new(),
             size: Reservation::default(),
             ran: false,
         }
@@ -143,10 +140,6 @@ impl Stage {
         };
         pick(&mut self.inequality, &levels.inequality);
         pick(&mut self.equality, &levels.equality);
-        refill(&mut self.position, levels.inequality.len(), usize::MAX);
-        for (row, &i) in self.inequality.iter().enumerate() {
-            self.position[i] = row;
-        }
     }
 
     /// Writes this cycle's stage problem from `t` and solves it.
@@ -229,20 +222,6 @@ impl Stage {
             for c in 0..ns {
                 p.cs[(row, c)] = t.cs[(i, c)];
             }
-        }
-    }
-
-    /// The stage row of a tableau inequality row or slack bound, if the stage
-    /// has it.
-    pub(super) fn stage_row(&self, row: Row) -> Option<Row> {
-        match row {
-            Row::Inequality(i) => self
-                .position
-                .get(i)
-                .filter(|&&p| p != usize::MAX)
-                .map(|&p| Row::Inequality(p)),
-            Row::SlackLower(_) | Row::SlackUpper(_) => Some(row),
-            Row::Equality(_) => None,
         }
     }
 
