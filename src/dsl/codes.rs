@@ -76,6 +76,7 @@ codes! {
     UnusedGroup = "W0001", Warning, "a slack group no fixture uses";
     Unused = "W0002", Warning, "a declaration, constant or parameter nothing uses";
     HardwareLevel = "W0003", Warning, "a priority that puts a fixture level with or above the joint limits";
+    PlainNumber = "W0004", Warning, "a number without a unit where a quantity with one is expected";
 }
 
 /// A text that names no diagnostic code.

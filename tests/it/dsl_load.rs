@@ -48,10 +48,10 @@ constraint limits { joint_limits all absolute; }
 constraint steps { joint_limits [0, 1] step lower -1 deg upper 2 deg; soft cost 10 limit 1 deg; }
 constraint floor { plane tip normal (0, 0, 2) through (0, 0, 2 cm); soft margin; approach 0.5; }
 constraint ball { sphere tip center (0.4, 0, 0.4) m radius reach; }
-constraint pillar { cylinder tip through (0.9, 0, 0) axis (0, 0, 1) radius 5 cm; }
+constraint pillar { cylinder tip through (0.9, 0, 0) m axis (0, 0, 1) radius 5 cm; }
 constraint cone { cone tip axis (0, 0, 1) angle 170 deg; }
 constraint box { box tip in workspace half_extents (50, 50, 50) cm; }
-constraint port { rcm tip through (0.45, 0, 0.35) tolerance 50 cm sides 6; }
+constraint port { rcm tip through (0.45, 0, 0.35) m tolerance 50 cm sides 6; }
 constraint cart { cartesian_limits tip linear 2 cm angular 5 deg; }
 "#;
 
@@ -442,7 +442,7 @@ fn a_component_parameter_is_checked_with_the_whole_vector() {
     let reg = registry();
     let file = "uses frame tip;\nparam tilt = 0;\n\
                 constraint floor { plane tip normal (tilt, 0, 1) through (0, 0, 0); }\n\
-                constraint wall { plane tip normal (tilt, 0, 0) through (1, 0, 0); }\n";
+                constraint wall { plane tip normal (tilt, 0, 0) through (1, 0, 0) m; }\n";
     let err = Controller::new(N, BackendKind::Dense)
         .load_str("zero.vf", file, &reg)
         .unwrap_err();
@@ -454,7 +454,7 @@ fn a_component_parameter_is_checked_with_the_whole_vector() {
     );
 
     let file = "uses frame tip;\nparam tilt = 1;\n\
-                constraint wall { plane tip normal (tilt, 0, 0) through (1, 0, 0); }\n";
+                constraint wall { plane tip normal (tilt, 0, 0) through (1, 0, 0) m; }\n";
     let mut c = Controller::new(N, BackendKind::Dense);
     c.load_str("wall.vf", file, &reg).unwrap();
     let before = tableau_after_cycle(&mut c, &reg);

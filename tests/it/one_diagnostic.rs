@@ -125,3 +125,44 @@ fn a_misspelt_unit_is_named_as_a_unit() {
     );
     assert_eq!(codes(&d), ["E0105"], "{d:?}");
 }
+
+#[test]
+fn a_number_without_a_unit_where_one_is_expected_is_a_warning() {
+    let warned = |clause: &str| -> Vec<String> {
+        check(&format!("uses frame tip;\nconstraint ball {{ sphere tip center (0, 0, 0) radius 5 cm; {clause}; }}\n"))
+            .iter()
+            .map(|d| format!("{} {}", d.code.as_str(), d.message))
+            .collect()
+    };
+    assert_eq!(
+        warned("approach 0.5"),
+        Vec::<String>::new(),
+        "dimensionless"
+    );
+    assert_eq!(
+        warned("radius 5").len(),
+        1,
+        "a second radius is E0203, not a unit warning too"
+    );
+    let d = check(
+        "uses frame tip;\nconstraint ball { sphere tip center (0.4, 0, 0.4) radius 5 cm; }\n",
+    );
+    assert_eq!(codes(&d), ["W0004"], "{d:?}");
+    assert_eq!(
+        d[0].message,
+        "`center` is in m, and this value has no unit: it is read in m"
+    );
+    assert!(d[0].help.as_deref().unwrap().contains("mm, cm or m"));
+    // Zero needs no unit; a constant with one carries it; and the warning
+    // leaves the fixture compiled.
+    let clean = check(
+        "uses frame tip;\nconst r = 5 cm;\nconstraint ball { sphere tip center (0, 0, 0) radius r; }\n",
+    );
+    assert!(clean.is_empty(), "{clean:?}");
+    let checked = check_source(
+        "w.vf",
+        "uses frame tip;\nconstraint ball { sphere tip center (0.4, 0, 0.4) radius 5 cm; }\n",
+        &CheckOptions::default(),
+    );
+    assert_eq!(checked.program.fixtures.len(), 1);
+}

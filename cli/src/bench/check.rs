@@ -33,7 +33,7 @@ pub fn generated_file(n: usize) -> String {
                 "constraint f{i} {{ sphere tip center ({x}, 0, 0.4) m radius reach inside; }}"
             ),
             3 => format!(
-                "constraint f{i} {{ cylinder tip through (0.6, {x}, 0) axis (0, 0, 1) radius 5 cm; }}"
+                "constraint f{i} {{ cylinder tip through (0.6, {x}, 0) m axis (0, 0, 1) radius 5 cm; }}"
             ),
             4 => format!(
                 "constraint f{i} {{ cone tip axis (0, {x}, -1) angle 45 deg; approach 0.5; }}"
@@ -43,7 +43,7 @@ pub fn generated_file(n: usize) -> String {
                 20 + i % 7
             ),
             6 => format!(
-                "constraint f{i} {{ rcm tip through (0.45, {x}, 0.35) tolerance 1 mm sides 8; }}"
+                "constraint f{i} {{ rcm tip through (0.45, {x}, 0.35) m tolerance 1 mm sides 8; }}"
             ),
             7 => format!(
                 "constraint f{i} {{ joint_limits [j1, j2, j3] step lower -1 deg upper {} deg; }}",

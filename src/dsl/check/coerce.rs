@@ -23,7 +23,20 @@ impl Scope {
         file: FileId,
         out: &mut Vec<Diagnostic>,
     ) -> Option<Arg> {
+        let plain = plain_quantity(&e.val, ty);
         let val = self.typed(e.val, ty, param, span, file, out)?;
+        if let Some(expected) = plain {
+            out.push(
+                Diagnostic::new(
+                    Code::PlainNumber,
+                    file,
+                    span,
+                    format!("`{param}` is in {expected}, and this value has no unit: it is read in {expected}"),
+                )
+                .label("no unit")
+                .help(format!("write it in {}; a plain number is SI", example_unit(expected))),
+            );
+        }
         if let Err(d) = value_check(&val, check, param, span, file) {
             out.push(*d);
             return None;
@@ -413,4 +426,25 @@ pub(crate) fn value_check(
         ),
         _ => Ok(()),
     }
+}
+
+/// The SI unit expected when `val` is a plain, non-zero number (or vector of
+/// them) where `ty` wants a quantity with a unit: W0004.
+fn plain_quantity(val: &Val, ty: Ty) -> Option<Dimension> {
+    let dims = match ty {
+        Ty::Scalar(d) | Ty::Vec3(d) | Ty::Vector(d) | Ty::Points(d) => d,
+        _ => return None,
+    };
+    if dims.contains(&Dimension::NONE) {
+        return None;
+    }
+    let nonzero = match val {
+        Val::Number { value, dim } => *dim == Dimension::NONE && *value != 0.0,
+        Val::Vector { values, dim } => *dim == Dimension::NONE && values.iter().any(|v| *v != 0.0),
+        Val::Matrix { rows, dim } => {
+            *dim == Dimension::NONE && rows.iter().flatten().any(|v| *v != 0.0)
+        }
+        _ => false,
+    };
+    nonzero.then(|| dims[0])
 }

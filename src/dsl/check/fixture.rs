@@ -118,7 +118,11 @@ impl Scope {
             body.clause(c);
         }
         body.finish(first);
-        let failed = !body.out.is_empty();
+        // Warnings (W0004) leave the fixture compiled.
+        let failed = body
+            .out
+            .iter()
+            .any(|d| d.severity == crate::dsl::diagnostic::Severity::Error);
         out.append(&mut body.out);
         let active = body
             .active
@@ -243,6 +247,11 @@ impl Body<'_> {
             return false;
         };
         self.confused = true;
+        // The value's missing unit is this same mistake: no W0004 for it.
+        if let Some(end) = prev.map(|v| v.span.end) {
+            self.out
+                .retain(|d| !(d.code == Code::PlainNumber && d.primary.span.end == end));
+        }
         self.error(
             Code::UnknownUnit,
             span,
@@ -736,7 +745,11 @@ impl Body<'_> {
                 .items
                 .push((p.name, Arg::fixed(val, kind_clause.name.span)));
         }
-        if !self.out.is_empty() {
+        if self
+            .out
+            .iter()
+            .any(|d| d.severity == crate::dsl::diagnostic::Severity::Error)
+        {
             return;
         }
         for p in (self.kind.validate)(&self.args) {
