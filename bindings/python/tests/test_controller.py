@@ -69,7 +69,7 @@ def test_parameters_are_set_by_name_and_checked(robot, root):
 
 def test_a_file_with_errors_raises_load_error_and_changes_nothing(robot, teleop):
     with pytest.raises(vfc.LoadError) as caught:
-        teleop.load_str("constraint table { plane nose normal (0, 0, 1) through (0, 0, 1); }\n")
+        teleop.load_str("constraint table { plane nose normal (0, 0, 1) through (0, 0, 1) m; }\n")
     (d,) = caught.value.diagnostics
     assert d.code == "E0101" and "nose" in d.message
     assert "E0101" in str(caught.value)
