@@ -18,8 +18,10 @@
 //! only when one of them is infeasible is the skipped level relaxed first. In
 //! the usual case (hardware limits that can hold) this saves a stage.
 //!
-//! Every stage is feasible by construction except through that skipped level,
-//! so any other failure is numerical and ends in hold-still.
+//! Every stage is feasible by construction except through that skipped level.
+//! A stage found infeasible anyway (rounding at a degenerate vertex) leaves
+//! the last answer standing for its level; any other failure (iteration cap,
+//! numerical trouble) ends in hold-still.
 
 mod stage;
 
