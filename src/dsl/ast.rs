@@ -58,6 +58,52 @@ pub enum ValueKind {
     Ref(String),
     /// `->`.
     Arrow,
+    /// `lhs op rhs`: arithmetic over numbers, constants and parameters.
+    Binary {
+        /// The operator.
+        op: Op,
+        /// The left operand.
+        lhs: Box<Value>,
+        /// The right operand.
+        rhs: Box<Value>,
+    },
+    /// `-x`: the negation of a name or a parenthesised expression.
+    Neg(Box<Value>),
+}
+
+/// An arithmetic operator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Op {
+    /// `+`: operands of one dimension.
+    Add,
+    /// `-`: operands of one dimension.
+    Sub,
+    /// `*`: dimensions multiply.
+    Mul,
+    /// `/`: dimensions divide.
+    Div,
+}
+
+impl Op {
+    /// The operator as written.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Op::Add => "+",
+            Op::Sub => "-",
+            Op::Mul => "*",
+            Op::Div => "/",
+        }
+    }
+
+    /// `a op b`.
+    pub fn apply(self, a: f64, b: f64) -> f64 {
+        match self {
+            Op::Add => a + b,
+            Op::Sub => a - b,
+            Op::Mul => a * b,
+            Op::Div => a / b,
+        }
+    }
 }
 
 /// A value with its span.

@@ -2,8 +2,9 @@
 //!
 //! The formatter works on the token stream, comments included, so it never
 //! loses anything: one item or clause per line, fixture bodies indented by four
-//! spaces, single spaces between tokens except around `/` in units, after `(`
-//! and `[` and before `,`, `;`, `:`, `)` and `]`. Blank lines between items are
+//! spaces, single spaces between tokens except around `/` in units, after a
+//! sign written against its operand (`-x`), after `(` and `[` and before `,`,
+//! `;`, `:`, `)` and `]`. Blank lines between items are
 //! kept (at most one), and so are line breaks inside a long clause, as
 //! continuation lines. Formatting a formatted file changes nothing.
 
@@ -39,6 +40,19 @@ pub fn format(text: &str) -> Result<String, Box<Diagnostic>> {
         // Every valid file is a token sequence; this only guards the grammar.
         Err(_) => return Ok(text.to_string()),
     };
+    // A `/` inside a unit (`mm/N`, `rad/(N m)`) is written tight, a division
+    // (`gap / 2`) spaced.
+    let unit_slash: Vec<bool> = (0..tokens.len())
+        .map(|i| {
+            let at = |k: usize| tokens.get(k).map(|t| (t.rule, t.text));
+            tokens[i].text == "/"
+                && match at(i + 1) {
+                    Some((Rule::unit_name, _)) => true,
+                    Some((_, "(")) => matches!(at(i + 2), Some((Rule::unit_name, _))),
+                    _ => false,
+                }
+        })
+        .collect();
     let mut out = String::new();
     let mut depth = 0usize;
     let mut line_start = true;
@@ -73,7 +87,7 @@ pub fn format(text: &str) -> Result<String, Box<Diagnostic>> {
         } else if breaks >= 1 && in_clause && !tight_before(t.text) {
             out.push('\n');
             indent(&mut out, depth + 1);
-        } else if !tight(prev, t, gap) {
+        } else if !tight(prev, t, gap, unit_slash[i], i > 0 && unit_slash[i - 1]) {
             out.push(' ');
         }
         out.push_str(if t.rule == Rule::line_comment {
@@ -124,14 +138,23 @@ fn tight_before(t: &str) -> bool {
     matches!(t, "," | ";" | ")" | "]" | ":")
 }
 
-fn tight(prev: Option<&Token<'_>>, t: &Token<'_>, gap: &str) -> bool {
+/// Whether `t` follows `prev` without a space. A sign written against what
+/// follows stays there: `lower -x` is two arguments, `a - x` a difference.
+fn tight(
+    prev: Option<&Token<'_>>,
+    t: &Token<'_>,
+    gap: &str,
+    t_unit_slash: bool,
+    prev_unit_slash: bool,
+) -> bool {
     let Some(p) = prev else { return true };
     if p.text == "{" && t.text == "}" {
         return false;
     }
     tight_before(t.text)
         || matches!(p.text, "(" | "[")
-        || t.text == "/"
-        || p.text == "/"
+        || t_unit_slash
+        || prev_unit_slash
+        || (p.text == "-" && gap.is_empty())
         || (t.text == "[" && gap.is_empty())
 }

@@ -16,6 +16,7 @@ pub mod check;
 pub mod codes;
 pub mod diagnostic;
 pub mod format;
+pub mod formula;
 pub mod kinds;
 pub mod manifest;
 pub mod parse;

@@ -3,7 +3,7 @@
 //! reach the user.
 
 use super::ast::{
-    Clause, File, FixtureDecl, Item, Name, Role, SensorDecl, SlackDecl, Span, Value, ValueKind,
+    Clause, File, FixtureDecl, Item, Name, Op, Role, SensorDecl, SlackDecl, Span, Value, ValueKind,
 };
 use super::codes::Code;
 use super::diagnostic::{Diagnostic, FileId};
@@ -124,6 +124,11 @@ fn shift_spans(v: &mut Value, by: usize) {
             }
         }
         ValueKind::List(items) => items.iter_mut().for_each(|i| shift_spans(i, by)),
+        ValueKind::Binary { lhs, rhs, .. } => {
+            shift_spans(lhs, by);
+            shift_spans(rhs, by);
+        }
+        ValueKind::Neg(v) => shift_spans(v, by),
         ValueKind::Number {
             unit: Some((_, s)), ..
         } => *s = Span::new(s.start.saturating_sub(by), s.end.saturating_sub(by)),
@@ -325,6 +330,17 @@ fn value(p: Pair<'_, Rule>) -> Value {
         return empty_value();
     };
     let kind = match inner.as_rule() {
+        Rule::sum | Rule::product => return operation(inner),
+        Rule::signed => {
+            let mut parts = inner.into_inner();
+            let Some(first) = parts.next() else {
+                return empty_value();
+            };
+            if first.as_rule() != Rule::negate {
+                return value(first);
+            }
+            ValueKind::Neg(Box::new(parts.next().map_or_else(empty_value, value)))
+        }
         Rule::arrow => ValueKind::Arrow,
         Rule::quantity => {
             let mut q = inner.into_inner();
@@ -335,6 +351,10 @@ fn value(p: Pair<'_, Rule>) -> Value {
             }
         }
         Rule::vector => {
+            let commas = inner
+                .clone()
+                .into_inner()
+                .any(|c| c.as_rule() == Rule::comma);
             let mut items = Vec::new();
             let mut unit_pair = None;
             for c in content(inner) {
@@ -342,6 +362,17 @@ fn value(p: Pair<'_, Rule>) -> Value {
                     Rule::unit => unit_pair = Some(c),
                     _ => items.push(value(c)),
                 }
+            }
+            // `(a + b)` groups; `(a)`, `(a,)` and `(a + b) cm` stay vectors.
+            if let [item] = items.as_slice()
+                && unit_pair.is_none()
+                && !commas
+                && matches!(item.kind, ValueKind::Binary { .. } | ValueKind::Neg(_))
+            {
+                return Value {
+                    kind: item.kind.clone(),
+                    span: s,
+                };
             }
             ValueKind::Vector {
                 items,
@@ -353,6 +384,31 @@ fn value(p: Pair<'_, Rule>) -> Value {
         _ => ValueKind::Ref(inner.as_str().to_string()),
     };
     Value { kind, span: s }
+}
+
+/// A `sum` or `product`: operands joined left to right.
+fn operation(p: Pair<'_, Rule>) -> Value {
+    let mut parts = p.into_inner();
+    let mut acc = parts.next().map_or_else(empty_value, value);
+    while let (Some(op), Some(rhs)) = (parts.next(), parts.next()) {
+        let op = match op.as_str().trim() {
+            "+" => Op::Add,
+            "-" => Op::Sub,
+            "*" => Op::Mul,
+            _ => Op::Div,
+        };
+        let rhs = value(rhs);
+        let span = acc.span.to(rhs.span);
+        acc = Value {
+            kind: ValueKind::Binary {
+                op,
+                lhs: Box::new(acc),
+                rhs: Box::new(rhs),
+            },
+            span,
+        };
+    }
+    acc
 }
 
 fn number(text: &str) -> f64 {
@@ -380,7 +436,9 @@ fn expected(rule: Rule) -> Option<&'static str> {
         Rule::rbracket => "`]`",
         Rule::arrow => "`->`",
         Rule::name | Rule::reference => "a name",
-        Rule::value | Rule::quantity | Rule::number => "a value",
+        Rule::value | Rule::quantity | Rule::number | Rule::sum | Rule::product | Rule::signed => {
+            "a value"
+        }
         Rule::vector => "a vector",
         Rule::list => "a list",
         Rule::integer => "a whole number",

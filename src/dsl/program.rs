@@ -68,7 +68,7 @@ impl CompiledFixture {
             .iter()
             .map(|(_, a)| a)
             .chain(std::iter::once(&self.active))
-            .flat_map(|a| a.param.into_iter().chain(a.parts.iter().map(|&(_, p)| p)))
+            .flat_map(|a| a.params())
     }
 
     /// Whether it starts active.

@@ -116,6 +116,11 @@ impl Parameters {
                 .chain(std::iter::once(&mut f.active))
             {
                 a.param = a.param.and_then(|p| remap.get(p).copied());
+                // Indices past the file's own parameters cannot occur; they
+                // map to themselves rather than panic.
+                for part in &mut a.parts {
+                    part.formula.remap(&|p| remap.get(p).copied().unwrap_or(p));
+                }
             }
             t.fixtures.retain(|(i, _)| *i != id);
             t.fixtures.push((id, f));
@@ -179,7 +184,13 @@ impl Parameters {
                 // components replaced (`through (0, 0, height)`).
                 let new = if arg.param == Some(index) {
                     value.clone()
-                } else if let Some(v) = value.as_number().and_then(|x| arg.with_part(index, x)) {
+                } else if let Some(v) = arg.recomputed(index, &|p| {
+                    if p == index {
+                        value.as_number()
+                    } else {
+                        t.params.get(p).and_then(|p| p.value.as_number())
+                    }
+                }) {
                     v
                 } else {
                     continue;

@@ -13,6 +13,7 @@ mod docs;
 mod dsl_load;
 mod dsl_proptest;
 mod examples;
+mod expressions;
 mod fixture_geometry;
 mod fixture_more;
 mod fixtures;

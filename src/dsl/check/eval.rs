@@ -5,18 +5,19 @@ use super::scope::{Scope, Symbol};
 use crate::dsl::ast::{Span, Value, ValueKind};
 use crate::dsl::codes::Code;
 use crate::dsl::diagnostic::{Diagnostic, FileId};
+use crate::dsl::formula::{Formula, Part};
 use crate::dsl::units::{Dimension, Unit};
 use crate::dsl::value::{JointSelection, Val};
 
 /// A value and the runtime parameters it comes from: the whole value, or
-/// components `(index, parameter)` of a vector (see [`Arg::parts`]).
+/// numbers inside it computed from them (see [`Arg::parts`]).
 ///
 /// [`Arg::parts`]: crate::dsl::kinds::Arg::parts
 #[derive(Debug, Clone)]
 pub(super) struct Evaluated {
     pub val: Val,
     pub param: Option<usize>,
-    pub parts: Vec<(usize, usize)>,
+    pub parts: Vec<Part>,
 }
 
 impl Evaluated {
@@ -78,6 +79,7 @@ impl Scope {
                 ));
                 None
             }
+            ValueKind::Binary { .. } | ValueKind::Neg(_) => self.expression(v, file, out),
             ValueKind::Ref(name) => match self.lookup(name) {
                 Some(Symbol::Const(Some(val))) => plain(val.clone()),
                 Some(Symbol::Const(None)) => None,
@@ -101,7 +103,7 @@ impl Scope {
         }
     }
 
-    fn number(
+    pub(super) fn number(
         &self,
         value: f64,
         unit: Option<&(String, Span)>,
@@ -147,6 +149,8 @@ impl Scope {
         let mut parts = Vec::new();
         let mut dims: Vec<(Dimension, Span)> = Vec::new();
         let mut failed = false;
+        // Components written as plain numbers beside ones with a unit.
+        let mut plain = Vec::new();
         for item in items {
             let at = numbers.len() + rows.iter().map(Vec::len).sum::<usize>();
             let val = match &item.kind {
@@ -156,16 +160,26 @@ impl Scope {
                 ValueKind::Vector { items, unit: own } => self
                     .vector(items, own.as_ref().or(unit), item.span, file, out)
                     .map(|e| {
-                        parts.extend(e.parts.iter().map(|&(i, p)| (at + i, p)));
+                        parts.extend(e.parts.into_iter().map(|p| Part {
+                            at: at + p.at,
+                            formula: p.formula,
+                        }));
                         e.val
                     }),
                 _ => match self.eval(item, file, out) {
                     Some(Evaluated {
                         val: val @ Val::Number { .. },
-                        param: Some(p),
-                        ..
-                    }) => {
-                        parts.push((at, p));
+                        param,
+                        parts: own,
+                    }) if param.is_some() || !own.is_empty() => {
+                        parts.extend(param.map(|p| Part {
+                            at,
+                            formula: Formula::Param(p),
+                        }));
+                        parts.extend(own.into_iter().map(|p| Part {
+                            at,
+                            formula: p.formula,
+                        }));
                         Some(val)
                     }
                     Some(Evaluated {
@@ -190,6 +204,12 @@ impl Scope {
                     None => None,
                 },
             };
+            if let ValueKind::Number { value, unit: None } = &item.kind
+                && unit.is_none()
+                && *value != 0.0
+            {
+                plain.push(item.span);
+            }
             match val {
                 Some(Val::Number { value, dim }) => {
                     numbers.push(value);
@@ -247,6 +267,22 @@ impl Scope {
                 return None;
             }
             dim = d;
+        }
+        if dim != Dimension::NONE {
+            for at in plain {
+                out.push(
+                    Diagnostic::new(
+                        Code::PlainNumber,
+                        file,
+                        at,
+                        format!("this component has no unit, and others are in {dim}: it is read in {dim}"),
+                    )
+                    .label("no unit")
+                    .help(format!(
+                        "give it a unit of {dim}, or write the unit once after `)`: `(40, 0, 72) cm`"
+                    )),
+                );
+            }
         }
         let val = if rows.is_empty() {
             Val::Vector {

@@ -821,5 +821,6 @@ fn describe(v: &Value) -> &'static str {
         ValueKind::Str(_) => "a string",
         ValueKind::Ref(_) => "a name",
         ValueKind::Arrow => "`->`",
+        ValueKind::Binary { .. } | ValueKind::Neg(_) => "an expression",
     }
 }

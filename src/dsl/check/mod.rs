@@ -2,6 +2,7 @@
 //! and constants, and compiles every fixture into a [`Program`]. All findings of
 //! a run are reported, in source order; one mistake gives one diagnostic.
 
+mod arith;
 mod coerce;
 mod eval;
 mod fixture;

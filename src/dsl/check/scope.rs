@@ -6,6 +6,7 @@ use super::super::codes::Code;
 use super::super::diagnostic::{Diagnostic, FileId, Sources};
 use super::super::program::{GroupSpec, ParamSpec, Program};
 use super::super::value::Val;
+use super::eval::Evaluated;
 use crate::fixture::SlackGroup;
 use crate::state::{Entry, Schema, SensorKind};
 use std::cell::Cell;
@@ -65,6 +66,11 @@ impl Scope {
                     self.lookup(n);
                 }
                 ValueKind::Vector { items, .. } | ValueKind::List(items) => self.touch(items),
+                ValueKind::Binary { lhs, rhs, .. } => {
+                    self.touch(std::slice::from_ref(lhs));
+                    self.touch(std::slice::from_ref(rhs));
+                }
+                ValueKind::Neg(v) => self.touch(std::slice::from_ref(v)),
                 _ => {}
             }
         }
@@ -303,6 +309,38 @@ impl Scope {
         self.joint_names = Some(joints.iter().map(|j| j.text.clone()).collect());
     }
 
+    /// Whether `e` is fixed when the file loads; a runtime parameter inside a
+    /// constant or a parameter's default is an error (E0408).
+    fn fixed_at_load(
+        &self,
+        e: &Evaluated,
+        what: &str,
+        span: Span,
+        file: FileId,
+        out: &mut Vec<Diagnostic>,
+    ) -> bool {
+        let Some(p) = e
+            .param
+            .or_else(|| e.parts.iter().find_map(|p| p.formula.first_param()))
+        else {
+            return true;
+        };
+        let name = &self.params[p].name;
+        out.push(
+            Diagnostic::new(
+                Code::NotFixed,
+                file,
+                span,
+                format!("a {what} cannot use runtime parameter `{name}`: it is fixed when the file loads"),
+            )
+            .label(format!("uses `{name}`"))
+            .help(format!(
+                "write the expression where it is used, so that setting `{name}` recomputes it there"
+            )),
+        );
+        false
+    }
+
     /// Constants, parameters and slack groups in file order, then the fixtures
     /// (so that a fixture may use a group declared after it).
     pub fn compile(
@@ -318,11 +356,16 @@ impl Scope {
             let file = *file;
             match item {
                 Item::Const { name, value } => {
-                    let v = self.eval(value, file, out).map(|e| e.val);
+                    let v = self
+                        .eval(value, file, out)
+                        .filter(|e| self.fixed_at_load(e, "constant", value.span, file, out))
+                        .map(|e| e.val);
                     self.define(&name.text, Symbol::Const(v), file, name.span, out);
                 }
                 Item::Param { name, value } => {
-                    let Some(v) = self.eval(value, file, out) else {
+                    let Some(v) = self.eval(value, file, out).filter(|e| {
+                        self.fixed_at_load(e, "parameter's default", value.span, file, out)
+                    }) else {
                         self.define(&name.text, Symbol::Const(None), file, name.span, out);
                         continue;
                     };

@@ -2,6 +2,7 @@
 
 use super::Choice;
 use crate::dsl::ast::{Role, Span};
+use crate::dsl::formula::Part;
 use crate::dsl::value::Val;
 use crate::fixture::Softness;
 use crate::state::{FrameId, JointsId, SensorId};
@@ -17,10 +18,10 @@ pub struct Arg {
     pub span: Span,
     /// Index of the runtime parameter that is the whole value.
     pub param: Option<usize>,
-    /// Components that are runtime parameters, as `(component, parameter)`:
-    /// `through (0, 0, height)` gives `(2, index of height)`. Components of a
-    /// list of rows are counted row after row.
-    pub parts: Vec<(usize, usize)>,
+    /// Numbers inside the value that runtime parameters feed: `through (0, 0,
+    /// height)` gives component 2 = `height`, `radius r + 1 cm` gives number
+    /// 0 = `r + 0.01`. Components of a list of rows are counted row after row.
+    pub parts: Vec<Part>,
 }
 
 impl Arg {
@@ -34,26 +35,32 @@ impl Arg {
         }
     }
 
-    /// The components that parameter `index` feeds.
-    fn places(&self, index: usize) -> impl Iterator<Item = usize> + '_ {
-        self.parts
-            .iter()
-            .filter(move |&&(_, p)| p == index)
-            .map(|&(at, _)| at)
+    /// Every runtime parameter the value depends on.
+    pub fn params(&self) -> impl Iterator<Item = usize> + '_ {
+        let mut used = Vec::new();
+        for p in &self.parts {
+            p.formula.visit(&mut |i| used.push(i));
+        }
+        self.param.into_iter().chain(used)
     }
 
-    /// The value with every component fed by parameter `index` set to `value`
-    /// (a number in SI); `None` when the value has no such components.
-    pub fn with_part(&self, index: usize, value: f64) -> Option<Val> {
-        self.places(index).next()?;
+    /// The value with every part that parameter `index` feeds recomputed from
+    /// `param` (each parameter's number in SI); `None` when no part uses
+    /// `index` or a part cannot be computed.
+    pub fn recomputed(&self, index: usize, param: &dyn Fn(usize) -> Option<f64>) -> Option<Val> {
+        if !self.parts.iter().any(|p| p.formula.uses(index)) {
+            return None;
+        }
         let mut val = self.val.clone();
-        for at in self.places(index) {
+        for p in self.parts.iter().filter(|p| p.formula.uses(index)) {
+            let x = p.formula.eval(param)?;
             let slot = match &mut val {
-                Val::Vector { values, .. } => values.get_mut(at),
-                Val::Matrix { rows, .. } => rows.iter_mut().flatten().nth(at),
+                Val::Number { value, .. } if p.at == 0 => Some(value),
+                Val::Vector { values, .. } => values.get_mut(p.at),
+                Val::Matrix { rows, .. } => rows.iter_mut().flatten().nth(p.at),
                 _ => None,
             };
-            *slot? = value;
+            *slot? = x;
         }
         Some(val)
     }
@@ -237,13 +244,19 @@ impl Args {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dsl::ast::Op;
+    use crate::dsl::formula::Formula;
     use crate::dsl::units::Dimension;
 
-    /// A parameter's components are replaced where it stands, in a vector and
-    /// row after row in a list of rows; other parameters' stay.
+    /// A parameter's components are recomputed where it stands, in a number,
+    /// a vector and row after row in a list of rows; other parameters' stay.
     #[test]
-    fn with_part_replaces_exactly_the_parameters_components() {
+    fn recomputed_replaces_exactly_the_parameters_components() {
         let dim = Dimension::LENGTH;
+        let part = |at, p| Part {
+            at,
+            formula: Formula::Param(p),
+        };
         let mut arg = Arg::fixed(
             Val::Vector {
                 values: vec![1.0, 2.0, 3.0],
@@ -251,15 +264,16 @@ mod tests {
             },
             Span::default(),
         );
-        arg.parts = vec![(0, 4), (2, 7)];
+        arg.parts = vec![part(0, 4), part(2, 7)];
+        let nine = |_| Some(9.0);
         assert_eq!(
-            arg.with_part(7, 9.0),
+            arg.recomputed(7, &nine),
             Some(Val::Vector {
                 values: vec![1.0, 2.0, 9.0],
                 dim
             })
         );
-        assert_eq!(arg.with_part(5, 9.0), None);
+        assert_eq!(arg.recomputed(5, &nine), None);
 
         let mut points = Arg::fixed(
             Val::Matrix {
@@ -268,14 +282,30 @@ mod tests {
             },
             Span::default(),
         );
-        points.parts = vec![(4, 2), (5, 2)];
+        points.parts = vec![part(4, 2), part(5, 2)];
         assert_eq!(
-            points.with_part(2, 0.5),
+            points.recomputed(2, &|_| Some(0.5)),
             Some(Val::Matrix {
                 rows: vec![vec![0.0, 0.0, 0.0], vec![1.0, 0.5, 0.5]],
                 dim
             })
         );
+
+        // radius r + 1 cm, with r = 4 cm now
+        let mut radius = Arg::fixed(Val::Number { value: 0.03, dim }, Span::default());
+        radius.parts = vec![Part {
+            at: 0,
+            formula: Formula::Apply(
+                Op::Add,
+                Box::new(Formula::Param(1)),
+                Box::new(Formula::Number(0.01)),
+            ),
+        }];
+        assert_eq!(
+            radius.recomputed(1, &|_| Some(0.04)),
+            Some(Val::Number { value: 0.05, dim })
+        );
+        assert_eq!(radius.params().collect::<Vec<_>>(), vec![1]);
     }
 
     /// A word outside a kind's table is an error from the builder, not its

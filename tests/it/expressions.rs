@@ -1,0 +1,219 @@
+//! Arithmetic in `.vf` values: precedence and dimensions, both spans of a unit
+//! mismatch, constants evaluated at check time, runtime parameters inside
+//! expressions recomputed when set, and `vfc fmt` keeping what was written.
+
+use crate::common::chain::{self, N};
+use vfc::dsl::check::{CheckOptions, check_source};
+use vfc::dsl::diagnostic::Diagnostic;
+use vfc::dsl::format::format;
+use vfc::dsl::value::Val;
+use vfc::optimizer::BackendKind;
+use vfc::runtime::Controller;
+
+fn check(text: &str) -> (Vec<Diagnostic>, vfc::dsl::program::Program) {
+    let c = check_source("e.vf", text, &CheckOptions::default());
+    (c.diagnostics, c.program)
+}
+
+fn codes(d: &[Diagnostic]) -> Vec<&str> {
+    d.iter().map(|d| d.code.as_str()).collect()
+}
+
+/// The `through` point of the one plane in `text`, in metres.
+fn through(text: &str) -> Vec<f64> {
+    let (d, p) = check(text);
+    assert!(d.is_empty(), "{d:?}");
+    match &p.fixtures[0].args.get("through").unwrap().val {
+        Val::Vector { values, .. } => values.clone(),
+        v => panic!("{v:?}"),
+    }
+}
+
+fn plane(z: &str) -> String {
+    let decl = |name: &str, value: &str| {
+        if z.contains(name) {
+            format!("const {name} = {value};\n")
+        } else {
+            String::new()
+        }
+    };
+    let (table_z, gap) = (decl("table_z", "70 cm"), decl("gap", "2 cm"));
+    format!(
+        "uses frame tip;\n{table_z}{gap}\
+         constraint floor {{ plane tip normal (0, 0, 1) through (0, 0, {z}); }}\n"
+    )
+}
+
+/// Every number of a dumped tableau, in order.
+fn numbers(v: &serde_json::Value, out: &mut Vec<f64>) {
+    match v {
+        serde_json::Value::Number(x) => out.push(x.as_f64().unwrap()),
+        serde_json::Value::Array(a) => a.iter().for_each(|v| numbers(v, out)),
+        serde_json::Value::Object(o) => o.values().for_each(|v| numbers(v, out)),
+        _ => {}
+    }
+}
+
+fn same_tableau(a: &serde_json::Value, b: &serde_json::Value) {
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    numbers(a, &mut x);
+    numbers(b, &mut y);
+    assert_eq!(x.len(), y.len());
+    for (x, y) in x.iter().zip(&y) {
+        assert!((x - y).abs() <= 1e-14, "{x} != {y}");
+    }
+}
+
+#[test]
+fn arithmetic_follows_precedence_and_converts_units() {
+    let z = |e: &str| through(&plane(e))[2];
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-15;
+    assert!(near(z("table_z + 1 cm"), 0.71));
+    assert!(near(z("table_z + gap * 3 - 1 mm"), 0.759));
+    assert!(near(z("1 m - 20 cm - 30 cm"), 0.5), "left to right");
+    assert!(near(z("-(table_z - gap) / 2"), -0.34));
+    assert!(near(z("-gap"), -0.02));
+    assert!(near(z("(table_z + gap) * 0.5"), 0.36));
+    assert!(near(z("2 * (1 cm + 1 mm)"), 0.022));
+    // An expression is one component; commas still separate components.
+    assert_eq!(through(&plane("gap + gap"))[..2], [0.0, 0.0]);
+}
+
+#[test]
+fn a_sign_joined_to_a_number_starts_a_new_argument() {
+    // `lower -1 deg` is the word `lower` and the number -1 deg, as before.
+    let (d, p) = check("constraint steps { joint_limits [0, 1] step lower -1 deg upper 2 deg; }\n");
+    assert!(d.is_empty(), "{d:?}");
+    let lower = p.fixtures[0]
+        .args
+        .get("lower")
+        .unwrap()
+        .val
+        .as_number()
+        .unwrap();
+    assert!((lower + 1f64.to_radians()).abs() < 1e-15);
+}
+
+#[test]
+fn adding_a_length_to_an_angle_labels_both_sides() {
+    let text = plane("table_z + 5 deg");
+    let (d, _) = check(&text);
+    assert_eq!(codes(&d), ["E0305"], "{d:?}");
+    let at = |s: vfc::dsl::ast::Span| &text[s.start..s.end];
+    assert_eq!(at(d[0].primary.span), "5 deg");
+    assert_eq!(d[0].primary.text, "in rad");
+    assert_eq!(at(d[0].secondary[0].span), "table_z");
+    assert_eq!(d[0].secondary[0].text, "in m");
+    // Products carry dimensions: a length times a length is no length.
+    let (d, _) = check(&plane("table_z * gap"));
+    assert_eq!(codes(&d), ["E0305"], "{d:?}");
+    // A length divided by a plain number stays a length.
+    let (d, _) = check(&plane("table_z / 2"));
+    assert!(d.is_empty(), "{d:?}");
+}
+
+#[test]
+fn a_plain_number_beside_a_quantity_is_warned_at_the_number() {
+    let text = plane("table_z + 1");
+    let (d, _) = check(&text);
+    assert_eq!(codes(&d), ["W0004"], "{d:?}");
+    let s = d[0].primary.span;
+    assert_eq!(&text[s.start..s.end], "1");
+    assert!(d[0].message.contains("read in m"), "{}", d[0].message);
+}
+
+#[test]
+fn bad_operands_are_errors_that_say_what_they_are() {
+    let (d, _) = check(&plane("table_z / 0"));
+    assert_eq!(codes(&d), ["E0405"], "{d:?}");
+    assert!(d[0].message.contains("division by zero"));
+    let (d, _) = check(&plane("tip + 1 cm"));
+    assert_eq!(codes(&d), ["E0301"], "{d:?}");
+    assert!(d[0].message.contains("frame `tip`"), "{}", d[0].message);
+    let (d, _) = check(&plane("table_z + nowhere"));
+    assert_eq!(codes(&d), ["E0106"], "{d:?}");
+}
+
+#[test]
+fn a_constant_cannot_be_computed_from_a_runtime_parameter() {
+    let (d, _) = check(
+        "uses frame tip;\nparam table_z = 70 cm;\nconst top = table_z + 2 cm;\n\
+         constraint floor { plane tip normal (0, 0, 1) through (0, 0, top); }\n",
+    );
+    assert_eq!(codes(&d), ["E0408"], "{d:?}");
+    assert!(d[0].message.contains("`table_z`"));
+}
+
+#[test]
+fn setting_a_parameter_recomputes_the_expressions_that_use_it() {
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &[0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2]);
+    let file = "uses frame tip;\nparam table_z = 2 cm;\nparam clearance = 1 cm;\n\
+                constraint floor { plane tip normal (0, 0, 1) through (0, 0, table_z + clearance * 2); }\n\
+                constraint ball { sphere tip center (0.4, 0, 0.4) m radius 50 cm - clearance; }\n";
+    let mut c = Controller::new(N, BackendKind::Dense);
+    c.load_str("p.vf", file, &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let fixed = |z: &str, r: &str| {
+        let mut c = Controller::new(N, BackendKind::Dense);
+        let text = format!(
+            "uses frame tip;\nconstraint floor {{ plane tip normal (0, 0, 1) through (0, 0, {z}); }}\n\
+             constraint ball {{ sphere tip center (0.4, 0, 0.4) m radius {r}; }}\n"
+        );
+        c.load_str("f.vf", &text, &reg)
+            .unwrap_or_else(|e| panic!("{e}"));
+        c.cycle(&reg).unwrap();
+        c.dump().to_json()
+    };
+    c.cycle(&reg).unwrap();
+    same_tableau(&c.dump().to_json(), &fixed("4 cm", "49 cm"));
+    c.parameters().set("clearance", "3 cm").unwrap();
+    c.cycle(&reg).unwrap();
+    same_tableau(&c.dump().to_json(), &fixed("8 cm", "47 cm"));
+    c.parameters().set("table_z", "-10 cm").unwrap();
+    c.cycle(&reg).unwrap();
+    same_tableau(&c.dump().to_json(), &fixed("-4 cm", "47 cm"));
+    // A value the fixture refuses leaves everything as it was.
+    assert!(c.parameters().set("clearance", "60 cm").is_err());
+    c.cycle(&reg).unwrap();
+    same_tableau(&c.dump().to_json(), &fixed("-4 cm", "47 cm"));
+}
+
+#[test]
+fn fmt_keeps_expressions_and_their_meaning() {
+    let text = "uses frame tip;\nconst table_z = 70 cm;\n\
+                constraint floor { plane tip normal (0,0,1) through (0, 0, -(table_z-  1 cm)/2 + 3 mm*2); }\n\
+                constraint steps { joint_limits [0, 1] step lower -1 deg upper 2 deg; }\n";
+    let once = format(text).unwrap();
+    assert!(
+        once.contains("through (0, 0, -(table_z - 1 cm) / 2 + 3 mm * 2);"),
+        "{once}"
+    );
+    assert!(once.contains("lower -1 deg upper 2 deg;"), "{once}");
+    assert_eq!(
+        format(&once).unwrap(),
+        once,
+        "formatting twice changes nothing"
+    );
+    let (a, b) = (check(text), check(&once));
+    assert!(a.0.is_empty() && b.0.is_empty(), "{:?} {:?}", a.0, b.0);
+    assert_eq!(
+        a.1.fixtures[0].args.get("through").unwrap().val,
+        b.1.fixtures[0].args.get("through").unwrap().val
+    );
+}
+
+#[test]
+fn a_plain_component_beside_ones_with_a_unit_is_warned() {
+    let text = "uses frame tip;\nconst table_z = 70 cm;\n\
+                constraint ball { sphere tip center (0.4, 0, table_z) radius 30 cm; }\n";
+    let (d, _) = check(text);
+    assert_eq!(codes(&d), ["W0004"], "{d:?}");
+    let s = d[0].primary.span;
+    assert_eq!(&text[s.start..s.end], "0.4");
+    // A unit after `)` covers the plain components.
+    let (d, _) = check(
+        "uses frame tip;\nconstraint ball { sphere tip center (40, 0, 70) cm radius 30 cm; }\n",
+    );
+    assert!(d.is_empty(), "{d:?}");
+}
