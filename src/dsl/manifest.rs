@@ -2,8 +2,9 @@
 //! sensors, which `vfc check` checks `.vf` files against.
 //!
 //! The joints may instead come from a URDF's chain: `urdf = "arm.urdf"` (relative
-//! to the manifest) and optionally `tip = "link"`. [`robot_schema`] reads either,
-//! or a URDF on its own.
+//! to the manifest) and optionally `tip = "link"`; the chain's links are then
+//! frames too. [`robot_schema`] reads either, a URDF on its own, or a `vfc run`
+//! scenario.
 //!
 //! ```toml
 //! name = "arm7"                  # the joint set's registry name
@@ -21,7 +22,8 @@
 //! ```
 
 use crate::model::{Chain, ModelError};
-use crate::state::{Entry, JointState, Schema, SensorKind};
+use crate::sim::Scenario;
+use crate::state::{Entry, JointState, Origin, Schema, SensorKind};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -118,6 +120,14 @@ pub enum RobotError {
         #[source]
         source: ManifestError,
     },
+    /// The scenario is not valid, or its robot cannot be set up.
+    #[error("`{}` is not a usable scenario: {message}", path.display())]
+    Scenario {
+        /// The scenario.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
     /// The URDF (given directly or named by a manifest) gives no chain.
     #[error("`{}` gives no kinematic chain", path.display())]
     Urdf {
@@ -129,8 +139,13 @@ pub enum RobotError {
     },
 }
 
-/// The schema of a robot file: a URDF (by its `.urdf` extension) or a TOML
-/// manifest, whose joints may come from the URDF it names.
+/// The schema of a robot file: a URDF (by its `.urdf` extension), a `vfc run`
+/// scenario (a TOML file with `fixtures` or `q0`: exactly what it registers),
+/// or a TOML manifest, whose joints may come from the URDF it names.
+///
+/// A URDF gives the joint set `joints`, every link from the base to the tip
+/// as a frame under its link name, and the tip again as `tip`, as `vfc run`
+/// registers them; a manifest naming a URDF adds its own frames and sensors.
 pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
     let urdf = |file: &Path, tip: Option<&str>| {
         Chain::from_urdf_file(file, None, tip).map_err(|source| RobotError::Urdf {
@@ -142,16 +157,28 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
     {
-        return urdf(path, None).map(|c| c.schema());
+        return urdf(path, None).map(|c| Schema {
+            origin: Origin::Urdf(path.to_path_buf()),
+            ..c.schema()
+        });
     }
     let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
         path: path.to_path_buf(),
         source,
     })?;
+    if is_scenario(&text) {
+        let scenario = |message: String| RobotError::Scenario {
+            path: path.to_path_buf(),
+            message,
+        };
+        let s = Scenario::parse(&text, path).map_err(|e| scenario(e.message))?;
+        return s.schema().map_err(|e| scenario(e.to_string()));
+    }
     let mut m = Manifest::parse(&text).map_err(|source| RobotError::Manifest {
         path: path.to_path_buf(),
         source,
     })?;
+    let mut links = Vec::new();
     if let Some(file) = &m.urdf {
         let file = path.parent().unwrap_or(Path::new("")).join(file);
         let chain = urdf(&file, m.tip.as_deref())?;
@@ -165,8 +192,24 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
                 velocity: Some(j.velocity),
             })
             .collect();
+        links = chain.frame_names().map(str::to_string).collect();
     }
-    Ok(m.schema())
+    let mut schema = m.schema();
+    let dofs = m.joints.len();
+    let fresh: Vec<_> = links
+        .into_iter()
+        .filter(|l| schema.get(l).is_none())
+        .map(|l| (l, Entry::Frame { dofs }))
+        .collect();
+    schema.entries.splice(1..1, fresh);
+    schema.origin = Origin::Manifest(path.to_path_buf());
+    Ok(schema)
+}
+
+/// Whether a TOML text is a `vfc run` scenario rather than a manifest.
+fn is_scenario(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text)
+        .is_ok_and(|t| t.contains_key("fixtures") || t.contains_key("q0"))
 }
 
 /// Reads `wrench`, `force`, `torque`, `scalar`, `vector[k]`.
@@ -265,6 +308,7 @@ impl Manifest {
                 .chain(frames)
                 .chain(sensors)
                 .collect(),
+            ..Schema::default()
         }
     }
 }

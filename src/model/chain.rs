@@ -1,5 +1,5 @@
 //! A serial kinematic chain read from a URDF: forward kinematics and the 6 x n
-//! Jacobian of its tip, in the DESIGN.md convention.
+//! Jacobian of its tip and of every link on it, in the DESIGN.md convention.
 //!
 //! Walking from the base link, each joint first applies its fixed origin
 //! `T_i = (R_i, p_i)` and then its motion about (or along) its unit axis `a_i`:
@@ -14,6 +14,9 @@
 //! ```text
 //! revolute:  [z_i x (p - o_i); z_i]        prismatic:  [z_i; 0]
 //! ```
+//!
+//! A link between joints `k - 1` and `k` moves with the first `k` joints only:
+//! its columns `i >= k` are zero, and `p` is the link's own origin.
 
 use crate::state::{Entry, Frame, JointState, Schema, StateError};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
@@ -101,6 +104,18 @@ pub enum ModelError {
     },
 }
 
+/// A link on the chain: its pose is the pose after the motion of the first
+/// `after` joints, then the fixed `offset` (fixed joints folded in).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainLink {
+    /// The URDF link's name.
+    pub name: String,
+    /// How many actuated joints move it (0: the base and links fixed to it).
+    pub after: usize,
+    /// Fixed transform from the frame after joint `after - 1`'s motion.
+    pub offset: Isometry3<f64>,
+}
+
 /// A serial chain from a base link to a tip link.
 #[derive(Debug, Clone)]
 pub struct Chain {
@@ -112,8 +127,12 @@ pub struct Chain {
     pub joints: Vec<ChainJoint>,
     /// Fixed transform from the last actuated joint's frame to the tip link.
     pub tip_offset: Isometry3<f64>,
+    /// The links from the base to the tip, in order (base first, tip last).
+    pub links: Vec<ChainLink>,
     origins: Vec<Vector3<f64>>,
     axes: Vec<Vector3<f64>>,
+    /// `moved[k]`: the pose after the motion of the first `k` joints.
+    moved: Vec<Isometry3<f64>>,
 }
 
 fn actuated(j: &urdf_rs::Joint) -> bool {
@@ -242,11 +261,21 @@ impl Chain {
 
         let mut joints = Vec::new();
         let mut pending = Isometry3::identity();
+        let mut chain_links = vec![ChainLink {
+            name: base.to_string(),
+            after: 0,
+            offset: Isometry3::identity(),
+        }];
         for j in path {
             let origin = pending * pose(&j.origin);
             let kind = match j.joint_type {
                 urdf_rs::JointType::Fixed => {
                     pending = origin;
+                    chain_links.push(ChainLink {
+                        name: j.child.link.clone(),
+                        after: joints.len(),
+                        offset: pending,
+                    });
                     continue;
                 }
                 urdf_rs::JointType::Revolute => JointKind::Revolute,
@@ -280,6 +309,11 @@ impl Chain {
                 upper,
                 velocity,
             });
+            chain_links.push(ChainLink {
+                name: j.child.link.clone(),
+                after: joints.len(),
+                offset: Isometry3::identity(),
+            });
         }
         let n = joints.len();
         Ok(Self {
@@ -287,8 +321,10 @@ impl Chain {
             tip: tip.to_string(),
             joints,
             tip_offset: pending,
+            links: chain_links,
             origins: vec![Vector3::zeros(); n],
             axes: vec![Vector3::zeros(); n],
+            moved: vec![Isometry3::identity(); n + 1],
         })
     }
 
@@ -303,11 +339,24 @@ impl Chain {
         let dofs = self.dofs();
         let names = self.joints.iter().map(|j| j.name.clone()).collect();
         let mut entries = vec![(Self::JOINT_SET.to_string(), Entry::Joints(names))];
-        entries.push((self.base.clone(), Entry::Frame { dofs }));
-        if self.tip != self.base {
-            entries.push((self.tip.clone(), Entry::Frame { dofs }));
+        for name in self.frame_names() {
+            entries.push((name.to_string(), Entry::Frame { dofs }));
         }
-        Schema { entries }
+        Schema {
+            entries,
+            ..Schema::default()
+        }
+    }
+
+    /// The name under which the tip is registered besides its link name.
+    pub const TIP: &'static str = "tip";
+
+    /// The frames a chain registers: every link from the base to the tip under
+    /// its URDF name, then the tip again as [`Chain::TIP`] (unless a link is
+    /// called so).
+    pub fn frame_names(&self) -> impl Iterator<Item = &str> {
+        let alias = (!self.links.iter().any(|l| l.name == Self::TIP)).then_some(Self::TIP);
+        self.links.iter().map(|l| l.name.as_str()).chain(alias)
     }
 
     /// The registry name of a URDF chain's joint set.
@@ -327,8 +376,15 @@ impl Chain {
         self.walk(q)
     }
 
+    /// Moves the chain to joint positions `q` (missing entries count as 0), for
+    /// [`Chain::write_link`]. Allocates nothing.
+    pub fn move_to(&mut self, q: &[f64]) {
+        self.walk(q);
+    }
+
     fn walk(&mut self, q: &[f64]) -> Isometry3<f64> {
         let mut t = Isometry3::identity();
+        self.moved[0] = t;
         for (i, j) in self.joints.iter().enumerate() {
             t *= j.origin;
             self.origins[i] = t.translation.vector;
@@ -344,26 +400,39 @@ impl Chain {
                     UnitQuaternion::from_axis_angle(&j.axis, qi),
                 ),
             };
+            self.moved[i + 1] = t;
         }
         t * self.tip_offset
     }
 
-    /// Writes the tip pose, Jacobian and twist `J qd` at joint positions `q` and
-    /// velocities `qd` (missing entries count as 0) into `frame`, whose Jacobian
-    /// should have one column per joint (extra columns are left untouched).
-    /// Allocates nothing.
-    pub fn update(&mut self, q: &[f64], qd: &[f64], frame: &mut Frame) {
-        let tip = self.walk(q);
-        frame.pose = tip;
-        let p = tip.translation.vector;
+    /// Writes link `k`'s pose, Jacobian and twist at the joint positions of the
+    /// last [`Chain::move_to`] and velocities `qd` into `frame`. Columns of
+    /// joints that do not move the link are zero; columns past the chain's
+    /// joints are left untouched. Allocates nothing; `k` past the tip is ignored.
+    pub fn write_link(&self, k: usize, qd: &[f64], frame: &mut Frame) {
+        let Some(link) = self.links.get(k) else {
+            return;
+        };
+        let pose = self.moved[link.after] * link.offset;
+        frame.pose = pose;
+        self.write_jacobian(link.after, pose.translation.vector, qd, frame);
+    }
+
+    /// The Jacobian columns of the first `moving` joints at point `p`, zeros
+    /// for the other joints, and the twist `J qd`.
+    fn write_jacobian(&self, moving: usize, p: Vector3<f64>, qd: &[f64], frame: &mut Frame) {
         frame.linear_velocity = Vector3::zeros();
         frame.angular_velocity = Vector3::zeros();
         let cols = frame.jacobian.ncols().min(self.joints.len());
         for i in 0..cols {
-            let z = self.axes[i];
-            let (v, w) = match self.joints[i].kind {
-                JointKind::Prismatic => (z, Vector3::zeros()),
-                _ => (z.cross(&(p - self.origins[i])), z),
+            let (v, w) = if i >= moving {
+                (Vector3::zeros(), Vector3::zeros())
+            } else {
+                let z = self.axes[i];
+                match self.joints[i].kind {
+                    JointKind::Prismatic => (z, Vector3::zeros()),
+                    _ => (z.cross(&(p - self.origins[i])), z),
+                }
             };
             for r in 0..3 {
                 frame.jacobian[(r, i)] = v[r];
@@ -373,5 +442,15 @@ impl Chain {
             frame.linear_velocity += v * rate;
             frame.angular_velocity += w * rate;
         }
+    }
+
+    /// Writes the tip pose, Jacobian and twist `J qd` at joint positions `q` and
+    /// velocities `qd` (missing entries count as 0) into `frame`, whose Jacobian
+    /// should have one column per joint (extra columns are left untouched).
+    /// Allocates nothing.
+    pub fn update(&mut self, q: &[f64], qd: &[f64], frame: &mut Frame) {
+        let tip = self.walk(q);
+        frame.pose = tip;
+        self.write_jacobian(self.joints.len(), tip.translation.vector, qd, frame);
     }
 }

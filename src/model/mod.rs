@@ -3,4 +3,4 @@
 
 mod chain;
 
-pub use chain::{Chain, ChainJoint, JointKind, ModelError};
+pub use chain::{Chain, ChainJoint, ChainLink, JointKind, ModelError};

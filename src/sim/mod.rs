@@ -3,12 +3,14 @@
 //! that runs a controller against them and logs every cycle.
 
 mod path;
+mod rig;
 mod robot;
 mod run;
 mod scenario;
 mod sensors;
 
 pub use path::{Goal, Path};
+pub use rig::Rig;
 pub use robot::{SimError, SimRobot};
 pub use run::{Record, RunError, RunLog, ViolationRecord, simulate};
 pub use scenario::{ForceSpec, GoalSpec, ParamSet, Scenario, ScenarioError};

@@ -1,6 +1,6 @@
 //! A simulated robot: a kinematic chain whose joints follow the commanded
 //! increments exactly, within their position limits, and that writes its joint
-//! state and tip frame into a registry every cycle.
+//! state and the frames of its links into a registry every cycle.
 //!
 //! ```text
 //! q_{k+1} = clamp(q_k + dq_k, lower, upper),     qd_{k+1} = (q_{k+1} - q_k) / dt
@@ -21,7 +21,15 @@ pub struct SimRobot {
     pub qd: DVector<f64>,
     /// Cycle time, s.
     pub dt: f64,
-    handles: Option<(JointsId, FrameId)>,
+    handles: Option<Handles>,
+}
+
+/// What [`SimRobot::register`] registered: the joint set and every link
+/// frame (the `tip` alias included) with its link index.
+#[derive(Debug, Clone)]
+struct Handles {
+    joints: JointsId,
+    frames: Vec<(usize, FrameId)>,
 }
 
 /// Why a simulated robot could not be set up.
@@ -91,8 +99,10 @@ impl SimRobot {
         })
     }
 
-    /// Registers the joint set `joints` (with the chain's names and limits) and
-    /// the tip frame `tip` in `registry`, and writes the current state.
+    /// Registers the joint set `joints` (with the chain's names and limits),
+    /// every link from the base to the tip as a frame under its URDF name, and
+    /// the tip again as `tip` (unless a link has that name); writes the
+    /// current state. Returns the joint set and the `tip` frame.
     pub fn register(
         &mut self,
         registry: &mut Registry,
@@ -101,24 +111,38 @@ impl SimRobot {
     ) -> Result<(JointsId, FrameId), SimError> {
         let state = self.chain.joint_state()?;
         let j = registry.add_joints(joints, state)?;
-        let t = registry.add_frame(tip, j)?;
-        self.handles = Some((j, t));
+        let mut frames = Vec::new();
+        for (k, link) in self.chain.links.iter().enumerate() {
+            frames.push((k, registry.add_frame(&link.name, j)?));
+        }
+        let last = self.chain.links.len().saturating_sub(1);
+        let t = match registry.frame_id(tip) {
+            Ok(t) => t,
+            Err(_) => {
+                let t = registry.add_frame(tip, j)?;
+                frames.push((last, t));
+                t
+            }
+        };
+        self.handles = Some(Handles { joints: j, frames });
         self.write(registry);
         Ok((j, t))
     }
 
-    /// Writes joint positions, velocities and the tip's pose, twist and Jacobian
-    /// into the registry (no allocation).
+    /// Writes joint positions, velocities and the pose, twist and Jacobian of
+    /// every link frame into the registry (no allocation).
     pub fn write(&mut self, registry: &mut Registry) {
-        let Some((j, t)) = self.handles else {
+        let Some(Handles { joints, frames }) = &self.handles else {
             return;
         };
-        let joints = registry.joints_mut(j);
+        let joints = registry.joints_mut(*joints);
         joints.position.copy_from(&self.q);
         joints.velocity.copy_from(&self.qd);
-        let frame = registry.frame_mut(t);
-        self.chain
-            .update(self.q.as_slice(), self.qd.as_slice(), frame);
+        self.chain.move_to(self.q.as_slice());
+        for &(k, id) in frames {
+            self.chain
+                .write_link(k, self.qd.as_slice(), registry.frame_mut(id));
+        }
     }
 
     /// Applies one cycle's increment within the position limits; returns how

@@ -1,14 +1,12 @@
 //! The simulation loop of `vfc run`: a simulated robot, its goal and sensor, a
 //! controller loaded from the scenario's `.vf` files, and a log of every cycle.
 
+use super::rig::Rig;
 use super::scenario::Scenario;
-use super::{Goal, SimRobot};
 use crate::dsl::ast::Role;
 use crate::dsl::program::CompiledFixture;
-use crate::model::Chain;
 use crate::optimizer::BackendKind;
 use crate::runtime::{Controller, LoadError, Mode};
-use crate::state::{Registry, SensorKind};
 use nalgebra::{Isometry3, Vector3};
 use std::time::Instant;
 
@@ -116,51 +114,22 @@ pub enum RunError {
     Load(#[from] LoadError),
 }
 
-fn setup<E: std::fmt::Display>(what: &str) -> impl Fn(E) -> RunError + '_ {
-    move |e| RunError::Setup(format!("{what}: {e}"))
-}
-
 /// Runs the scenario; `progress(done, total)` is called as cycles complete.
 pub fn simulate(
     s: &Scenario,
     backend: BackendKind,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<RunLog, RunError> {
-    let chain = Chain::from_urdf_file(&s.urdf, s.base.as_deref(), s.tip.as_deref())
-        .map_err(setup("robot"))?;
     let dt = 1.0 / s.rate;
-    let mut robot = SimRobot::new(chain, &s.q0, dt).map_err(setup("`q0` (joint positions, SI)"))?;
-    let mut registry = Registry::new();
-    let (joints, tip) = robot
-        .register(&mut registry, Chain::JOINT_SET, "tip")
-        .map_err(setup("registry"))?;
-    for (name, pose) in &s.frames {
-        let f = registry.add_frame(name, joints).map_err(setup("frames"))?;
-        registry.frame_mut(f).pose = *pose;
-    }
-    let start = registry.frame(tip).pose;
-    let goal = match &s.goal {
-        Some(g) => {
-            let id = registry
-                .add_frame(&g.frame, joints)
-                .map_err(setup("goal"))?;
-            let moving = Goal {
-                path: g.path.clone(),
-                orientation: g.orientation.unwrap_or(start.rotation),
-            };
-            Some((id, moving))
-        }
-        None => None,
-    };
-    let sensor = match &s.force {
-        Some(f) => Some((
-            registry
-                .add_sensor(&f.sensor, SensorKind::Wrench)
-                .map_err(setup("sensor"))?,
-            f,
-        )),
-        None => None,
-    };
+    let Rig {
+        mut robot,
+        mut registry,
+        tip,
+        goal,
+        sensor,
+        ..
+    } = Rig::new(s)?;
+    let sensor = sensor.zip(s.force.as_ref());
     let mut controller = Controller::new(robot.chain.dofs(), backend);
     controller.mode = s.mode;
     controller.on_conflict = s.on_conflict;

@@ -121,6 +121,8 @@ pub struct ParamSet {
 /// A checked scenario, paths resolved against the scenario's folder.
 #[derive(Debug, Clone)]
 pub struct Scenario {
+    /// The scenario file, as given.
+    pub file: PathBuf,
     /// Its title.
     pub name: String,
     /// The URDF.
@@ -346,6 +348,7 @@ impl Scenario {
             .collect::<Result<Vec<_>, _>>()?;
         sets.sort_by(|a, b| a.at.total_cmp(&b.at));
         Ok(Scenario {
+            file: file.to_path_buf(),
             name: raw.name.unwrap_or_else(|| file.display().to_string()),
             urdf: dir.join(&raw.urdf),
             tip: raw.tip,

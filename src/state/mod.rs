@@ -32,5 +32,5 @@ mod sensor;
 pub use error::{Field, Part, StateError};
 pub use frame::Frame;
 pub use joints::JointState;
-pub use registry::{Entry, FrameId, JointsId, Registry, Schema, SensorId};
+pub use registry::{Entry, FrameId, JointsId, Origin, Registry, Schema, SensorId};
 pub use sensor::{Sensor, SensorKind};

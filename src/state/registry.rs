@@ -15,6 +15,7 @@ use super::joints::JointState;
 use super::sensor::{Sensor, SensorKind};
 use nalgebra::Isometry3;
 use std::collections::HashMap;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Handle of a registered joint state.
@@ -73,11 +74,57 @@ pub enum Entry {
     Sensor(SensorKind),
 }
 
+/// Where a schema's names come from, so that a message can say where a
+/// missing one is added.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Origin {
+    /// Registered by the application (`Registry::add_frame`, ...).
+    #[default]
+    Application,
+    /// A TOML manifest.
+    Manifest(PathBuf),
+    /// A URDF: its chain's joints, its links as frames and the tip as `tip`.
+    Urdf(PathBuf),
+    /// A `vfc run` scenario: its URDF's, plus its static frames, goal and
+    /// force sensor.
+    Scenario(PathBuf),
+}
+
+impl Origin {
+    /// Where a missing frame or sensor (`what`) called `name` is added.
+    pub fn where_to_add(&self, what: &str, name: &str) -> String {
+        match self {
+            Origin::Application => format!(
+                "register the {what} in the application before loading the file (`Registry::add_{what}(\"{name}\", ..)`)"
+            ),
+            Origin::Manifest(p) => format!(
+                "if the application provides it, add `\"{name}\"` to `{what}s` in the manifest `{}`",
+                p.display()
+            ),
+            Origin::Urdf(p) => format!(
+                "the URDF `{}` gives its links as frames and the tip as `tip`; name one of them, or check against a manifest or scenario that adds `{name}`",
+                p.display()
+            ),
+            Origin::Scenario(p) if what == "frame" => format!(
+                "add a static frame `[frames.{name}]` to the scenario `{}`, or use a link of its URDF",
+                p.display()
+            ),
+            Origin::Scenario(p) => format!(
+                "the scenario `{}` provides one wrench sensor, named by `sensor` under `[force]`",
+                p.display()
+            ),
+        }
+    }
+}
+
 /// Names, kinds and dimensions of everything registered, in registration order.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Schema {
     /// `(name, entry)` pairs.
     pub entries: Vec<(String, Entry)>,
+    /// Where they come from.
+    pub origin: Origin,
 }
 
 impl Schema {
@@ -96,6 +143,7 @@ pub struct Registry {
     names: HashMap<String, Entry>,
     frame_ids: HashMap<String, FrameId>,
     sensor_ids: HashMap<String, SensorId>,
+    origin: Origin,
 }
 
 impl Registry {
@@ -360,6 +408,13 @@ impl Registry {
             .map(|e| (e.name.to_string(), Entry::Sensor(e.sensor.kind())));
         Schema {
             entries: joints.chain(frames).chain(sensors).collect(),
+            origin: self.origin.clone(),
         }
+    }
+
+    /// Says where the registered names come from (default
+    /// [`Origin::Application`]), for the messages of files checked against it.
+    pub fn set_origin(&mut self, origin: Origin) {
+        self.origin = origin;
     }
 }

@@ -233,3 +233,94 @@ fn the_simulated_robot_steps_within_its_limits_and_writes_the_registry_without_a
     let pose = chain.pose(robot.q.as_slice());
     assert!((reg.frame(tip).pose.translation.vector - pose.translation.vector).norm() < 1e-15);
 }
+
+/// Every link of the chain is written in the same pass as the tip: its pose
+/// and Jacobian equal those of the chain cut at that link (the tip path that
+/// existed before), which the finite differences above check; columns of the
+/// joints after the link are zero.
+#[test]
+fn every_link_matches_the_chain_cut_at_it_and_finite_differences() {
+    let mut rng = crate::common::rng::Rng::new(11);
+    for file in ["panda.urdf", "ur5.urdf", "lbr7.urdf"] {
+        let text = std::fs::read_to_string(robot(file)).unwrap();
+        let mut chain = Chain::from_urdf_str(&text, None, None).unwrap();
+        let n = chain.dofs();
+        assert_eq!(chain.links.first().unwrap().name, chain.base);
+        assert_eq!(chain.links.last().unwrap().name, chain.tip);
+        for _ in 0..3 {
+            let q: Vec<f64> = chain
+                .joints
+                .iter()
+                .map(|j| rng.uniform(j.lower.max(-3.0), j.upper.min(3.0)))
+                .collect();
+            let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            chain.move_to(&q);
+            for (k, link) in chain.links.clone().iter().enumerate() {
+                let mut frame = Frame::new(n);
+                chain.write_link(k, &qd, &mut frame);
+                let mut cut = Chain::from_urdf_str(&text, None, Some(&link.name)).unwrap();
+                let m = cut.dofs();
+                assert_eq!(m, link.after, "{file} {}", link.name);
+                let mut reference = Frame::new(m);
+                cut.update(&q[..m], &qd[..m], &mut reference);
+                let dp = (frame.pose.translation.vector - reference.pose.translation.vector).norm();
+                let dr = frame.pose.rotation.angle_to(&reference.pose.rotation);
+                assert!(dp < 1e-12 && dr < 1e-12, "{file} {}: pose", link.name);
+                let left = frame.jacobian.columns(0, m);
+                assert!(
+                    (left - &reference.jacobian).amax() < 1e-12,
+                    "{file} {}",
+                    link.name
+                );
+                assert_eq!(frame.jacobian.columns(m, n - m).amax(), 0.0);
+                if m > 0 {
+                    let fd = fd_jacobian(&mut cut, &q[..m]);
+                    assert!(
+                        (&reference.jacobian - fd).amax() < 1e-6,
+                        "{file} {}",
+                        link.name
+                    );
+                }
+                let twist = &frame.jacobian * nalgebra::DVector::from_column_slice(&qd);
+                assert!((frame.linear_velocity - twist.fixed_rows::<3>(0)).norm() < 1e-12);
+                assert!((frame.angular_velocity - twist.fixed_rows::<3>(3)).norm() < 1e-12);
+            }
+        }
+    }
+}
+
+/// `vfc check --robot ROBOT.urdf` and `vfc run` with that URDF see the same
+/// frames: every link by its URDF name, and the tip as `tip`; the simulated
+/// robot writes them all without allocating.
+#[test]
+fn the_urdf_schema_is_what_the_simulated_robot_registers() {
+    use vfc::sim::SimRobot;
+    let file = robot("lbr7.urdf");
+    let schema = vfc::dsl::manifest::robot_schema(&file).unwrap();
+    let chain = Chain::from_urdf_file(&file, None, None).unwrap();
+    let mut sim = SimRobot::new(chain, &[0.3; 7], 0.002).unwrap();
+    let mut reg = vfc::state::Registry::new();
+    sim.register(&mut reg, Chain::JOINT_SET, Chain::TIP)
+        .unwrap();
+    let names =
+        |s: &vfc::state::Schema| s.entries.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&schema), names(&reg.schema()));
+    for link in ["base", "link4", "flange", "tool", "tip"] {
+        assert!(schema.get(link).is_some(), "{link}");
+    }
+    let dq = nalgebra::DVector::from_element(7, 0.01);
+    let before = allocations();
+    sim.step(&dq);
+    sim.write(&mut reg);
+    assert_eq!(allocations() - before, 0);
+    let (tool, tip) = (reg.frame_id("tool").unwrap(), reg.frame_id("tip").unwrap());
+    assert_eq!(reg.frame(tool).pose, reg.frame(tip).pose);
+    assert_eq!(reg.frame(tool).jacobian, reg.frame(tip).jacobian);
+    let link4 = reg.frame(reg.frame_id("link4").unwrap());
+    assert_eq!(
+        link4.jacobian.columns(4, 3).amax(),
+        0.0,
+        "joints past link4 do not move it"
+    );
+    assert!(link4.jacobian.columns(0, 4).amax() > 0.0);
+}

@@ -180,6 +180,10 @@ pub fn run(
         Ok(l) => l,
         Err(RunError::Load(e)) => {
             tell_raw!("{e}");
+            tell!(
+                "\nerror: the scenario's .vf files did not load; `vfc check --robot {} FILE.vf` checks one against exactly this scenario's robot and frames",
+                file.display()
+            );
             return ExitCode::from(1);
         }
         Err(e) => {

@@ -349,3 +349,66 @@ fn a_start_outside_a_hard_constraint_is_a_warning_with_the_distance() {
         log.lines().nth(1).unwrap()
     );
 }
+
+/// One robot for check and run: a file that passes `vfc check --robot` with the
+/// scenario's URDF runs under the scenario (links by their URDF names, the tip
+/// as `tip`), `--robot SCENARIO.toml` also sees the scenario's static and goal
+/// frames, and a frame neither has is refused by both, each message naming
+/// the place to add it.
+#[test]
+fn check_and_run_see_the_same_robot() {
+    let scenario = format!("{GOOD}\n[frames.lamp]\nposition = \"(0.5, 0, 0.8) m\"\n");
+    let vf = "uses frame tip, tool, link4, goal, lamp;\n\
+        objective f { follow tip -> goal; gain 0.2; }\n\
+        constraint elbow { plane link4 normal (0, 0, 1) through (0, 0, 10 cm); }\n\
+        constraint tool_up { plane tool normal (0, 0, 1) through (0, 0, 5 cm); }\n\
+        constraint under_lamp { sphere tip center (0, 0, 0) radius 1.2 m; }\n\
+        constraint lamp_frame { box tip in lamp half_extents (1, 1, 1) m; }\n";
+    let dir = folder("one-robot", &scenario, vf);
+    let (probe, scenario) = (dir.join("probe.vf"), dir.join("scenario.toml"));
+    let (probe, scenario) = (probe.to_str().unwrap(), scenario.to_str().unwrap());
+    let (code, out, err) = vfc(&["check", "--robot", scenario, probe]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out, err) = vfc(&["run", scenario]);
+    assert_eq!(code, 0, "{out}{err}");
+
+    // The URDF alone has the links and `tip`, not the scenario's frames.
+    let urdf = Path::new(crate::ROOT).join("fixtures/robots/lbr7.urdf");
+    let links_only = dir.join("links.vf");
+    std::fs::write(
+        &links_only,
+        "uses frame tip, tool, link4;\n\
+         constraint elbow { plane link4 normal (0, 0, 1) through (0, 0, 10 cm); }\n\
+         constraint tool_up { plane tool normal (0, 0, 1) through (0, 0, 5 cm); }\n\
+         constraint ball { sphere tip center (0, 0, 0) radius 1.2 m; }\n",
+    )
+    .unwrap();
+    let links_only = links_only.to_str().unwrap();
+    let (code, out, err) = vfc(&["check", "--robot", urdf.to_str().unwrap(), links_only]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (_, out, err) = vfc(&["check", "--robot", urdf.to_str().unwrap(), probe]);
+    let all = format!("{out}{err}");
+    assert!(all.contains("E0101") && all.contains("URDF"), "{all}");
+    assert!(!all.contains("W0002"), "one mistake, one diagnostic: {all}");
+
+    // A frame nobody provides: the scenario's message says where to add it,
+    // in `check` and in `run` alike.
+    std::fs::write(
+        dir.join("probe.vf"),
+        "uses frame tip, shelf;\nconstraint c { plane shelf normal (0, 0, 1) through (0, 0, 0); }\n",
+    )
+    .unwrap();
+    let (code, out, err) = vfc(&["check", "--robot", scenario, probe]);
+    assert_eq!(code, 1);
+    assert!(
+        format!("{out}{err}").contains("[frames.shelf]"),
+        "{out}{err}"
+    );
+    let (code, out, err) = vfc(&["run", scenario]);
+    assert_eq!(code, 1);
+    let all = format!("{out}{err}");
+    assert!(
+        all.contains("[frames.shelf]") && !all.contains("manifest"),
+        "{all}"
+    );
+}

@@ -117,6 +117,13 @@ impl Scope {
         self.robot.as_ref().map(|s| s.get(name))
     }
 
+    fn where_to_add(&self, what: &str, name: &str) -> String {
+        self.robot
+            .as_ref()
+            .map(|s| s.origin.where_to_add(what, name))
+            .unwrap_or_default()
+    }
+
     fn robot_names(&self, what: impl Fn(&Entry) -> bool) -> String {
         let names: Vec<_> = self
             .robot
@@ -151,10 +158,20 @@ impl Scope {
                         {
                             let known = self.robot_names(|e| matches!(e, Entry::Frame { .. }));
                             out.push(
-                                        Diagnostic::new(Code::UnknownFrame, file, n.span, format!("the robot has no frame `{}`", n.text))
-                                            .label("not a frame of the robot")
-                                            .help(format!("the robot's frames are {known}; add the frame to the robot's manifest if the application provides it")),
-                                    );
+                                Diagnostic::new(
+                                    Code::UnknownFrame,
+                                    file,
+                                    n.span,
+                                    format!("the robot has no frame `{}`", n.text),
+                                )
+                                .label("not a frame of the robot")
+                                .help(format!(
+                                    "the robot's frames are {known}; {}",
+                                    self.where_to_add("frame", &n.text)
+                                )),
+                            );
+                            // One mistake, one diagnostic: no W0002 besides.
+                            self.lookup(&n.text);
                         }
                     }
                 }
@@ -188,8 +205,9 @@ impl Scope {
                                     out.push(
                                         Diagnostic::new(Code::UnknownSensor, file, d.name.span, format!("the robot has no sensor `{}`", d.name.text))
                                             .label("not a sensor of the robot")
-                                            .help(format!("the robot's sensors are {known}")),
+                                            .help(format!("the robot's sensors are {known}; {}", self.where_to_add("sensor", &d.name.text))),
                                     );
+                                    self.lookup(&d.name.text);
                                 }
                             }
                         }
