@@ -74,6 +74,7 @@ codes! {
     GroupSize = "E0406", Error, "a slack group whose size cannot match the fixture's rows";
     Priority = "E0407", Error, "a priority that is not a whole number from 1 to 255, or not fixed at load";
     NotFixed = "E0408", Error, "a constant or a parameter's default that uses a runtime parameter";
+    EmptyRegion = "E0501", Error, "hard constraints on one frame that no pose satisfies together";
     UnusedGroup = "W0001", Warning, "a slack group no fixture uses";
     Unused = "W0002", Warning, "a declaration, constant or parameter nothing uses";
     HardwareLevel = "W0003", Warning, "a priority that puts a fixture level with or above the joint limits";

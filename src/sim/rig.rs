@@ -92,6 +92,9 @@ impl Rig {
 impl Scenario {
     /// Exactly what the scenario registers, for checking `.vf` files against.
     pub fn schema(&self) -> Result<Schema, RunError> {
-        Rig::new(self).map(|r| r.registry.schema())
+        Rig::new(self).map(|r| Schema {
+            fixed: self.frames.clone(),
+            ..r.registry.schema()
+        })
     }
 }

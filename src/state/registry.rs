@@ -119,12 +119,15 @@ impl Origin {
 }
 
 /// Names, kinds and dimensions of everything registered, in registration order.
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Schema {
     /// `(name, entry)` pairs.
     pub entries: Vec<(String, Entry)>,
     /// Where they come from.
     pub origin: Origin,
+    /// Frames whose pose the robot file fixes (a scenario's static frames),
+    /// in base coordinates: the checker decides the geometry carried by them.
+    pub fixed: Vec<(String, Isometry3<f64>)>,
 }
 
 impl Schema {
@@ -409,6 +412,7 @@ impl Registry {
         Schema {
             entries: joints.chain(frames).chain(sensors).collect(),
             origin: self.origin.clone(),
+            fixed: Vec::new(),
         }
     }
 

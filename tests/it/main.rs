@@ -12,6 +12,7 @@ mod degenerate;
 mod docs;
 mod dsl_load;
 mod dsl_proptest;
+mod empty_regions;
 mod examples;
 mod expressions;
 mod fixture_geometry;

@@ -4,6 +4,7 @@
 
 mod arith;
 mod coerce;
+mod empty;
 mod eval;
 mod fixture;
 mod scope;
@@ -194,6 +195,9 @@ fn check_in(
     scope.declare(&items, &sources, &mut diagnostics);
     let mut program = Program::default();
     scope.compile(&items, &mut program, &mut diagnostics);
+    if !diagnostics.iter().any(|d| d.severity == Severity::Error) {
+        scope.empty_regions(&program, &mut diagnostics);
+    }
     scope.warn_unused(&mut diagnostics);
     program.sources = sources;
     merge_couplings(&mut diagnostics);
