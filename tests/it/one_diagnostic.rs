@@ -166,3 +166,51 @@ fn a_number_without_a_unit_where_one_is_expected_is_a_warning() {
     );
     assert_eq!(checked.program.fixtures.len(), 1);
 }
+
+/// The backquoted pieces of a message: `E0101 unknown frame `tip`` gives `tip`.
+fn quoted(message: &str) -> Vec<&str> {
+    message.split('`').skip(1).step_by(2).collect()
+}
+
+/// Over the invalid corpus: each file gives exactly the code its name starts
+/// with, and its message names what the user wrote: a backquoted piece that
+/// is in the file as written (a name, a value, a clause), or the path of the
+/// file it is about.
+#[test]
+fn every_invalid_file_gives_its_one_code_and_names_what_was_written() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/invalid");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "vf"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= vfc::dsl::codes::Code::ALL.len());
+    for f in files {
+        let name = f.file_name().unwrap().to_str().unwrap().to_string();
+        let c = vfc::dsl::check::check_file(&f, &CheckOptions::default());
+        assert_eq!(
+            codes(&c.diagnostics),
+            [&name[..5]],
+            "{name}: {:?}",
+            c.diagnostics
+        );
+        let d = &c.diagnostics[0];
+        let source = c.program.sources.get(d.primary.file).unwrap();
+        let written = |q: &str| {
+            source.text.contains(q)
+                || q.ends_with(source.path.file_name().unwrap().to_str().unwrap())
+                || source
+                    .text
+                    .split('"')
+                    .skip(1)
+                    .step_by(2)
+                    .any(|path| !path.is_empty() && q.ends_with(path.trim_start_matches("../")))
+        };
+        assert!(
+            quoted(&d.message).iter().any(|q| written(q)),
+            "{name}: the message names nothing the user wrote: {}",
+            d.message
+        );
+    }
+}

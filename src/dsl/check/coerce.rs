@@ -272,7 +272,12 @@ impl Scope {
                             Code::JointCount,
                             file,
                             span,
-                            format!("{} joints listed, but the robot has {}", i.len(), n.len()),
+                            format!(
+                                "`{}` lists {} joints, and the robot has {}",
+                                Val::Joints(sel.clone(), None, Vec::new()),
+                                i.len(),
+                                n.len()
+                            ),
                             "too many joints",
                             &format!("the robot's joints are {}", n.join(", ")),
                         ));
@@ -283,7 +288,10 @@ impl Scope {
                             Code::JointCount,
                             file,
                             span,
-                            format!("joint index {bad} is beyond the robot's {} joints", n.len()),
+                            format!(
+                                "joint index `{bad}` is beyond the robot's {} joints",
+                                n.len()
+                            ),
                             "index out of range",
                             &format!("indices count from 0 to {}", n.len() - 1),
                         ));
@@ -299,7 +307,8 @@ impl Scope {
                         file,
                         span,
                         format!(
-                            "{} joints listed, but the robot has {}",
+                            "`{}` lists {} joints, and the robot has {}",
+                            Val::Joints(sel.clone(), None, Vec::new()),
                             list.len(),
                             n.len()
                         ),

@@ -150,7 +150,7 @@ fn hardware_level(kind: &Kind, level: u8, span: Span, file: FileId, out: &mut Ve
     let (message, help) = match (hardware, level) {
         (false, l) if l <= Priority::HARDWARE => (
             format!(
-                "priority {l} puts this fixture level with or above the joint limits (level {})",
+                "`priority {l}` puts this fixture level with or above the joint limits (level {})",
                 Priority::HARDWARE
             ),
             format!(
@@ -491,7 +491,7 @@ impl Body<'_> {
                     self.error(
                         Code::Priority,
                         v.span,
-                        format!("priority {value} is not a whole number from 1 to 255"),
+                        format!("`priority {value}` is not a whole number from 1 to 255"),
                         "not a level",
                         help.into(),
                     );

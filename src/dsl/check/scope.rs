@@ -287,7 +287,8 @@ impl Scope {
                         file,
                         joints[live.len()].span,
                         format!(
-                            "{} joints listed, but the robot has {}",
+                            "`uses joints {}` lists {} joints, and the robot has {}",
+                            name.text,
                             joints.len(),
                             live.len()
                         ),
@@ -493,7 +494,7 @@ impl Scope {
                 match number(v, out) {
                     Some((c, _)) if !(c.is_finite() && c >= 0.0) => {
                         out.push(
-                        Diagnostic::new(Code::Negative, file, v.span, format!("slack cost {c} is not a finite non-negative number"))
+                        Diagnostic::new(Code::Negative, file, v.span, format!("slack group `{}`: cost {c} is not a finite non-negative number", decl.name.text))
                             .label("cost")
                             .help("the cost weighs the squared slack; use a positive number such as 100"),
                     );
@@ -528,7 +529,7 @@ impl Scope {
                                 Code::Bounds,
                                 file,
                                 l.span.to(u.span),
-                                format!("lower limit {a} is above upper limit {b}"),
+                                format!("slack group `{}`: the lower limit {a} is above the upper limit {b}", decl.name.text),
                             )
                             .label("crossed limits")
                             .help("write the smaller limit first: `limits 0 .. 2 mm`"),

@@ -478,7 +478,7 @@ fn joint_limit_problems(a: &Args) -> Vec<Problem> {
         out.push(problem(
             Code::Bounds,
             "lower",
-            format!("lower limit {l} is above upper limit {u}"),
+            format!("`lower` {l} is above `upper` {u}"),
             "swap the limits, or check their signs",
         ));
     }

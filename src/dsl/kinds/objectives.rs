@@ -251,6 +251,13 @@ fn sensor_kind(a: &Args) -> Option<SensorKind> {
     }
 }
 
+fn sensor_name(a: &Args) -> &str {
+    match a.get("sensor").map(|s| &s.val) {
+        Some(Val::Sensor(name, ..)) => name,
+        _ => "the sensor",
+    }
+}
+
 fn admittance_wrench(a: &Args) -> bool {
     sensor_kind(a) == Some(SensorKind::Wrench)
 }
@@ -263,7 +270,10 @@ fn admittance_problems(a: &Args) -> Vec<Problem> {
             return vec![Problem {
                 code: Code::SensorKind,
                 at: Some("sensor"),
-                message: format!("admittance needs a force or wrench sensor, not a {other} sensor"),
+                message: format!(
+                    "admittance needs a force or wrench sensor, and `{}` is a {other} sensor",
+                    sensor_name(a)
+                ),
                 help:
                     "declare the sensor as `force` (3 values, N) or `wrench` (6 values, N and N m)"
                         .into(),
@@ -274,8 +284,10 @@ fn admittance_problems(a: &Args) -> Vec<Problem> {
         return vec![Problem {
             code: Code::SensorKind,
             at: Some("torque_gain"),
-            message: "a torque gain needs a wrench sensor, and this one measures a 3-D force"
-                .into(),
+            message: format!(
+                "`torque_gain` needs a wrench sensor, and `{}` measures a 3-D force",
+                sensor_name(a)
+            ),
             help: "remove `torque_gain`, or use a sensor declared as `wrench`".into(),
         }];
     }
