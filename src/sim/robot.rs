@@ -129,8 +129,16 @@ impl SimRobot {
         Ok((j, t))
     }
 
+    /// From now on writes only the link frames `keep` selects (the fixtures'
+    /// frames), so that a cycle pays for the frames it uses.
+    pub fn keep_frames(&mut self, keep: impl Fn(FrameId) -> bool) {
+        if let Some(h) = &mut self.handles {
+            h.frames.retain(|&(_, id)| keep(id));
+        }
+    }
+
     /// Writes joint positions, velocities and the pose, twist and Jacobian of
-    /// every link frame into the registry (no allocation).
+    /// every link frame kept into the registry (no allocation).
     pub fn write(&mut self, registry: &mut Registry) {
         let Some(Handles { joints, frames }) = &self.handles else {
             return;
