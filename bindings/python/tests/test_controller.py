@@ -180,12 +180,24 @@ def test_a_round_trip_makes_no_rust_allocation(robot, teleop):
 
 def test_fixtures_that_cannot_all_hold_name_themselves(robot):
     ctl = vfc.Controller(robot)
+    # Written so, they are refused at load: no pose satisfies both.
+    with pytest.raises(vfc.LoadError) as caught:
+        ctl.load_str(
+            "uses frame tip;\n"
+            "constraint floor { plane tip normal (0, 0, 1) through (0, 0, 30 cm); }\n"
+            "constraint ceiling { plane tip normal (0, 0, -1) through (0, 0, 20 cm); }\n",
+        )
+    (d,) = caught.value.diagnostics
+    assert d.code == "E0501" and "`floor` and `ceiling`" in d.message
+    # A ceiling lowered at run time makes them conflict while running.
     ctl.load_str(
         "uses frame tip;\n"
         "constraint floor { plane tip normal (0, 0, 1) through (0, 0, 30 cm); }\n"
-        "constraint ceiling { plane tip normal (0, 0, -1) through (0, 0, 20 cm); }\n",
+        "param ceiling_z = 40 cm;\n"
+        "constraint ceiling { plane tip normal (0, 0, -1) through (0, 0, ceiling_z); }\n",
         path="planes.vf",
     )
+    ctl.parameters["ceiling_z"] = "20 cm"
     ctl.set_state(Q0)
     # Recovery (the default): both planes give way by the least squares, so the
     # step aims the tip half way, at z = 25 cm (to first order).
