@@ -17,6 +17,7 @@
 pub mod alloc_counter;
 pub mod dsl;
 pub mod fixture;
+pub mod geometry;
 pub mod model;
 pub mod optimizer;
 pub mod runtime;

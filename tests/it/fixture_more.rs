@@ -7,8 +7,9 @@ use common::chain::{self, N, fill_one, run, tip_pos};
 use nalgebra::{DMatrix, DVector, Isometry3, Unit, Vector3};
 use vfc::fixture::{
     CartesianLimits, FixOrientation, Fixture, JointLimits, JointSpace, JointSpaceOf, LimitMode,
-    Mesh, Softness, StayOnAxis, closest_on_triangle,
+    Mesh, Softness, StayOnAxis,
 };
+use vfc::geometry::closest_on_triangle;
 use vfc::optimizer::BackendKind;
 use vfc::runtime::Controller;
 use vfc::state::Registry;

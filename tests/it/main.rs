@@ -18,6 +18,7 @@ mod expressions;
 mod fixture_geometry;
 mod fixture_more;
 mod fixtures;
+mod geometry;
 mod hierarchy;
 mod infeasible;
 mod kkt_proptest;
