@@ -7,6 +7,7 @@ static ALLOC: vfc::alloc_counter::CountingAllocator = vfc::alloc_counter::Counti
 
 mod common;
 
+mod avoid;
 mod codes;
 mod degenerate;
 mod docs;

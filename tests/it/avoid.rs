@@ -1,0 +1,243 @@
+//! Collision avoidance rows: the velocity damper's row is the distance's
+//! gradient through the arm's kinematics (checked against finite differences
+//! of the distance over joint positions), pairs beyond the influence distance
+//! give no row, a moving obstacle's Jacobian enters with the opposite sign, and
+//! a cycle allocates nothing.
+
+use nalgebra::{DVector, Vector3};
+use std::path::PathBuf;
+use vfc::alloc_counter::allocations;
+use vfc::fixture::{Avoid, Obstacle, Pair, Softness};
+use vfc::geometry::{Body, Shape, between, distance};
+use vfc::model::Chain;
+use vfc::optimizer::BackendKind;
+use vfc::runtime::Controller;
+use vfc::sim::SimRobot;
+use vfc::state::Registry;
+
+const Q: [f64; 7] = [0.2, 0.7, -0.1, -1.3, 0.2, 0.9, 0.1];
+
+fn arm() -> (SimRobot, Registry, Chain) {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.urdf");
+    let chain = Chain::from_urdf_file(&file, None, None).unwrap();
+    let mut robot = SimRobot::new(chain.clone(), &Q, 0.002).unwrap();
+    let mut reg = Registry::new();
+    robot
+        .register(&mut reg, Chain::JOINT_SET, Chain::TIP)
+        .unwrap();
+    (robot, reg, chain)
+}
+
+fn link_pose(chain: &mut Chain, name: &str, q: &[f64]) -> nalgebra::Isometry3<f64> {
+    let k = chain.links.iter().position(|l| l.name == name).unwrap();
+    chain.move_to(q);
+    let mut f = vfc::state::Frame::new(7);
+    chain.write_link(k, &[], &mut f);
+    f.pose
+}
+
+const FOREARM: Body = Body {
+    a: Vector3::new(0.0, 0.0, 0.0),
+    b: Vector3::new(0.0, 0.0, 0.25),
+    radius: 0.05,
+};
+
+fn table() -> Shape {
+    Shape::HalfSpace {
+        normal: Vector3::z_axis(),
+        point: Vector3::new(0.0, 0.0, 0.25),
+    }
+}
+
+/// The first cycle's tableau of a controller with `fixture` alone.
+fn rows_of(reg: &Registry, fixture: Avoid) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let mut c = Controller::new(7, BackendKind::Dense);
+    c.add("avoid", Box::new(fixture), true).unwrap();
+    c.cycle(reg).unwrap();
+    let t = c.dump();
+    let j = t.to_json();
+    let rows = |k: &str| -> Vec<Vec<f64>> {
+        j[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect()
+            })
+            .collect()
+    };
+    let b = j["b"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    (rows("Ax"), b)
+}
+
+#[test]
+fn the_damper_row_is_the_distance_gradient_through_the_arm() {
+    let (_, reg, mut chain) = arm();
+    let link = reg.frame_id("link4").unwrap();
+    let d0 = distance(&FOREARM, &link_pose(&mut chain, "link4", &Q), &table()).distance;
+    assert!(d0 > 0.0 && d0 < 0.3, "the forearm is near the table: {d0}");
+    let (safety, influence, gain) = (0.02, 0.3, 0.004);
+    let fixture = Avoid {
+        pairs: vec![Pair {
+            frame: link,
+            body: FOREARM,
+            obstacle: Obstacle::Shape(table()),
+        }],
+        safety,
+        influence,
+        gain,
+        softness: Softness::Hard,
+    };
+    let (ax, b) = rows_of(&reg, fixture);
+    assert_eq!(ax.len(), 1);
+    assert!((b[0] - gain * (d0 - safety) / (influence - safety)).abs() < 1e-15);
+    let h = 1e-7;
+    for c in 0..7 {
+        let (mut qp, mut qm) = (Q, Q);
+        qp[c] += h;
+        qm[c] -= h;
+        let dp = distance(&FOREARM, &link_pose(&mut chain, "link4", &qp), &table()).distance;
+        let dm = distance(&FOREARM, &link_pose(&mut chain, "link4", &qm), &table()).distance;
+        let fd = (dp - dm) / (2.0 * h);
+        assert!(
+            (ax[0][c] + fd).abs() < 1e-6,
+            "joint {c}: {} vs {}",
+            ax[0][c],
+            -fd
+        );
+    }
+    // Joints past link4 do not move it.
+    assert!(ax[0][4..].iter().all(|x| *x == 0.0));
+}
+
+#[test]
+fn pairs_beyond_the_influence_distance_give_no_row() {
+    let (_, reg, mut chain) = arm();
+    let link = reg.frame_id("link4").unwrap();
+    let d0 = distance(&FOREARM, &link_pose(&mut chain, "link4", &Q), &table()).distance;
+    let with = |influence: f64| {
+        rows_of(
+            &reg,
+            Avoid {
+                pairs: vec![Pair {
+                    frame: link,
+                    body: FOREARM,
+                    obstacle: Obstacle::Shape(table()),
+                }],
+                safety: 0.0,
+                influence,
+                gain: 0.004,
+                softness: Softness::Hard,
+            },
+        )
+        .0
+        .len()
+    };
+    assert_eq!(with(d0 * 0.99), 0);
+    assert_eq!(with(d0 * 1.01), 1);
+}
+
+#[test]
+fn two_moving_bodies_enter_with_opposite_signs() {
+    let (_, reg, mut chain) = arm();
+    let (l2, l7) = (
+        reg.frame_id("link2").unwrap(),
+        reg.frame_id("link7").unwrap(),
+    );
+    let upper = Body::capsule(Vector3::zeros(), Vector3::new(0.0, 0.0, 0.3), 0.06);
+    let hand = Body::sphere(Vector3::zeros(), 0.05);
+    let dist = |q: &[f64], chain: &mut Chain| {
+        let (a, b) = (link_pose(chain, "link2", q), link_pose(chain, "link7", q));
+        between(&upper, &a, &hand, &b).0.distance
+    };
+    let d0 = dist(&Q, &mut chain);
+    let (ax, b) = rows_of(
+        &reg,
+        Avoid {
+            pairs: vec![Pair {
+                frame: l2,
+                body: upper,
+                obstacle: Obstacle::Body(l7, hand),
+            }],
+            safety: 0.01,
+            influence: d0 + 0.1,
+            gain: 0.004,
+            softness: Softness::Hard,
+        },
+    );
+    assert_eq!(ax.len(), 1, "d0 = {d0}");
+    assert!((b[0] - 0.004 * (d0 - 0.01) / (d0 + 0.1 - 0.01)).abs() < 1e-15);
+    let h = 1e-7;
+    for c in 0..7 {
+        let (mut qp, mut qm) = (Q, Q);
+        qp[c] += h;
+        qm[c] -= h;
+        let fd = (dist(&qp, &mut chain) - dist(&qm, &mut chain)) / (2.0 * h);
+        assert!(
+            (ax[0][c] + fd).abs() < 1e-6,
+            "joint {c}: {} vs {}",
+            ax[0][c],
+            -fd
+        );
+    }
+}
+
+#[test]
+fn an_avoidance_cycle_allocates_nothing() {
+    let (mut robot, mut reg, _) = arm();
+    let link = reg.frame_id("link4").unwrap();
+    let pairs = (0..10)
+        .map(|k| Pair {
+            frame: link,
+            body: FOREARM,
+            obstacle: Obstacle::Shape(Shape::Sphere {
+                center: Vector3::new(0.3 + 0.05 * k as f64, 0.0, 0.5),
+                radius: 0.05,
+            }),
+        })
+        .collect();
+    let mut c = Controller::new(7, BackendKind::Dense);
+    c.add(
+        "avoid",
+        Box::new(Avoid {
+            pairs,
+            safety: 0.01,
+            influence: 0.15,
+            gain: 0.004,
+            softness: Softness::Own {
+                cost: 100.0,
+                limit: 0.01,
+            },
+        }),
+        true,
+    )
+    .unwrap();
+    // Back and forth, so that pairs come into and out of influence: the first
+    // sweep meets every row count once, the second must not allocate.
+    let mut rows = std::collections::BTreeSet::new();
+    let (up, down) = (
+        DVector::from_element(7, 0.004),
+        DVector::from_element(7, -0.004),
+    );
+    let mut sweep = |c: &mut Controller, robot: &mut SimRobot, reg: &mut Registry| {
+        for k in 0..200 {
+            robot.write(reg);
+            c.cycle(reg).unwrap();
+            rows.insert(c.optimizer().tableau().dims().rows.inequality);
+            robot.step(if (k / 50) % 2 == 0 { &up } else { &down });
+        }
+    };
+    sweep(&mut c, &mut robot, &mut reg);
+    let before = allocations();
+    sweep(&mut c, &mut robot, &mut reg);
+    assert_eq!(allocations() - before, 0);
+    assert!(rows.len() > 3, "the row count changed: {rows:?}");
+}
