@@ -59,8 +59,13 @@ impl DenseSolver {
             for (pos, ((&member, &u), &r)) in members.zip(&self.iterate.r_inv_jn[..q]).enumerate() {
                 // A select, not a branch: the sign of r is a coin flip per member,
                 // and the mispredicted branch cost 5% of a `large` solve.
-                let ratio =
-                    std::hint::select_unpredictable(member >= me && r > 0.0, u / r, f64::INFINITY);
+                // A multiplier rounded below 0 leaves at once (a step of 0),
+                // never by a step backwards.
+                let ratio = std::hint::select_unpredictable(
+                    member >= me && r > 0.0,
+                    u.max(0.0) / r,
+                    f64::INFINITY,
+                );
                 if ratio < t1 {
                     t1 = ratio;
                     leave = Some(pos);
@@ -96,8 +101,11 @@ impl DenseSolver {
             up += t;
             if !dependent {
                 axpy_if(self.active.wide, t, &self.iterate.step, &mut self.iterate.z);
-                self.pricing.moved +=
-                    t * dot_if(self.active.wide, &self.iterate.step, &self.iterate.step).sqrt();
+                // A distance: `t` is never negative (see the ratio above), and
+                // even so only its size may count, or two opposite steps would
+                // sum to 0 and leave every slack looking current.
+                self.pricing.moved += t.abs()
+                    * dot_if(self.active.wide, &self.iterate.step, &self.iterate.step).sqrt();
                 slack += t * null2;
             }
             if t2 <= t1 {
