@@ -269,6 +269,7 @@ fn every_example_has_a_readme_with_its_plot() {
         "shared_slack",
         "outside_box",
         "raised_floor",
+        "table_edge",
     ] {
         let readme = std::fs::read_to_string(dir.join(e).join("README.md"))
             .unwrap_or_else(|_| panic!("{e}: README"));
@@ -281,4 +282,97 @@ fn every_example_has_a_readme_with_its_plot() {
             "{e}: plot committed"
         );
     }
+}
+
+/// The bodies of `examples/table_edge` (frame, body) and the table, as the
+/// `.vf` file states them, to measure the true distances independently.
+fn table_edge_bodies() -> (
+    Vec<(&'static str, vfc::geometry::Body)>,
+    vfc::geometry::Shape,
+) {
+    use vfc::geometry::{Body, Shape};
+    let bodies = vec![
+        ("tool", Body::sphere(Vector3::zeros(), 0.02)),
+        ("link7", Body::sphere(Vector3::zeros(), 0.06)),
+        (
+            "link5",
+            Body::capsule(Vector3::zeros(), Vector3::new(0.0, 0.0, 0.19), 0.06),
+        ),
+        ("link4", Body::sphere(Vector3::zeros(), 0.07)),
+    ];
+    let table = Shape::Cuboid {
+        pose: nalgebra::Isometry3::translation(0.4, 0.0, 0.425),
+        half: Vector3::new(0.25, 0.4, 0.025),
+    };
+    (bodies, table)
+}
+
+/// The smallest true distance between any body and the table over the run.
+fn closest_to_table(s: &Scenario, log: &RunLog) -> f64 {
+    let mut chain = vfc::model::Chain::from_urdf_file(&s.urdf, None, s.tip.as_deref()).unwrap();
+    let (bodies, table) = table_edge_bodies();
+    let mut frame = vfc::state::Frame::new(7);
+    let mut closest = f64::INFINITY;
+    for r in &log.records {
+        chain.move_to(&r.q);
+        for (link, body) in &bodies {
+            let k = chain.links.iter().position(|l| l.name == *link).unwrap();
+            chain.write_link(k, &[], &mut frame);
+            let d = vfc::geometry::distance(body, &frame.pose, &table).distance;
+            closest = closest.min(d);
+        }
+    }
+    closest
+}
+
+#[test]
+fn reaching_over_a_table_edge_keeps_every_body_2_cm_from_the_table() {
+    let s = scenario("table_edge");
+    let log = run("table_edge", None);
+    // The damper keeps d >= d_s to first order; a step's second-order term is
+    // far below 0.1 mm at these speeds.
+    let closest = closest_to_table(&s, &log);
+    assert!(closest >= 0.02 - 1e-4, "closest approach {closest} m");
+    assert!(
+        closest < 0.025,
+        "the bodies do come near the table: {closest} m"
+    );
+    let end = log.records.last().unwrap();
+    let goal = end.goal.unwrap();
+    assert!(
+        (end.tip - goal).norm() < 0.02,
+        "the tool ends near the goal"
+    );
+    assert!(goal.z < 0.45 - 0.1, "the goal is well below the table top");
+
+    // Without the avoid fixtures the same motion goes through the table.
+    let text = std::fs::read_to_string(&s.fixtures[0]).unwrap();
+    let robot = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.toml");
+    let mut kept = String::new();
+    for block in text.split("\n\n") {
+        if !block.contains("avoid ") {
+            kept.push_str(
+                &block.replace("../../fixtures/robots/lbr7.toml", robot.to_str().unwrap()),
+            );
+            kept.push_str("\n\n");
+        }
+    }
+    let kept = kept.replace(
+        "uses frame tip, goal, link4, link5, link7;",
+        "uses frame tip, goal;",
+    );
+    let kept = kept
+        .lines()
+        .filter(|l| !l.starts_with("const table"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let file = std::env::temp_dir().join("vfc-table-edge-unguarded.vf");
+    std::fs::write(&file, kept).unwrap();
+    let mut unguarded = s.clone();
+    unguarded.fixtures = vec![file];
+    let free = simulated(&unguarded);
+    assert!(
+        closest_to_table(&s, &free) < 0.0,
+        "without avoidance a body enters the table"
+    );
 }

@@ -6,6 +6,7 @@
 //! one builder.
 
 mod args;
+mod avoidance;
 mod constraints;
 mod objectives;
 pub mod reference;
@@ -147,7 +148,10 @@ impl Kind {
 
 /// Every kind, objectives first.
 pub fn all() -> impl Iterator<Item = &'static Kind> {
-    objectives::KINDS.iter().chain(constraints::KINDS.iter())
+    objectives::KINDS
+        .iter()
+        .chain(constraints::KINDS.iter())
+        .chain(avoidance::KINDS.iter())
 }
 
 /// The kind called `name`.

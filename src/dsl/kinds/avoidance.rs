@@ -1,0 +1,239 @@
+//! Collision avoidance kinds: `avoid`, a body on a frame kept away from an
+//! obstacle by the velocity damper ([`Avoid`]).
+
+use super::{
+    Args, Check, Choice, Default, FRAME, Kind, LENGTH, PLAIN, Param, Problem, SOFT, Unbound, shape,
+};
+use crate::dsl::ast::Role;
+use crate::dsl::codes::Code;
+use crate::dsl::value::Ty;
+use crate::fixture::{Avoid, Fixture, Obstacle, Pair};
+use crate::geometry::{Body, Shape};
+use nalgebra::{Isometry3, Translation3, Vector3};
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum From {
+    Plane,
+    Sphere,
+    Capsule,
+    Box,
+}
+
+const FROM: Choice<From> = Choice::new(
+    &["plane", "sphere", "capsule", "box"],
+    &[From::Plane, From::Sphere, From::Capsule, From::Box],
+);
+
+/// The parameters each obstacle needs.
+const NEEDS: [(From, &[&str]); 4] = [
+    (From::Plane, &["normal", "through"]),
+    (From::Sphere, &["center", "size"]),
+    (From::Capsule, &["ends", "size"]),
+    (From::Box, &["center", "half_extents"]),
+];
+
+const fn optional(name: &'static str, ty: Ty, check: Check, doc: &'static str) -> Param {
+    Param {
+        name,
+        ty,
+        default: Default::Optional,
+        check,
+        doc,
+    }
+}
+
+pub(super) const KINDS: &[Kind] = &[Kind {
+    name: "avoid",
+    roles: &[Role::Constraint],
+    summary: "keep a body on a frame away from an obstacle: `avoid link4 capsule ((0, 0, 0), (0, 0, 30)) cm radius 6 cm from plane normal (0, 0, 1) through (0, 0, 72 cm) influence 10 cm;`",
+    positional: &["frame"],
+    params: &[
+        FRAME,
+        optional(
+            "capsule",
+            Ty::Points(LENGTH),
+            Check::Any,
+            "the body's segment, two points in the frame's coordinates (none: the frame's origin)",
+        ),
+        Param {
+            name: "radius",
+            ty: Ty::Scalar(LENGTH),
+            default: Default::Number(0.0),
+            check: Check::NonNegative,
+            doc: "the body's radius around its segment",
+        },
+        Param {
+            name: "from",
+            ty: Ty::Word(FROM.words),
+            default: Default::Required,
+            check: Check::Any,
+            doc: "the obstacle: plane (the side against its normal), sphere, capsule or box",
+        },
+        optional(
+            "normal",
+            Ty::Vec3(PLAIN),
+            Check::NonZero,
+            "plane: its normal, pointing out of the obstacle",
+        ),
+        optional(
+            "through",
+            Ty::Vec3(LENGTH),
+            Check::Any,
+            "plane: a point of its surface",
+        ),
+        optional(
+            "center",
+            Ty::Vec3(LENGTH),
+            Check::Any,
+            "sphere, box: the centre",
+        ),
+        optional(
+            "ends",
+            Ty::Points(LENGTH),
+            Check::Any,
+            "capsule: the two ends of its segment",
+        ),
+        optional(
+            "size",
+            Ty::Scalar(LENGTH),
+            Check::Positive,
+            "sphere, capsule: the obstacle's radius",
+        ),
+        optional(
+            "half_extents",
+            Ty::Vec3(LENGTH),
+            Check::Positive,
+            "box: half its size along the base axes",
+        ),
+        Param {
+            name: "safety",
+            ty: Ty::Scalar(LENGTH),
+            default: Default::Number(0.0),
+            check: Check::NonNegative,
+            doc: "d_s: the distance never to come closer than",
+        },
+        Param {
+            name: "influence",
+            ty: Ty::Scalar(LENGTH),
+            default: Default::Required,
+            check: Check::Positive,
+            doc: "d_i: from this distance on the approach is slowed; farther, no row",
+        },
+        Param {
+            name: "gain",
+            ty: Ty::Scalar(LENGTH),
+            default: Default::Number(0.001),
+            check: Check::Positive,
+            doc: "ξ: the approach allowed per cycle at the influence distance",
+        },
+        SOFT,
+    ],
+    row_unit: LENGTH,
+    rows: |_| None,
+    validate: avoid_problems,
+    build: avoid,
+    shape: shape::none,
+}];
+
+fn avoid_problems(a: &Args) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let problem = |code, at, message: String, help: &str| Problem {
+        code,
+        at: Some(at),
+        message,
+        help: help.into(),
+    };
+    for (name, what) in [("capsule", "the body's"), ("ends", "the obstacle's")] {
+        if let Ok(points) = a.rows(name)
+            && points.len() != 2
+        {
+            out.push(problem(
+                Code::Length,
+                name,
+                format!(
+                    "`{name}` is {what} segment: two points, and {} are given",
+                    points.len()
+                ),
+                "write both ends: `((0, 0, 0), (0, 0, 30)) cm`",
+            ));
+        }
+    }
+    if let Ok(from) = a.word("from") {
+        let needs = NEEDS.iter().find(|(f, _)| FROM.of(from) == Some(*f));
+        for need in needs.map_or(&[][..], |n| n.1) {
+            if !a.has(need) {
+                out.push(Problem {
+                    code: Code::Missing,
+                    at: Some("from"),
+                    message: format!("`from {from}` needs `{need}`"),
+                    help: format!(
+                        "a {from} obstacle is given by {}",
+                        needs.map_or(String::new(), |n| n
+                            .1
+                            .iter()
+                            .map(|p| format!("`{p}`"))
+                            .collect::<Vec<_>>()
+                            .join(" and "))
+                    ),
+                });
+            }
+        }
+    }
+    if let (Ok(s), Ok(i)) = (a.number("safety"), a.number("influence"))
+        && s >= i
+    {
+        out.push(problem(
+            Code::Bounds,
+            "safety",
+            format!("`safety` {s} m is not below `influence` {i} m"),
+            "the influence distance is where slowing down starts; make it larger than the safety distance",
+        ));
+    }
+    out
+}
+
+fn point(v: &[f64]) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v[2])
+}
+
+fn avoid(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
+    let radius = a.number("radius")?;
+    let body = match a.rows("capsule") {
+        Ok([p, q]) => Body::capsule(point(p), point(q), radius),
+        Ok(_) => return Err(Unbound("capsule")),
+        Err(_) => Body::sphere(Vector3::zeros(), radius),
+    };
+    let shape = match a.choice("from", &FROM)? {
+        From::Plane => Shape::HalfSpace {
+            normal: a.direction("normal")?,
+            point: a.vec3("through")?,
+        },
+        From::Sphere => Shape::Sphere {
+            center: a.vec3("center")?,
+            radius: a.number("size")?,
+        },
+        From::Capsule => match a.rows("ends")? {
+            [p, q] => Shape::Capsule {
+                a: point(p),
+                b: point(q),
+                radius: a.number("size")?,
+            },
+            _ => return Err(Unbound("ends")),
+        },
+        From::Box => Shape::Cuboid {
+            pose: Isometry3::from(Translation3::from(a.vec3("center")?)),
+            half: a.vec3("half_extents")?,
+        },
+    };
+    Ok(Box::new(Avoid {
+        pairs: vec![Pair {
+            frame: a.frame("frame")?,
+            body,
+            obstacle: Obstacle::Shape(shape),
+        }],
+        safety: a.number("safety")?,
+        influence: a.number("influence")?,
+        gain: a.number("gain")?,
+        softness: a.softness()?,
+    }))
+}
