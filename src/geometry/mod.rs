@@ -14,8 +14,8 @@
 //!
 //! `sdf` is the shape's signed distance. It is convex for every shape here,
 //! so the minimum over the segment is found in closed form for planes,
-//! spheres and capsules, and by a golden-section search of 64 steps (the
-//! bracket shrinks to `1e-13` of the segment) for boxes and triangles. When
+//! spheres and capsules, and by a golden-section search of 40 steps (the
+//! bracket shrinks to `5e-9` of the segment) for boxes and triangles. When
 //! they overlap the normal still points out, the way that separates them.
 //! Nothing here allocates.
 //!
@@ -73,9 +73,16 @@ impl Body {
         )
     }
 
-    /// The radius of a ball around `a` that holds the whole body (for culling).
+    /// The centre of the smallest ball around the segment (its midpoint), in
+    /// the frame's coordinates.
+    pub fn middle(&self) -> Vector3<f64> {
+        0.5 * (self.a + self.b)
+    }
+
+    /// The radius of the ball around [`Body::middle`] that holds the whole
+    /// body (for culling).
     pub fn reach(&self) -> f64 {
-        (self.b - self.a).norm() + self.radius
+        0.5 * (self.b - self.a).norm() + self.radius
     }
 }
 
@@ -169,6 +176,14 @@ pub fn point_distance(p: &Vector3<f64>, shape: &Shape) -> (f64, Unit<Vector3<f64
     }
 }
 
+/// Signed distance from `x`, in a box's own axes, to the box of half extents
+/// `half` centred on the origin.
+fn box_distance(x: &Vector3<f64>, half: &Vector3<f64>) -> f64 {
+    let q = x.abs() - half;
+    let outside = q.sup(&Vector3::zeros()).norm();
+    outside + q.max().min(0.0)
+}
+
 /// Distance `|v| - radius` and the direction of `v` (`+z` for `v = 0`).
 fn away(v: Vector3<f64>, radius: f64) -> (f64, Unit<Vector3<f64>>) {
     let d = v.norm();
@@ -193,9 +208,14 @@ pub fn distance(body: &Body, pose: &Isometry3<f64>, shape: &Shape) -> Contact {
         }
         Shape::Sphere { center, .. } => closest_to_point(center, &a, &b),
         Shape::Capsule { a: c, b: d, .. } => closest_between(&a, &b, c, d).0,
-        Shape::Cuboid { .. } | Shape::Triangle(_) => {
-            golden(|t| point_distance(&(a + (b - a) * t), shape).0)
+        Shape::Cuboid { pose, half } => {
+            // In the box's own axes the distance is a clamp per axis.
+            let to_box =
+                |p: Vector3<f64>| pose.inverse_transform_vector(&(p - pose.translation.vector));
+            let (la, lb) = (to_box(a), to_box(b));
+            golden(|t| box_distance(&(la + (lb - la) * t), half))
         }
+        Shape::Triangle(_) => golden(|t| point_distance(&(a + (b - a) * t), shape).0),
     };
     let centre = a + (b - a) * t;
     let (d, n) = point_distance(&centre, shape);
@@ -227,6 +247,10 @@ pub fn between(
     (contact, c2 + n.into_inner() * second.radius)
 }
 
+/// Golden-section steps: the bracket shrinks by 0.618 each, to `5e-9` of the
+/// segment (1.5 nm on a 30 cm link).
+const GOLDEN_STEPS: usize = 40;
+
 /// The minimiser in `[0, 1]` of a convex function, by golden-section search.
 fn golden(f: impl Fn(f64) -> f64) -> f64 {
     const INV_PHI: f64 = 0.618_033_988_749_894_8;
@@ -234,7 +258,7 @@ fn golden(f: impl Fn(f64) -> f64) -> f64 {
     let mut x1 = hi - INV_PHI * (hi - lo);
     let mut x2 = lo + INV_PHI * (hi - lo);
     let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..64 {
+    for _ in 0..GOLDEN_STEPS {
         if f1 <= f2 {
             hi = x2;
             x2 = x1;

@@ -89,6 +89,13 @@ impl Frame {
         if !self.angular_velocity.iter().all(finite) {
             return Some(Field::AngularVelocity);
         }
+        // `v * 0` is 0 for a finite `v` and NaN otherwise: one sum the
+        // compiler vectorises clears the whole Jacobian, and only a bad one is
+        // searched entry by entry.
+        let probe: f64 = self.jacobian.as_slice().iter().map(|v| v * 0.0).sum();
+        if probe == 0.0 {
+            return None;
+        }
         let k = self.jacobian.iter().position(|v| !v.is_finite())?;
         let rows = self.jacobian.nrows().max(1);
         Some(Field::Jacobian {

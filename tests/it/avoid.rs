@@ -85,8 +85,8 @@ fn the_damper_row_is_the_distance_gradient_through_the_arm() {
     let d0 = distance(&FOREARM, &link_pose(&mut chain, "link4", &Q), &table()).distance;
     assert!(d0 > 0.0 && d0 < 0.3, "the forearm is near the table: {d0}");
     let (safety, influence, gain) = (0.02, 0.3, 0.004);
-    let fixture = Avoid {
-        pairs: vec![Pair {
+    let fixture = Avoid::new(
+        vec![Pair {
             frame: link,
             body: FOREARM,
             obstacle: Obstacle::Shape(table()),
@@ -94,8 +94,8 @@ fn the_damper_row_is_the_distance_gradient_through_the_arm() {
         safety,
         influence,
         gain,
-        softness: Softness::Hard,
-    };
+        Softness::Hard,
+    );
     let (ax, b) = rows_of(&reg, fixture);
     assert_eq!(ax.len(), 1);
     assert!((b[0] - gain * (d0 - safety) / (influence - safety)).abs() < 1e-15);
@@ -126,17 +126,17 @@ fn pairs_beyond_the_influence_distance_give_no_row() {
     let with = |influence: f64| {
         rows_of(
             &reg,
-            Avoid {
-                pairs: vec![Pair {
+            Avoid::new(
+                vec![Pair {
                     frame: link,
                     body: FOREARM,
                     obstacle: Obstacle::Shape(table()),
                 }],
-                safety: 0.0,
+                0.0,
                 influence,
-                gain: 0.004,
-                softness: Softness::Hard,
-            },
+                0.004,
+                Softness::Hard,
+            ),
         )
         .0
         .len()
@@ -161,17 +161,17 @@ fn two_moving_bodies_enter_with_opposite_signs() {
     let d0 = dist(&Q, &mut chain);
     let (ax, b) = rows_of(
         &reg,
-        Avoid {
-            pairs: vec![Pair {
+        Avoid::new(
+            vec![Pair {
                 frame: l2,
                 body: upper,
                 obstacle: Obstacle::Body(l7, hand),
             }],
-            safety: 0.01,
-            influence: d0 + 0.1,
-            gain: 0.004,
-            softness: Softness::Hard,
-        },
+            0.01,
+            d0 + 0.1,
+            0.004,
+            Softness::Hard,
+        ),
     );
     assert_eq!(ax.len(), 1, "d0 = {d0}");
     assert!((b[0] - 0.004 * (d0 - 0.01) / (d0 + 0.1 - 0.01)).abs() < 1e-15);
@@ -207,16 +207,16 @@ fn an_avoidance_cycle_allocates_nothing() {
     let mut c = Controller::new(7, BackendKind::Dense);
     c.add(
         "avoid",
-        Box::new(Avoid {
+        Box::new(Avoid::new(
             pairs,
-            safety: 0.01,
-            influence: 0.15,
-            gain: 0.004,
-            softness: Softness::Own {
+            0.01,
+            0.15,
+            0.004,
+            Softness::Own {
                 cost: 100.0,
                 limit: 0.01,
             },
-        }),
+        )),
         true,
     )
     .unwrap();

@@ -45,6 +45,10 @@ pub const SCENARIOS: &[(&str, &str)] = &[
         "the Panda's URDF kinematics plus the controller loaded from `teleop.vf` (29 inequality rows)",
     ),
     (
+        "avoid7-80",
+        "collision avoidance on the lbr7 URDF: 8 capsule bodies on its links against 10 obstacles (80 candidate pairs, those within 10 cm give rows), follow and joint limits",
+    ),
+    (
         "check-1000",
         "`vfc check` of a generated file of 1000 fixtures of twelve kinds: parse, check, compile (`optimal`: clean checks)",
     ),

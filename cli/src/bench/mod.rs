@@ -5,6 +5,7 @@
 //! allocations are counted by
 //! [`vfc::alloc_counter`] over the timed cycles when the binary installs it.
 
+pub mod avoid;
 pub mod check;
 pub mod markdown;
 pub mod panda;
@@ -269,6 +270,7 @@ pub fn suite(instances: usize) -> Vec<Box<dyn Workload>> {
         all.push(Box::new(teleop::Teleop::new(instances, 13).with(variant)));
     }
     all.push(Box::new(panda::PandaTeleop::new(instances, 17)));
+    all.push(Box::new(avoid::Avoidance::new(instances, 19)));
     all
 }
 

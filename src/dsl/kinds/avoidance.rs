@@ -225,15 +225,15 @@ fn avoid(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
             half: a.vec3("half_extents")?,
         },
     };
-    Ok(Box::new(Avoid {
-        pairs: vec![Pair {
+    Ok(Box::new(Avoid::new(
+        vec![Pair {
             frame: a.frame("frame")?,
             body,
             obstacle: Obstacle::Shape(shape),
         }],
-        safety: a.number("safety")?,
-        influence: a.number("influence")?,
-        gain: a.number("gain")?,
-        softness: a.softness()?,
-    }))
+        a.number("safety")?,
+        a.number("influence")?,
+        a.number("gain")?,
+        a.softness()?,
+    )))
 }
