@@ -270,6 +270,7 @@ fn every_example_has_a_readme_with_its_plot() {
         "outside_box",
         "raised_floor",
         "table_edge",
+        "pillar",
     ] {
         let readme = std::fs::read_to_string(dir.join(e).join("README.md"))
             .unwrap_or_else(|_| panic!("{e}: README"));
@@ -307,22 +308,71 @@ fn table_edge_bodies() -> (
     (bodies, table)
 }
 
-/// The smallest true distance between any body and the table over the run.
-fn closest_to_table(s: &Scenario, log: &RunLog) -> f64 {
+/// The smallest true distance between any of `bodies` (link, body) and
+/// `shape` over the run, on the simulated robot's kinematics.
+fn closest_approach(
+    s: &Scenario,
+    log: &RunLog,
+    bodies: &[(&str, vfc::geometry::Body)],
+    shape: &vfc::geometry::Shape,
+) -> f64 {
     let mut chain = vfc::model::Chain::from_urdf_file(&s.urdf, None, s.tip.as_deref()).unwrap();
-    let (bodies, table) = table_edge_bodies();
     let mut frame = vfc::state::Frame::new(7);
     let mut closest = f64::INFINITY;
     for r in &log.records {
         chain.move_to(&r.q);
-        for (link, body) in &bodies {
+        for (link, body) in bodies {
             let k = chain.links.iter().position(|l| l.name == *link).unwrap();
             chain.write_link(k, &[], &mut frame);
-            let d = vfc::geometry::distance(body, &frame.pose, &table).distance;
+            let d = vfc::geometry::distance(body, &frame.pose, shape).distance;
             closest = closest.min(d);
         }
     }
     closest
+}
+
+/// The smallest true distance between any body and the table over the run.
+fn closest_to_table(s: &Scenario, log: &RunLog) -> f64 {
+    let (bodies, table) = table_edge_bodies();
+    closest_approach(s, log, &bodies, &table)
+}
+
+/// The scenario with every fixture that names `avoid` left out of its `.vf`
+/// file (and the declarations only they used).
+fn without_avoidance(s: &Scenario) -> Scenario {
+    let text = std::fs::read_to_string(&s.fixtures[0]).unwrap();
+    let robot = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.toml");
+    let mut kept = String::new();
+    for block in text.split("\n\n") {
+        if !block.contains("avoid ") && !block.starts_with("const ") {
+            kept.push_str(
+                &block.replace("../../fixtures/robots/lbr7.toml", robot.to_str().unwrap()),
+            );
+            kept.push_str("\n\n");
+        }
+    }
+    let kept = kept
+        .lines()
+        .map(|l| {
+            if l.starts_with("uses frame") {
+                "uses frame tip, goal;"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let name = s.fixtures[0]
+        .file_stem()
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .to_string();
+    let file = std::env::temp_dir().join(format!("vfc-{name}-unguarded.vf"));
+    std::fs::write(&file, kept).unwrap();
+    let mut unguarded = s.clone();
+    unguarded.fixtures = vec![file];
+    unguarded
 }
 
 #[test]
@@ -346,33 +396,41 @@ fn reaching_over_a_table_edge_keeps_every_body_2_cm_from_the_table() {
     assert!(goal.z < 0.45 - 0.1, "the goal is well below the table top");
 
     // Without the avoid fixtures the same motion goes through the table.
-    let text = std::fs::read_to_string(&s.fixtures[0]).unwrap();
-    let robot = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.toml");
-    let mut kept = String::new();
-    for block in text.split("\n\n") {
-        if !block.contains("avoid ") {
-            kept.push_str(
-                &block.replace("../../fixtures/robots/lbr7.toml", robot.to_str().unwrap()),
-            );
-            kept.push_str("\n\n");
-        }
-    }
-    let kept = kept.replace(
-        "uses frame tip, goal, link4, link5, link7;",
-        "uses frame tip, goal;",
-    );
-    let kept = kept
-        .lines()
-        .filter(|l| !l.starts_with("const table"))
-        .collect::<Vec<_>>()
-        .join("\n");
-    let file = std::env::temp_dir().join("vfc-table-edge-unguarded.vf");
-    std::fs::write(&file, kept).unwrap();
-    let mut unguarded = s.clone();
-    unguarded.fixtures = vec![file];
-    let free = simulated(&unguarded);
+    let free = simulated(&without_avoidance(&s));
     assert!(
         closest_to_table(&s, &free) < 0.0,
         "without avoidance a body enters the table"
+    );
+}
+
+#[test]
+fn moving_around_a_pillar_keeps_the_tool_and_wrist_2_cm_from_it() {
+    use vfc::geometry::{Body, Shape};
+    let s = scenario("pillar");
+    let log = run("pillar", None);
+    let bodies = [
+        ("tool", Body::sphere(Vector3::zeros(), 0.02)),
+        ("link7", Body::sphere(Vector3::zeros(), 0.06)),
+    ];
+    let pillar = Shape::Capsule {
+        a: Vector3::new(0.5, 0.0, 0.0),
+        b: Vector3::new(0.5, 0.0, 1.2),
+        radius: 0.05,
+    };
+    let closest = closest_approach(&s, &log, &bodies, &pillar);
+    assert!(closest >= 0.02 - 1e-4, "closest approach {closest} m");
+    assert!(
+        closest < 0.025,
+        "the tool does come near the pillar: {closest} m"
+    );
+    let end = log.records.last().unwrap();
+    assert!(
+        (end.tip - end.goal.unwrap()).norm() < 1e-3,
+        "around it, the goal is reached"
+    );
+    let free = simulated(&without_avoidance(&s));
+    assert!(
+        closest_approach(&s, &free, &bodies, &pillar) < 0.0,
+        "without avoidance the tool goes through the pillar"
     );
 }
