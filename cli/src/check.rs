@@ -18,6 +18,20 @@ pub enum Format {
     Json,
 }
 
+/// The robot `--robot` names: a `vfc run` scenario (a TOML file with
+/// `fixtures` or `q0`: exactly what it registers), a manifest or a URDF.
+fn robot_of(path: &Path) -> Result<vfc::state::Schema, String> {
+    let scenario = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+        .is_some_and(|t| t.contains_key("fixtures") || t.contains_key("q0"));
+    if scenario {
+        let s = vfc::sim::Scenario::read(path).map_err(|e| e.to_string())?;
+        return s.schema().map_err(|e| format!("`{}`: {e}", path.display()));
+    }
+    robot_schema(path).map_err(|e| crate::error_chain(&e))
+}
+
 /// Checks every file; exit 0 clean, 1 on errors (or warnings under `deny`), 2
 /// on a usage or I/O error.
 pub fn run(
@@ -26,10 +40,10 @@ pub fn run(
     format: Format,
     deny_warnings: bool,
 ) -> ExitCode {
-    let schema = match robot.map(robot_schema).transpose() {
+    let schema = match robot.map(robot_of).transpose() {
         Ok(s) => s,
         Err(e) => {
-            tell!("error: cannot load robot: {}", crate::error_chain(&e));
+            tell!("error: cannot load robot: {e}");
             return ExitCode::from(2);
         }
     };

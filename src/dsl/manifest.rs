@@ -3,8 +3,7 @@
 //!
 //! The joints may instead come from a URDF's chain: `urdf = "arm.urdf"` (relative
 //! to the manifest) and optionally `tip = "link"`; the chain's links are then
-//! frames too. [`robot_schema`] reads either, a URDF on its own, or a `vfc run`
-//! scenario.
+//! frames too. [`robot_schema`] reads either, or a URDF on its own.
 //!
 //! ```toml
 //! name = "arm7"                  # the joint set's registry name
@@ -22,7 +21,6 @@
 //! ```
 
 use crate::model::{Chain, ModelError};
-use crate::sim::Scenario;
 use crate::state::{Entry, JointState, Origin, Schema, SensorKind};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -120,14 +118,6 @@ pub enum RobotError {
         #[source]
         source: ManifestError,
     },
-    /// The scenario is not valid, or its robot cannot be set up.
-    #[error("`{}` is not a usable scenario: {message}", path.display())]
-    Scenario {
-        /// The scenario.
-        path: PathBuf,
-        /// Why.
-        message: String,
-    },
     /// The URDF (given directly or named by a manifest) gives no chain.
     #[error("`{}` gives no kinematic chain", path.display())]
     Urdf {
@@ -139,9 +129,9 @@ pub enum RobotError {
     },
 }
 
-/// The schema of a robot file: a URDF (by its `.urdf` extension), a `vfc run`
-/// scenario (a TOML file with `fixtures` or `q0`: exactly what it registers),
-/// or a TOML manifest, whose joints may come from the URDF it names.
+/// The schema of a robot file: a URDF (by its `.urdf` extension) or a TOML
+/// manifest, whose joints may come from the URDF it names. (`vfc check
+/// --robot` also takes a `vfc run` scenario: [`crate::sim::Scenario::schema`].)
 ///
 /// A URDF gives the joint set `joints`, every link from the base to the tip
 /// as a frame under its link name, and the tip again as `tip`, as `vfc run`
@@ -166,14 +156,6 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
         path: path.to_path_buf(),
         source,
     })?;
-    if is_scenario(&text) {
-        let scenario = |message: String| RobotError::Scenario {
-            path: path.to_path_buf(),
-            message,
-        };
-        let s = Scenario::parse(&text, path).map_err(|e| scenario(e.message))?;
-        return s.schema().map_err(|e| scenario(e.to_string()));
-    }
     let mut m = Manifest::parse(&text).map_err(|source| RobotError::Manifest {
         path: path.to_path_buf(),
         source,
@@ -204,12 +186,6 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
     schema.entries.splice(1..1, fresh);
     schema.origin = Origin::Manifest(path.to_path_buf());
     Ok(schema)
-}
-
-/// Whether a TOML text is a `vfc run` scenario rather than a manifest.
-fn is_scenario(text: &str) -> bool {
-    toml::from_str::<toml::Table>(text)
-        .is_ok_and(|t| t.contains_key("fixtures") || t.contains_key("q0"))
 }
 
 /// Reads `wrench`, `force`, `torque`, `scalar`, `vector[k]`.
