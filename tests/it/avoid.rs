@@ -241,3 +241,48 @@ fn an_avoidance_cycle_allocates_nothing() {
     assert_eq!(allocations() - before, 0);
     assert!(rows.len() > 3, "the row count changed: {rows:?}");
 }
+
+/// `avoid ... from body other FRAME` in a `.vf` file is the Rust fixture
+/// between two moving bodies, row for row.
+#[test]
+fn a_loaded_body_pair_is_the_fixture_built_by_hand() {
+    let (_, reg, _) = arm();
+    let (l2, l7) = (
+        reg.frame_id("link2").unwrap(),
+        reg.frame_id("link7").unwrap(),
+    );
+    let text = "uses frame link2, link7;\n\
+        constraint hand_clear {\n\
+            avoid link7 radius 5 cm;\n\
+            from body;\n\
+            other link2;\n\
+            other_capsule ((0, 0, 0), (0, 0, 30)) cm;\n\
+            size 6 cm;\n\
+            safety 1 cm;\n\
+            influence 2 m;\n\
+        }\n";
+    let mut c = Controller::new(7, BackendKind::Dense);
+    c.load_str("hand.vf", text, &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    c.cycle(&reg).unwrap();
+    let loaded = c.dump().to_json();
+    let by_hand = Avoid::new(
+        vec![Pair {
+            frame: l7,
+            body: Body::sphere(Vector3::zeros(), 0.05),
+            obstacle: Obstacle::Body(
+                l2,
+                Body::capsule(Vector3::zeros(), Vector3::new(0.0, 0.0, 0.3), 0.06),
+            ),
+        }],
+        0.01,
+        2.0,
+        0.001,
+        Softness::Hard,
+    );
+    let mut h = Controller::new(7, BackendKind::Dense);
+    h.add("hand_clear", Box::new(by_hand), true).unwrap();
+    h.cycle(&reg).unwrap();
+    assert_eq!(loaded, h.dump().to_json());
+    assert_eq!(loaded["b"].as_array().unwrap().len(), 1);
+}

@@ -17,19 +17,27 @@ enum From {
     Sphere,
     Capsule,
     Box,
+    Body,
 }
 
 const FROM: Choice<From> = Choice::new(
-    &["plane", "sphere", "capsule", "box"],
-    &[From::Plane, From::Sphere, From::Capsule, From::Box],
+    &["plane", "sphere", "capsule", "box", "body"],
+    &[
+        From::Plane,
+        From::Sphere,
+        From::Capsule,
+        From::Box,
+        From::Body,
+    ],
 );
 
 /// The parameters each obstacle needs.
-const NEEDS: [(From, &[&str]); 4] = [
+const NEEDS: [(From, &[&str]); 5] = [
     (From::Plane, &["normal", "through"]),
     (From::Sphere, &["center", "size"]),
     (From::Capsule, &["ends", "size"]),
     (From::Box, &["center", "half_extents"]),
+    (From::Body, &["other"]),
 ];
 
 const fn optional(name: &'static str, ty: Ty, check: Check, doc: &'static str) -> Param {
@@ -67,7 +75,7 @@ pub(super) const KINDS: &[Kind] = &[Kind {
             ty: Ty::Word(FROM.words),
             default: Default::Required,
             check: Check::Any,
-            doc: "the obstacle: plane (the side against its normal), sphere, capsule or box",
+            doc: "the obstacle: plane (the side against its normal), sphere, capsule, box, or body (another frame's, which moves too)",
         },
         optional(
             "normal",
@@ -97,7 +105,19 @@ pub(super) const KINDS: &[Kind] = &[Kind {
             "size",
             Ty::Scalar(LENGTH),
             Check::Positive,
-            "sphere, capsule: the obstacle's radius",
+            "sphere, capsule, body: the obstacle's radius",
+        ),
+        optional(
+            "other",
+            Ty::Frame,
+            Check::Any,
+            "body: the frame carrying the other body (a link of the same or another arm)",
+        ),
+        optional(
+            "other_capsule",
+            Ty::Points(LENGTH),
+            Check::Any,
+            "body: the other body's segment, two points in its frame's coordinates (none: its origin)",
         ),
         optional(
             "half_extents",
@@ -143,7 +163,11 @@ fn avoid_problems(a: &Args) -> Vec<Problem> {
         message,
         help: help.into(),
     };
-    for (name, what) in [("capsule", "the body's"), ("ends", "the obstacle's")] {
+    for (name, what) in [
+        ("capsule", "the body's"),
+        ("ends", "the obstacle's"),
+        ("other_capsule", "the other body's"),
+    ] {
         if let Ok(points) = a.rows(name)
             && points.len() != 2
         {
@@ -203,7 +227,34 @@ fn avoid(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
         Ok(_) => return Err(Unbound("capsule")),
         Err(_) => Body::sphere(Vector3::zeros(), radius),
     };
-    let shape = match a.choice("from", &FROM)? {
+    let obstacle = match a.choice("from", &FROM)? {
+        From::Body => {
+            let size = a.number_or("size", 0.0)?;
+            let other = match a.rows("other_capsule") {
+                Ok([p, q]) => Body::capsule(point(p), point(q), size),
+                Ok(_) => return Err(Unbound("other_capsule")),
+                Err(_) => Body::sphere(Vector3::zeros(), size),
+            };
+            Obstacle::Body(a.frame("other")?, other)
+        }
+        from => Obstacle::Shape(shape(a, from)?),
+    };
+    Ok(Box::new(Avoid::new(
+        vec![Pair {
+            frame: a.frame("frame")?,
+            body,
+            obstacle,
+        }],
+        a.number("safety")?,
+        a.number("influence")?,
+        a.number("gain")?,
+        a.softness()?,
+    )))
+}
+
+/// A fixed obstacle's shape.
+fn shape(a: &Args, from: From) -> Result<Shape, Unbound> {
+    Ok(match from {
         From::Plane => Shape::HalfSpace {
             normal: a.direction("normal")?,
             point: a.vec3("through")?,
@@ -224,16 +275,6 @@ fn avoid(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
             pose: Isometry3::from(Translation3::from(a.vec3("center")?)),
             half: a.vec3("half_extents")?,
         },
-    };
-    Ok(Box::new(Avoid::new(
-        vec![Pair {
-            frame: a.frame("frame")?,
-            body,
-            obstacle: Obstacle::Shape(shape),
-        }],
-        a.number("safety")?,
-        a.number("influence")?,
-        a.number("gain")?,
-        a.softness()?,
-    )))
+        From::Body => return Err(Unbound("from")),
+    })
 }
