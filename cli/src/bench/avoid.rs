@@ -37,7 +37,14 @@ pub struct Avoidance {
     /// The goal of each instance.
     goals: Vec<Isometry3<f64>>,
     obstacles: Vec<Shape>,
+    /// `Some(k)`: the scaling variant, the tool alone against `k` spheres all
+    /// within the influence distance (`k` rows every cycle).
+    near: Option<usize>,
 }
+
+/// The scaling variants' pose: the arm bent over, the tool at about
+/// (0.55, 0, 0.37) m.
+const BENT: [f64; 7] = [0.0, 0.6, 0.0, -1.2, 0.0, 0.9, 0.0];
 
 impl Avoidance {
     pub fn new(count: usize, seed: u64) -> Self {
@@ -90,6 +97,30 @@ impl Avoidance {
             q,
             goals,
             obstacles,
+            near: None,
+        }
+    }
+
+    /// The tool against `k` small spheres 5 to 8 cm from it, every cycle at
+    /// the same pose: how the cost grows with the rows within `d_i`.
+    pub fn near(count: usize, seed: u64, k: usize) -> Self {
+        let mut rng = Rng::new(seed);
+        let mut chain = Chain::from_urdf_str(LBR7, None, None).expect("the built-in URDF");
+        let tip = chain.pose(&BENT);
+        let obstacles = (0..k)
+            .map(|_| {
+                let dir = Vector3::from_fn(|_, _| rng.uniform(-1.0, 1.0)).normalize();
+                Shape::Sphere {
+                    center: tip.translation.vector + dir * rng.uniform(0.075, 0.1),
+                    radius: 0.005,
+                }
+            })
+            .collect();
+        Self {
+            q: vec![BENT; count],
+            goals: vec![tip; count],
+            obstacles,
+            near: Some(k),
         }
     }
 }
@@ -114,7 +145,12 @@ impl Runner for AvoidanceRunner<'_> {
 
 impl Workload for Avoidance {
     fn name(&self) -> &str {
-        "avoid7-80"
+        match self.near {
+            None => "avoid7-80",
+            Some(1) => "avoid7-near1",
+            Some(10) => "avoid7-near10",
+            Some(_) => "avoid7-near50",
+        }
     }
 
     fn instances(&self) -> usize {
@@ -132,7 +168,11 @@ impl Workload for Avoidance {
         let frame = |name: &str| registry.frame_id(name).expect("a link of the chain");
         let mut pairs = Vec::new();
         let mut used = vec![tip];
-        for (link, b, radius) in BODIES {
+        let bodies: &[(&str, [f64; 3], f64)] = match self.near {
+            None => &BODIES,
+            Some(_) => &BODIES[7..],
+        };
+        for &(link, b, radius) in bodies {
             let id = frame(link);
             used.push(id);
             let body = Body::capsule(Vector3::zeros(), Vector3::from(b), radius);

@@ -49,6 +49,18 @@ pub const SCENARIOS: &[(&str, &str)] = &[
         "collision avoidance on the lbr7 URDF: 8 capsule bodies on its links against 10 obstacles (80 candidate pairs, those within 10 cm give rows), follow and joint limits",
     ),
     (
+        "avoid7-near1",
+        "how avoidance scales: the tool alone against 1 sphere within the influence distance (1 row), follow and joint limits",
+    ),
+    (
+        "avoid7-near10",
+        "`avoid7-near1` with 10 spheres within the influence distance (10 rows)",
+    ),
+    (
+        "avoid7-near50",
+        "`avoid7-near1` with 50 spheres within the influence distance (50 rows)",
+    ),
+    (
         "check-1000",
         "`vfc check` of a generated file of 1000 fixtures of twelve kinds: parse, check, compile (`optimal`: clean checks)",
     ),

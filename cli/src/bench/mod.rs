@@ -271,6 +271,9 @@ pub fn suite(instances: usize) -> Vec<Box<dyn Workload>> {
     }
     all.push(Box::new(panda::PandaTeleop::new(instances, 17)));
     all.push(Box::new(avoid::Avoidance::new(instances, 19)));
+    for k in [1, 10, 50] {
+        all.push(Box::new(avoid::Avoidance::near(instances, 23, k)));
+    }
     all
 }
 
