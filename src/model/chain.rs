@@ -129,6 +129,10 @@ pub struct Chain {
     pub tip_offset: Isometry3<f64>,
     /// The links from the base to the tip, in order (base first, tip last).
     pub links: Vec<ChainLink>,
+    /// Collision bodies from the URDF, each with the index of its link in
+    /// [`Chain::links`] (see [`collision`](super::collision) for how
+    /// cylinders and boxes become capsules).
+    pub bodies: Vec<(usize, crate::geometry::Body)>,
     origins: Vec<Vector3<f64>>,
     axes: Vec<Vector3<f64>>,
     /// `moved[k]`: the pose after the motion of the first `k` joints.
@@ -316,12 +320,21 @@ impl Chain {
             });
         }
         let n = joints.len();
+        let mut bodies = Vec::new();
+        for (k, l) in chain_links.iter().enumerate() {
+            if let Some(link) = robot.links.iter().find(|u| u.name == l.name) {
+                let (found, _meshes) =
+                    super::collision::link_bodies(link).map_err(ModelError::Urdf)?;
+                bodies.extend(found.into_iter().map(|b| (k, b)));
+            }
+        }
         Ok(Self {
             base: base.to_string(),
             tip: tip.to_string(),
             joints,
             tip_offset: pending,
             links: chain_links,
+            bodies,
             origins: vec![Vector3::zeros(); n],
             axes: vec![Vector3::zeros(); n],
             moved: vec![Isometry3::identity(); n + 1],

@@ -324,3 +324,83 @@ fn the_urdf_schema_is_what_the_simulated_robot_registers() {
     );
     assert!(link4.jacobian.columns(0, 4).amax() > 0.0);
 }
+
+const BODIES_URDF: &str = r#"<?xml version="1.0"?>
+<robot name="two">
+ <link name="base"/>
+ <joint name="j1" type="revolute">
+  <parent link="base"/><child link="l1"/>
+  <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/>
+  <limit lower="-3" upper="3" velocity="1" effort="1"/>
+ </joint>
+ <link name="l1">
+  <collision><origin xyz="0 0 0.05" rpy="0 0 0"/><geometry><sphere radius="0.07"/></geometry></collision>
+  <collision><geometry><mesh filename="l1.stl"/></geometry></collision>
+ </link>
+ <joint name="j2" type="revolute">
+  <parent link="l1"/><child link="l2"/>
+  <origin xyz="0 0 0.2" rpy="0 0 0"/><axis xyz="0 1 0"/>
+  <limit lower="-3" upper="3" velocity="1" effort="1"/>
+ </joint>
+ <link name="l2">
+  <collision><origin xyz="0.15 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.04" length="0.3"/></geometry></collision>
+ </link>
+ <joint name="tool_joint" type="fixed">
+  <parent link="l2"/><child link="tool"/>
+  <origin xyz="0.3 0 0" rpy="0 0 0"/>
+ </joint>
+ <link name="tool">
+  <collision><geometry><box size="0.02 0.08 0.04"/></geometry></collision>
+ </link>
+</robot>"#;
+
+/// Collision primitives become capsules on their links: a sphere exactly, a
+/// cylinder as the capsule around its axis, a box as the capsule along its
+/// longest side that holds every corner; meshes are left out.
+#[test]
+fn urdf_collision_primitives_become_capsules_on_their_links() {
+    let chain = Chain::from_urdf_str(BODIES_URDF, None, Some("tool")).unwrap();
+    let names: Vec<&str> = chain
+        .bodies
+        .iter()
+        .map(|(k, _)| chain.links[*k].name.as_str())
+        .collect();
+    assert_eq!(names, ["l1", "l2", "tool"], "the mesh is not a body");
+    let (_, sphere) = chain.bodies[0];
+    assert_eq!(sphere.a, Vector3::new(0.0, 0.0, 0.05));
+    assert_eq!(sphere.a, sphere.b);
+    assert_eq!(sphere.radius, 0.07);
+    // The cylinder's axis is turned onto x by the pitch of 90 degrees.
+    let (_, cyl) = chain.bodies[1];
+    assert!(
+        (cyl.a - Vector3::new(0.0, 0.0, 0.0)).norm() < 1e-12,
+        "{}",
+        cyl.a
+    );
+    assert!(
+        (cyl.b - Vector3::new(0.3, 0.0, 0.0)).norm() < 1e-12,
+        "{}",
+        cyl.b
+    );
+    assert_eq!(cyl.radius, 0.04);
+    // The box, 2 x 8 x 4 cm: along y, radius the half-diagonal of 2 x 4.
+    let (_, b) = chain.bodies[2];
+    assert!(((b.b - b.a).norm() - 0.08).abs() < 1e-12);
+    assert!((b.radius - (0.01f64.powi(2) + 0.02f64.powi(2)).sqrt()).abs() < 1e-12);
+    for corner in 0..8 {
+        let c = Vector3::new(
+            if corner & 1 == 0 { -0.01 } else { 0.01 },
+            if corner & 2 == 0 { -0.04 } else { 0.04 },
+            if corner & 4 == 0 { -0.02 } else { 0.02 },
+        );
+        let t = vfc::geometry::closest_to_point(&c, &b.a, &b.b);
+        let d = (c - (b.a + (b.b - b.a) * t)).norm();
+        assert!(d <= b.radius + 1e-12, "corner {c} outside the capsule");
+    }
+    // A negative size is refused, naming the link.
+    let bad = BODIES_URDF.replace("radius=\"0.07\"", "radius=\"-0.07\"");
+    match Chain::from_urdf_str(&bad, None, Some("tool")) {
+        Err(ModelError::Urdf(m)) => assert!(m.contains("`l1`") && m.contains("-0.07"), "{m}"),
+        other => panic!("{other:?}"),
+    }
+}
