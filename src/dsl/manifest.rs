@@ -161,6 +161,7 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
         source,
     })?;
     let mut links = Vec::new();
+    let mut bodies = Vec::new();
     if let Some(file) = &m.urdf {
         let file = path.parent().unwrap_or(Path::new("")).join(file);
         let chain = urdf(&file, m.tip.as_deref())?;
@@ -175,6 +176,7 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
             })
             .collect();
         links = chain.frame_names().map(str::to_string).collect();
+        bodies = chain.schema().bodies;
     }
     let mut schema = m.schema();
     let dofs = m.joints.len();
@@ -185,6 +187,7 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
         .collect();
     schema.entries.splice(1..1, fresh);
     schema.origin = Origin::Manifest(path.to_path_buf());
+    schema.bodies = bodies;
     Ok(schema)
 }
 

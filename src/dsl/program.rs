@@ -131,6 +131,9 @@ impl Program {
                 binder.arg(arg);
             }
             if binder.out.len() == before {
+                attach_urdf_bodies(&mut f, registry, &mut diagnostics);
+            }
+            if diagnostics.len() == before {
                 for p in (f.kind.validate)(&f.args) {
                     let span = p.at.and_then(|a| f.args.get(a)).map_or(f.span, |a| a.span);
                     diagnostics.push(Diagnostic::new(p.code, f.file, span, p.message).help(p.help));
@@ -202,6 +205,46 @@ impl Program {
             None => None,
         }
     }
+}
+
+/// `body urdf`: the bodies of the fixture's frame, from the registry, as the
+/// argument the builder reads; none is an error (E0202).
+fn attach_urdf_bodies(f: &mut CompiledFixture, registry: &Registry, out: &mut Vec<Diagnostic>) {
+    let Some(body) = f.args.get("body") else {
+        return;
+    };
+    let span = body.span;
+    let Some(Val::Frame(name, Some(id))) = f.args.get("frame").map(|a| a.val.clone()) else {
+        return;
+    };
+    let rows: Vec<Vec<f64>> = registry
+        .bodies(id)
+        .iter()
+        .map(|b| vec![b.a.x, b.a.y, b.a.z, b.b.x, b.b.y, b.b.z, b.radius])
+        .collect();
+    if rows.is_empty() {
+        out.push(no_bodies(&name, f.file, span));
+        return;
+    }
+    let val = Val::Matrix {
+        rows,
+        dim: crate::dsl::units::Dimension::LENGTH,
+    };
+    f.args.set(super::kinds::URDF_BODIES, Arg::fixed(val, span));
+}
+
+/// E0202 for `body urdf` on a frame without collision bodies.
+pub(crate) fn no_bodies(frame: &str, file: FileId, span: Span) -> Diagnostic {
+    Diagnostic::new(
+        Code::Missing,
+        file,
+        span,
+        format!("`body urdf`: frame `{frame}` carries no collision bodies"),
+    )
+    .label("no URDF bodies")
+    .help(format!(
+        "give the body yourself (`capsule ((0, 0, 0), (0, 0, 30)) cm radius 6 cm`), or add `<collision>` sphere, capsule, cylinder or box elements to link `{frame}` of the URDF"
+    ))
 }
 
 struct Binder<'a, 'o> {

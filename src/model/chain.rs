@@ -355,10 +355,36 @@ impl Chain {
         for name in self.frame_names() {
             entries.push((name.to_string(), Entry::Frame { dofs }));
         }
+        let bodies = self
+            .frame_names()
+            .filter_map(|name| {
+                let count = self.link_bodies(name).count();
+                (count > 0).then(|| (name.to_string(), count))
+            })
+            .collect();
         Schema {
             entries,
+            bodies,
             ..Schema::default()
         }
+    }
+
+    /// The collision bodies of the link registered as `frame` (a link name, or
+    /// [`Chain::TIP`] for the tip's).
+    pub fn link_bodies<'a>(
+        &'a self,
+        frame: &'a str,
+    ) -> impl Iterator<Item = crate::geometry::Body> + 'a {
+        let last = self.links.len().saturating_sub(1);
+        let k = self
+            .links
+            .iter()
+            .position(|l| l.name == frame)
+            .or((frame == Self::TIP).then_some(last));
+        self.bodies
+            .iter()
+            .filter(move |(link, _)| Some(*link) == k)
+            .map(|(_, b)| *b)
     }
 
     /// The name under which the tip is registered besides its link name.

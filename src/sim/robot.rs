@@ -113,13 +113,21 @@ impl SimRobot {
         let j = registry.add_joints(joints, state)?;
         let mut frames = Vec::new();
         for (k, link) in self.chain.links.iter().enumerate() {
-            frames.push((k, registry.add_frame(&link.name, j)?));
+            let id = registry.add_frame(&link.name, j)?;
+            registry.set_bodies(id, self.chain.link_bodies(&link.name).collect());
+            frames.push((k, id));
         }
         let last = self.chain.links.len().saturating_sub(1);
         let t = match registry.frame_id(tip) {
             Ok(t) => t,
             Err(_) => {
                 let t = registry.add_frame(tip, j)?;
+                let bodies = self
+                    .chain
+                    .links
+                    .last()
+                    .map_or(Vec::new(), |l| self.chain.link_bodies(&l.name).collect());
+                registry.set_bodies(t, bodies);
                 frames.push((last, t));
                 t
             }

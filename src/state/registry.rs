@@ -13,6 +13,7 @@ use super::error::{Field, Part, StateError};
 use super::frame::Frame;
 use super::joints::JointState;
 use super::sensor::{Sensor, SensorKind};
+use crate::geometry::Body;
 use nalgebra::Isometry3;
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -51,6 +52,8 @@ struct FrameEntry {
     joints: JointsId,
     frame: Frame,
     source: Source<FrameId>,
+    /// Collision bodies the frame carries (a URDF link's).
+    bodies: Vec<Body>,
 }
 
 #[derive(Debug, Clone)]
@@ -128,6 +131,8 @@ pub struct Schema {
     /// Frames whose pose the robot file fixes (a scenario's static frames),
     /// in base coordinates: the checker decides the geometry carried by them.
     pub fixed: Vec<(String, Isometry3<f64>)>,
+    /// How many collision bodies each frame that has any carries.
+    pub bodies: Vec<(String, usize)>,
 }
 
 impl Schema {
@@ -189,6 +194,7 @@ impl Registry {
             joints,
             frame: Frame::new(dofs),
             source: Source::Input,
+            bodies: Vec::new(),
         });
         let id = FrameId(self.frames.len() as u32 - 1);
         self.frame_ids.insert(name.to_string(), id);
@@ -292,6 +298,17 @@ impl Registry {
     /// A frame.
     pub fn frame(&self, id: FrameId) -> &Frame {
         &self.frames[id.0 as usize].frame
+    }
+
+    /// Gives frame `id` the collision bodies it carries (in its own axes),
+    /// replacing any it had.
+    pub fn set_bodies(&mut self, id: FrameId, bodies: Vec<Body>) {
+        self.frames[id.0 as usize].bodies = bodies;
+    }
+
+    /// The collision bodies frame `id` carries.
+    pub fn bodies(&self, id: FrameId) -> &[Body] {
+        &self.frames[id.0 as usize].bodies
     }
 
     /// A frame, to write this cycle's values (offset frames are overwritten by
@@ -413,6 +430,12 @@ impl Registry {
             entries: joints.chain(frames).chain(sensors).collect(),
             origin: self.origin.clone(),
             fixed: Vec::new(),
+            bodies: self
+                .frames
+                .iter()
+                .filter(|e| !e.bodies.is_empty())
+                .map(|e| (e.name.to_string(), e.bodies.len()))
+                .collect(),
         }
     }
 

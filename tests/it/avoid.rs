@@ -286,3 +286,85 @@ fn a_loaded_body_pair_is_the_fixture_built_by_hand() {
     assert_eq!(loaded, h.dump().to_json());
     assert_eq!(loaded["b"].as_array().unwrap().len(), 1);
 }
+
+/// The lbr7 URDF with a collision cylinder on `link4`, written to a file.
+fn urdf_with_a_forearm() -> PathBuf {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.urdf");
+    let text = std::fs::read_to_string(file).unwrap().replace(
+        "<link name=\"link4\"/>",
+        "<link name=\"link4\"><collision><origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/>\
+         <geometry><cylinder radius=\"0.06\" length=\"0.2\"/></geometry></collision></link>",
+    );
+    let out = std::env::temp_dir().join("vfc-lbr7-forearm.urdf");
+    std::fs::write(&out, text).unwrap();
+    out
+}
+
+/// `body urdf` takes the link's collision bodies: checked against the URDF
+/// (a link without any is E0202) and, loaded, the same rows as the capsule
+/// written by hand.
+#[test]
+fn body_urdf_uses_the_links_collision_bodies() {
+    use vfc::dsl::check::{CheckOptions, check_source};
+    let urdf = urdf_with_a_forearm();
+    let schema = vfc::dsl::manifest::robot_schema(&urdf).unwrap();
+    assert_eq!(schema.bodies, [("link4".to_string(), 1)]);
+    let text = |link: &str| {
+        format!(
+            "uses frame {link};\n\
+             constraint forearm_clear {{\n\
+                 avoid {link} body urdf;\n\
+                 from plane;\n\
+                 normal (0, 0, 1);\n\
+                 through (0, 0, 25 cm);\n\
+                 influence 2 m;\n\
+             }}\n"
+        )
+    };
+    let options = CheckOptions {
+        robot: Some(schema),
+        ..CheckOptions::default()
+    };
+    let d = check_source("f.vf", &text("link4"), &options).diagnostics;
+    assert!(d.is_empty(), "{d:?}");
+    let d = check_source("f.vf", &text("link3"), &options).diagnostics;
+    assert_eq!(
+        d.iter().map(|d| d.code.as_str()).collect::<Vec<_>>(),
+        ["E0202"]
+    );
+    assert!(d[0].message.contains("`link3`"), "{}", d[0].message);
+
+    let chain = Chain::from_urdf_file(&urdf, None, None).unwrap();
+    let mut robot = SimRobot::new(chain, &Q, 0.002).unwrap();
+    let mut reg = Registry::new();
+    robot
+        .register(&mut reg, Chain::JOINT_SET, Chain::TIP)
+        .unwrap();
+    let mut c = Controller::new(7, BackendKind::Dense);
+    c.load_str("f.vf", &text("link4"), &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    c.cycle(&reg).unwrap();
+    let by_hand = Avoid::new(
+        vec![Pair {
+            frame: reg.frame_id("link4").unwrap(),
+            body: Body::capsule(Vector3::zeros(), Vector3::new(0.0, 0.0, 0.2), 0.06),
+            obstacle: Obstacle::Shape(Shape::HalfSpace {
+                normal: Vector3::z_axis(),
+                point: Vector3::new(0.0, 0.0, 0.25),
+            }),
+        }],
+        0.0,
+        2.0,
+        0.001,
+        Softness::Hard,
+    );
+    let mut h = Controller::new(7, BackendKind::Dense);
+    h.add("forearm_clear", Box::new(by_hand), true).unwrap();
+    h.cycle(&reg).unwrap();
+    assert_eq!(c.dump().to_json(), h.dump().to_json());
+    // On a registry whose link has no bodies, loading says so.
+    let (_, plain, _) = arm();
+    let mut c = Controller::new(7, BackendKind::Dense);
+    let err = c.load_str("f.vf", &text("link4"), &plain).unwrap_err();
+    assert!(err.to_string().contains("E0202"), "{err}");
+}

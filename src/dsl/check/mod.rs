@@ -197,6 +197,7 @@ fn check_in(
     scope.compile(&items, &mut program, &mut diagnostics);
     if !diagnostics.iter().any(|d| d.severity == Severity::Error) {
         scope.empty_regions(&program, &mut diagnostics);
+        urdf_bodies_exist(&scope, &program, &mut diagnostics);
     }
     scope.warn_unused(&mut diagnostics);
     program.sources = sources;
@@ -206,6 +207,23 @@ fn check_in(
     Checked {
         program,
         diagnostics,
+    }
+}
+
+/// With a robot, `body urdf` names a frame that carries collision bodies.
+fn urdf_bodies_exist(scope: &scope::Scope, program: &Program, out: &mut Vec<Diagnostic>) {
+    let Some(robot) = &scope.robot else {
+        return;
+    };
+    for f in &program.fixtures {
+        let (Some(body), Some(Val::Frame(frame, _))) =
+            (f.args.get("body"), f.args.get("frame").map(|a| &a.val))
+        else {
+            continue;
+        };
+        if !robot.bodies.iter().any(|(n, c)| n == frame && *c > 0) {
+            out.push(super::program::no_bodies(frame, f.file, body.span));
+        }
     }
 }
 

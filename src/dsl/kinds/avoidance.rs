@@ -58,6 +58,12 @@ pub(super) const KINDS: &[Kind] = &[Kind {
     params: &[
         FRAME,
         optional(
+            "body",
+            Ty::Word(&["urdf"]),
+            Check::Any,
+            "`urdf`: the link's collision bodies from the URDF, one pair each (instead of `capsule` and `radius`)",
+        ),
+        optional(
             "capsule",
             Ty::Points(LENGTH),
             Check::Any,
@@ -182,6 +188,14 @@ fn avoid_problems(a: &Args) -> Vec<Problem> {
             ));
         }
     }
+    if a.has("body") && (a.has("capsule") || a.number("radius").is_ok_and(|r| r > 0.0)) {
+        out.push(problem(
+            Code::Repeated,
+            "body",
+            "the body is given twice: `body urdf` takes the link's URDF bodies, `capsule` and `radius` describe one of your own".into(),
+            "keep one of them",
+        ));
+    }
     if let Ok(from) = a.word("from") {
         let needs = NEEDS.iter().find(|(f, _)| FROM.of(from) == Some(*f));
         for need in needs.map_or(&[][..], |n| n.1) {
@@ -220,12 +234,23 @@ fn point(v: &[f64]) -> Vector3<f64> {
     Vector3::new(v[0], v[1], v[2])
 }
 
+/// Where the binder puts the URDF bodies of `body urdf`'s frame: one row
+/// `(ax, ay, az, bx, by, bz, radius)` per body.
+pub(crate) const URDF_BODIES: &str = "urdf_bodies";
+
 fn avoid(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
     let radius = a.number("radius")?;
-    let body = match a.rows("capsule") {
-        Ok([p, q]) => Body::capsule(point(p), point(q), radius),
-        Ok(_) => return Err(Unbound("capsule")),
-        Err(_) => Body::sphere(Vector3::zeros(), radius),
+    let bodies: Vec<Body> = if a.has("body") {
+        a.rows(URDF_BODIES)?
+            .iter()
+            .map(|r| Body::capsule(point(&r[..3]), point(&r[3..6]), r[6]))
+            .collect()
+    } else {
+        vec![match a.rows("capsule") {
+            Ok([p, q]) => Body::capsule(point(p), point(q), radius),
+            Ok(_) => return Err(Unbound("capsule")),
+            Err(_) => Body::sphere(Vector3::zeros(), radius),
+        }]
     };
     let obstacle = match a.choice("from", &FROM)? {
         From::Body => {
@@ -239,12 +264,16 @@ fn avoid(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
         }
         from => Obstacle::Shape(shape(a, from)?),
     };
+    let frame = a.frame("frame")?;
     Ok(Box::new(Avoid::new(
-        vec![Pair {
-            frame: a.frame("frame")?,
-            body,
-            obstacle,
-        }],
+        bodies
+            .into_iter()
+            .map(|body| Pair {
+                frame,
+                body,
+                obstacle: obstacle.clone(),
+            })
+            .collect(),
         a.number("safety")?,
         a.number("influence")?,
         a.number("gain")?,
