@@ -64,6 +64,10 @@ pub struct ChainJoint {
     pub upper: f64,
     /// Velocity limit (rad/s or m/s); infinite when the file gives none.
     pub velocity: f64,
+    /// The actuated joint before it toward the base (`None`: the first on its
+    /// path). In a serial chain joint `i`'s parent is `i - 1`; in a tree two
+    /// arms' first joints share the torso's.
+    pub parent: Option<usize>,
 }
 
 /// Why a URDF chain could not be built.
@@ -104,15 +108,19 @@ pub enum ModelError {
     },
 }
 
-/// A link on the chain: its pose is the pose after the motion of the first
-/// `after` joints, then the fixed `offset` (fixed joints folded in).
+/// A link of the model: its pose is the pose after the motion of its joint
+/// (and so of that joint's ancestors), then the fixed `offset` (fixed joints
+/// folded in).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChainLink {
     /// The URDF link's name.
     pub name: String,
     /// How many actuated joints move it (0: the base and links fixed to it).
     pub after: usize,
-    /// Fixed transform from the frame after joint `after - 1`'s motion.
+    /// The last actuated joint on its path from the base (`None`: fixed to the
+    /// base); it and that joint's ancestors move the link.
+    pub joint: Option<usize>,
+    /// Fixed transform from the frame after that joint's motion.
     pub offset: Isometry3<f64>,
 }
 
@@ -135,12 +143,25 @@ pub struct Chain {
     pub bodies: Vec<(usize, crate::geometry::Body)>,
     origins: Vec<Vector3<f64>>,
     axes: Vec<Vector3<f64>>,
-    /// `moved[k]`: the pose after the motion of the first `k` joints.
+    /// `moved[i + 1]`: the pose after joint `i`'s motion; `moved[0]` is the base.
     moved: Vec<Isometry3<f64>>,
 }
 
 fn actuated(j: &urdf_rs::Joint) -> bool {
     !matches!(j.joint_type, urdf_rs::JointType::Fixed)
+}
+
+/// The root link: the one no joint has as its child.
+fn root(robot: &urdf_rs::Robot) -> Result<&str, ModelError> {
+    let children: Vec<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    robot
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .find(|l| !children.contains(l))
+        .ok_or_else(|| {
+            ModelError::Cycle(robot.links.first().map_or("?".into(), |l| l.name.clone()))
+        })
 }
 
 /// Most actuated joints on any path down from `link` (bounded by `budget` steps
@@ -215,6 +236,40 @@ impl Chain {
         tip: Option<&str>,
     ) -> Result<Self, ModelError> {
         let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Urdf(e.to_string()))?;
+        let base = match base {
+            Some(b) => b.to_string(),
+            None => root(&robot)?.to_string(),
+        };
+        let tip = match tip {
+            Some(t) => t.to_string(),
+            None => default_tip(&robot, &base).to_string(),
+        };
+        Self::build(&robot, &base, &[tip.as_str()])
+    }
+
+    /// A tree: every link and joint on the paths from `base` (default: the
+    /// root link) to each of `tips` (two arms' tool links, a hand's
+    /// fingertips), with one joint set over all their actuated joints, in path
+    /// order. [`Chain::tip`] is the first tip.
+    pub fn from_urdf_tree(
+        text: &str,
+        base: Option<&str>,
+        tips: &[&str],
+    ) -> Result<Self, ModelError> {
+        let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Urdf(e.to_string()))?;
+        let base = match base {
+            Some(b) => b.to_string(),
+            None => root(&robot)?.to_string(),
+        };
+        if tips.is_empty() {
+            return Err(ModelError::Urdf(
+                "a tree needs at least one tip link".into(),
+            ));
+        }
+        Self::build(&robot, &base, tips)
+    }
+
+    fn build(robot: &urdf_rs::Robot, base: &str, tips: &[&str]) -> Result<Self, ModelError> {
         let links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
         let known = || links.join(", ");
         let by_child: HashMap<&str, &urdf_rs::Joint> = robot
@@ -232,92 +287,104 @@ impl Chain {
                 })
             }
         };
-        let root = links
-            .iter()
-            .find(|l| !by_child.contains_key(*l))
-            .copied()
-            .ok_or_else(|| ModelError::Cycle(links.first().unwrap_or(&"?").to_string()))?;
-        let base = base.unwrap_or(root);
         check(base)?;
-        let tip = match tip {
-            Some(t) => t,
-            None => default_tip(&robot, base),
-        };
-        check(tip)?;
-
-        // Walk up from the tip to the base.
-        let mut path = Vec::new();
-        let mut at = tip;
-        while at != base {
-            let Some(j) = by_child.get(at) else {
-                return Err(ModelError::NotBelow {
-                    base: base.to_string(),
-                    tip: tip.to_string(),
-                });
-            };
-            path.push(*j);
-            if path.len() > robot.joints.len() {
-                return Err(ModelError::Cycle(at.to_string()));
-            }
-            at = j.parent.link.as_str();
-        }
-        path.reverse();
-
-        let mut joints = Vec::new();
-        let mut pending = Isometry3::identity();
+        let mut joints: Vec<ChainJoint> = Vec::new();
         let mut chain_links = vec![ChainLink {
             name: base.to_string(),
             after: 0,
+            joint: None,
             offset: Isometry3::identity(),
         }];
-        for j in path {
-            let origin = pending * pose(&j.origin);
-            let kind = match j.joint_type {
-                urdf_rs::JointType::Fixed => {
-                    pending = origin;
-                    chain_links.push(ChainLink {
-                        name: j.child.link.clone(),
-                        after: joints.len(),
-                        offset: pending,
+        let mut tip_offset = Isometry3::identity();
+        for (t, tip) in tips.iter().enumerate() {
+            check(tip)?;
+            // Walk up from the tip to the base.
+            let mut path = Vec::new();
+            let mut at = *tip;
+            while at != base {
+                let Some(j) = by_child.get(at) else {
+                    return Err(ModelError::NotBelow {
+                        base: base.to_string(),
+                        tip: tip.to_string(),
                     });
+                };
+                path.push(*j);
+                if path.len() > robot.joints.len() {
+                    return Err(ModelError::Cycle(at.to_string()));
+                }
+                at = j.parent.link.as_str();
+            }
+            path.reverse();
+            // Down the path: joints and links met on an earlier path are shared.
+            let mut pending = Isometry3::identity();
+            let mut last: Option<usize> = None;
+            let mut depth = 0;
+            for j in path {
+                let origin = pending * pose(&j.origin);
+                let seen = chain_links.iter().position(|l| l.name == j.child.link);
+                let kind = match j.joint_type {
+                    urdf_rs::JointType::Fixed => {
+                        pending = origin;
+                        if seen.is_none() {
+                            chain_links.push(ChainLink {
+                                name: j.child.link.clone(),
+                                after: depth,
+                                joint: last,
+                                offset: pending,
+                            });
+                        }
+                        continue;
+                    }
+                    urdf_rs::JointType::Revolute => JointKind::Revolute,
+                    urdf_rs::JointType::Continuous => JointKind::Continuous,
+                    urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+                    ref other => {
+                        return Err(ModelError::Unsupported {
+                            joint: j.name.clone(),
+                            kind: format!("{other:?}").to_lowercase(),
+                        });
+                    }
+                };
+                pending = Isometry3::identity();
+                depth += 1;
+                if let Some(i) = joints.iter().position(|k| k.name == j.name) {
+                    last = Some(i);
                     continue;
                 }
-                urdf_rs::JointType::Revolute => JointKind::Revolute,
-                urdf_rs::JointType::Continuous => JointKind::Continuous,
-                urdf_rs::JointType::Prismatic => JointKind::Prismatic,
-                ref other => {
-                    return Err(ModelError::Unsupported {
-                        joint: j.name.clone(),
-                        kind: format!("{other:?}").to_lowercase(),
+                let a = Vector3::from(j.axis.xyz.0);
+                let axis = Unit::try_new(a, 1e-12).unwrap_or(Vector3::x_axis());
+                let (lower, upper) = match kind {
+                    JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+                    _ => (j.limit.lower, j.limit.upper),
+                };
+                let velocity = if j.limit.velocity > 0.0 {
+                    j.limit.velocity
+                } else {
+                    f64::INFINITY
+                };
+                joints.push(ChainJoint {
+                    name: j.name.clone(),
+                    kind,
+                    origin,
+                    axis,
+                    lower,
+                    upper,
+                    velocity,
+                    parent: last,
+                });
+                last = Some(joints.len() - 1);
+                if seen.is_none() {
+                    chain_links.push(ChainLink {
+                        name: j.child.link.clone(),
+                        after: depth,
+                        joint: last,
+                        offset: Isometry3::identity(),
                     });
                 }
-            };
-            pending = Isometry3::identity();
-            let a = Vector3::from(j.axis.xyz.0);
-            let axis = Unit::try_new(a, 1e-12).unwrap_or(Vector3::x_axis());
-            let (lower, upper) = match kind {
-                JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-                _ => (j.limit.lower, j.limit.upper),
-            };
-            let velocity = if j.limit.velocity > 0.0 {
-                j.limit.velocity
-            } else {
-                f64::INFINITY
-            };
-            joints.push(ChainJoint {
-                name: j.name.clone(),
-                kind,
-                origin,
-                axis,
-                lower,
-                upper,
-                velocity,
-            });
-            chain_links.push(ChainLink {
-                name: j.child.link.clone(),
-                after: joints.len(),
-                offset: Isometry3::identity(),
-            });
+            }
+            if t == 0 {
+                tip_offset = pending;
+            }
         }
         let n = joints.len();
         let mut bodies = Vec::new();
@@ -330,15 +397,23 @@ impl Chain {
         }
         Ok(Self {
             base: base.to_string(),
-            tip: tip.to_string(),
+            tip: tips[0].to_string(),
             joints,
-            tip_offset: pending,
+            tip_offset,
             links: chain_links,
             bodies,
             origins: vec![Vector3::zeros(); n],
             axes: vec![Vector3::zeros(); n],
             moved: vec![Isometry3::identity(); n + 1],
         })
+    }
+
+    /// The index of the tip link in [`Chain::links`].
+    pub fn tip_link(&self) -> usize {
+        self.links
+            .iter()
+            .position(|l| l.name == self.tip)
+            .unwrap_or(self.links.len().saturating_sub(1))
     }
 
     /// Number of actuated joints.
@@ -375,12 +450,11 @@ impl Chain {
         &'a self,
         frame: &'a str,
     ) -> impl Iterator<Item = crate::geometry::Body> + 'a {
-        let last = self.links.len().saturating_sub(1);
         let k = self
             .links
             .iter()
             .position(|l| l.name == frame)
-            .or((frame == Self::TIP).then_some(last));
+            .or((frame == Self::TIP).then_some(self.tip_link()));
         self.bodies
             .iter()
             .filter(move |(link, _)| Some(*link) == k)
@@ -422,14 +496,13 @@ impl Chain {
     }
 
     fn walk(&mut self, q: &[f64]) -> Isometry3<f64> {
-        let mut t = Isometry3::identity();
-        self.moved[0] = t;
+        self.moved[0] = Isometry3::identity();
         for (i, j) in self.joints.iter().enumerate() {
-            t *= j.origin;
+            let t = self.moved[j.parent.map_or(0, |p| p + 1)] * j.origin;
             self.origins[i] = t.translation.vector;
             self.axes[i] = t.rotation * j.axis.into_inner();
             let qi = q.get(i).copied().unwrap_or(0.0);
-            t *= match j.kind {
+            self.moved[i + 1] = t * match j.kind {
                 JointKind::Prismatic => Isometry3::from_parts(
                     Translation3::from(j.axis.into_inner() * qi),
                     UnitQuaternion::identity(),
@@ -439,39 +512,45 @@ impl Chain {
                     UnitQuaternion::from_axis_angle(&j.axis, qi),
                 ),
             };
-            self.moved[i + 1] = t;
         }
-        t * self.tip_offset
+        let tip = &self.links[self.tip_link()];
+        self.moved[tip.joint.map_or(0, |j| j + 1)] * tip.offset
     }
 
     /// Writes link `k`'s pose, Jacobian and twist at the joint positions of the
     /// last [`Chain::move_to`] and velocities `qd` into `frame`. Columns of
     /// joints that do not move the link are zero; columns past the chain's
-    /// joints are left untouched. Allocates nothing; `k` past the tip is ignored.
+    /// joints are left untouched. Allocates nothing; `k` past the links is ignored.
     pub fn write_link(&self, k: usize, qd: &[f64], frame: &mut Frame) {
         let Some(link) = self.links.get(k) else {
             return;
         };
-        let pose = self.moved[link.after] * link.offset;
+        let pose = self.moved[link.joint.map_or(0, |j| j + 1)] * link.offset;
         frame.pose = pose;
-        self.write_jacobian(link.after, pose.translation.vector, qd, frame);
+        self.write_jacobian(link.joint, pose.translation.vector, qd, frame);
     }
 
-    /// The Jacobian columns of the first `moving` joints at point `p`, zeros
+    /// The Jacobian columns of `joint` and its ancestors at point `p`, zeros
     /// for the other joints, and the twist `J qd`.
-    fn write_jacobian(&self, moving: usize, p: Vector3<f64>, qd: &[f64], frame: &mut Frame) {
+    fn write_jacobian(&self, joint: Option<usize>, p: Vector3<f64>, qd: &[f64], frame: &mut Frame) {
         frame.linear_velocity = Vector3::zeros();
         frame.angular_velocity = Vector3::zeros();
         let cols = frame.jacobian.ncols().min(self.joints.len());
         for i in 0..cols {
-            let (v, w) = if i >= moving {
-                (Vector3::zeros(), Vector3::zeros())
-            } else {
-                let z = self.axes[i];
-                match self.joints[i].kind {
-                    JointKind::Prismatic => (z, Vector3::zeros()),
-                    _ => (z.cross(&(p - self.origins[i])), z),
-                }
+            for r in 0..6 {
+                frame.jacobian[(r, i)] = 0.0;
+            }
+        }
+        let mut at = joint;
+        while let Some(i) = at {
+            at = self.joints[i].parent;
+            if i >= cols {
+                continue;
+            }
+            let z = self.axes[i];
+            let (v, w) = match self.joints[i].kind {
+                JointKind::Prismatic => (z, Vector3::zeros()),
+                _ => (z.cross(&(p - self.origins[i])), z),
             };
             for r in 0..3 {
                 frame.jacobian[(r, i)] = v[r];
@@ -490,6 +569,7 @@ impl Chain {
     pub fn update(&mut self, q: &[f64], qd: &[f64], frame: &mut Frame) {
         let tip = self.walk(q);
         frame.pose = tip;
-        self.write_jacobian(self.joints.len(), tip.translation.vector, qd, frame);
+        let joint = self.links[self.tip_link()].joint;
+        self.write_jacobian(joint, tip.translation.vector, qd, frame);
     }
 }

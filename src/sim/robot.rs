@@ -117,7 +117,7 @@ impl SimRobot {
             registry.set_bodies(id, self.chain.link_bodies(&link.name).collect());
             frames.push((k, id));
         }
-        let last = self.chain.links.len().saturating_sub(1);
+        let last = self.chain.tip_link();
         let t = match registry.frame_id(tip) {
             Ok(t) => t,
             Err(_) => {

@@ -404,3 +404,90 @@ fn urdf_collision_primitives_become_capsules_on_their_links() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Two arms on one torso as one tree: 14 joints in one joint set; every
+/// link's Jacobian matches finite differences of its own pose, its columns
+/// of the other arm's joints are zero, and each arm's links are those of the
+/// arm read as a chain on its own.
+#[test]
+fn a_tree_of_two_arms_gives_every_link_its_own_columns() {
+    let text = std::fs::read_to_string(robot("bimanual.urdf")).unwrap();
+    let mut tree = Chain::from_urdf_tree(&text, None, &["left_tool", "right_tool"]).unwrap();
+    assert_eq!(tree.dofs(), 14);
+    assert_eq!(tree.tip, "left_tool");
+    assert_eq!(tree.joints[7].name, "right_a1");
+    assert_eq!(
+        tree.joints[7].parent, None,
+        "the right arm starts at the torso"
+    );
+    let mut rng = crate::common::rng::Rng::new(21);
+    let q: Vec<f64> = (0..14).map(|_| rng.uniform(-1.5, 1.5)).collect();
+    let qd: Vec<f64> = (0..14).map(|_| rng.uniform(-1.0, 1.0)).collect();
+    let pose_of = |tree: &mut Chain, k: usize, q: &[f64]| {
+        tree.move_to(q);
+        let mut f = Frame::new(14);
+        tree.write_link(k, &[], &mut f);
+        f.pose
+    };
+    for side in ["left", "right"] {
+        let mut arm = Chain::from_urdf_str(&text, None, Some(&format!("{side}_tool"))).unwrap();
+        let cols = if side == "left" { 0..7 } else { 7..14 };
+        let others = if side == "left" { 7..14 } else { 0..7 };
+        for (k, link) in tree.links.clone().iter().enumerate() {
+            if !link.name.starts_with(side) {
+                continue;
+            }
+            tree.move_to(&q);
+            let mut f = Frame::new(14);
+            tree.write_link(k, &qd, &mut f);
+            for c in others.clone() {
+                assert!(
+                    f.jacobian.column(c).iter().all(|x| *x == 0.0),
+                    "{}",
+                    link.name
+                );
+            }
+            // The arm alone, at its own joints' positions.
+            let a = arm.links.iter().position(|l| l.name == link.name).unwrap();
+            arm.move_to(&q[cols.clone()]);
+            let mut g = Frame::new(7);
+            arm.write_link(a, &qd[cols.clone()], &mut g);
+            assert!((f.pose.translation.vector - g.pose.translation.vector).norm() < 1e-12);
+            assert!((f.jacobian.columns(cols.start, 7) - &g.jacobian).amax() < 1e-12);
+            // Finite differences of the link's own pose.
+            let h = 1e-7;
+            for c in cols.clone() {
+                let (mut qp, mut qm) = (q.clone(), q.clone());
+                qp[c] += h;
+                qm[c] -= h;
+                let (tp, tm) = (pose_of(&mut tree, k, &qp), pose_of(&mut tree, k, &qm));
+                let v = (tp.translation.vector - tm.translation.vector) / (2.0 * h);
+                let w = (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
+                for r in 0..3 {
+                    assert!(
+                        (f.jacobian[(r, c)] - v[r]).abs() < 1e-6,
+                        "{} col {c}",
+                        link.name
+                    );
+                    assert!(
+                        (f.jacobian[(3 + r, c)] - w[r]).abs() < 1e-6,
+                        "{} col {c}",
+                        link.name
+                    );
+                }
+            }
+        }
+    }
+    // Every link of both arms is a frame.
+    let names: Vec<&str> = tree.frame_names().collect();
+    for link in [
+        "torso",
+        "left_link4",
+        "right_link4",
+        "left_tool",
+        "right_tool",
+        "tip",
+    ] {
+        assert!(names.contains(&link), "{link}");
+    }
+}
