@@ -19,6 +19,8 @@ struct Raw {
     name: Option<String>,
     urdf: String,
     tip: Option<String>,
+    #[serde(default)]
+    tips: Vec<String>,
     base: Option<String>,
     fixtures: Vec<String>,
     q0: String,
@@ -129,6 +131,9 @@ pub struct Scenario {
     pub urdf: PathBuf,
     /// The chain's tip link (`None`: as `vfc robot` chooses).
     pub tip: Option<String>,
+    /// For a tree (two arms on a torso): every tip link; the model holds the
+    /// paths to all of them in one joint set, and the first is `tip`.
+    pub tips: Vec<String>,
     /// The chain's base link.
     pub base: Option<String>,
     /// The `.vf` files, loaded in order.
@@ -347,11 +352,19 @@ impl Scenario {
             })
             .collect::<Result<Vec<_>, _>>()?;
         sets.sort_by(|a, b| a.at.total_cmp(&b.at));
+        if let (Some(tip), Some(first)) = (&raw.tip, raw.tips.first())
+            && tip != first
+        {
+            return r.fail(format!(
+                "`tip` is `{tip}` and `tips` starts with `{first}`: give `tips` alone (its first is the tip)"
+            ));
+        }
         Ok(Scenario {
             file: file.to_path_buf(),
             name: raw.name.unwrap_or_else(|| file.display().to_string()),
             urdf: dir.join(&raw.urdf),
             tip: raw.tip,
+            tips: raw.tips,
             base: raw.base,
             fixtures: raw.fixtures.iter().map(|f| dir.join(f)).collect(),
             q0,

@@ -271,6 +271,7 @@ fn every_example_has_a_readme_with_its_plot() {
         "raised_floor",
         "table_edge",
         "pillar",
+        "two_arms",
     ] {
         let readme = std::fs::read_to_string(dir.join(e).join("README.md"))
             .unwrap_or_else(|_| panic!("{e}: README"));
@@ -338,7 +339,7 @@ fn closest_to_table(s: &Scenario, log: &RunLog) -> f64 {
 }
 
 /// The scenario with every fixture that names `avoid` left out of its `.vf`
-/// file (and the declarations only they used).
+/// file, and its constants (the frames stay declared: unused, a warning).
 fn without_avoidance(s: &Scenario) -> Scenario {
     let text = std::fs::read_to_string(&s.fixtures[0]).unwrap();
     let robot = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.toml");
@@ -351,17 +352,6 @@ fn without_avoidance(s: &Scenario) -> Scenario {
             kept.push_str("\n\n");
         }
     }
-    let kept = kept
-        .lines()
-        .map(|l| {
-            if l.starts_with("uses frame") {
-                "uses frame tip, goal;"
-            } else {
-                l
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
     let name = s.fixtures[0]
         .file_stem()
         .unwrap()
@@ -432,5 +422,66 @@ fn moving_around_a_pillar_keeps_the_tool_and_wrist_2_cm_from_it() {
     assert!(
         closest_approach(&s, &free, &bodies, &pillar) < 0.0,
         "without avoidance the tool goes through the pillar"
+    );
+}
+
+/// The smallest true distance between the listed pairs of bodies of the two
+/// arms (link, body, link, body) over the run, on the tree's kinematics.
+fn closest_between_arms(
+    s: &Scenario,
+    log: &RunLog,
+    pairs: &[(&str, vfc::geometry::Body, &str, vfc::geometry::Body)],
+) -> f64 {
+    let text = std::fs::read_to_string(&s.urdf).unwrap();
+    let tips: Vec<&str> = s.tips.iter().map(String::as_str).collect();
+    let mut tree = vfc::model::Chain::from_urdf_tree(&text, None, &tips).unwrap();
+    let (mut fa, mut fb) = (vfc::state::Frame::new(14), vfc::state::Frame::new(14));
+    let index = |tree: &vfc::model::Chain, name: &str| {
+        tree.links.iter().position(|l| l.name == name).unwrap()
+    };
+    let mut closest = f64::INFINITY;
+    for r in &log.records {
+        tree.move_to(&r.q);
+        for (la, ba, lb, bb) in pairs {
+            tree.write_link(index(&tree, la), &[], &mut fa);
+            tree.write_link(index(&tree, lb), &[], &mut fb);
+            let (c, _) = vfc::geometry::between(ba, &fa.pose, bb, &fb.pose);
+            closest = closest.min(c.distance);
+        }
+    }
+    closest
+}
+
+#[test]
+fn two_arms_pass_a_point_between_them_keeping_3_cm_apart() {
+    use vfc::geometry::Body;
+    let s = scenario("two_arms");
+    let log = run("two_arms", None);
+    assert_eq!(log.joints.len(), 14, "one controller over both arms");
+    let tool = Body::sphere(Vector3::zeros(), 0.02);
+    let wrist = Body::sphere(Vector3::zeros(), 0.06);
+    let pairs = [
+        ("left_tool", tool, "right_tool", tool),
+        ("left_tool", tool, "right_link7", wrist),
+        ("right_tool", tool, "left_link7", wrist),
+        ("left_link7", wrist, "right_link7", wrist),
+    ];
+    let closest = closest_between_arms(&s, &log, &pairs);
+    assert!(closest >= 0.03 - 1e-4, "closest approach {closest} m");
+    assert!(
+        closest < 0.035,
+        "the arms do come near each other: {closest} m"
+    );
+    // The left tool ends on the far side of the right one, at its goal.
+    let end = log.records.last().unwrap();
+    assert!((end.tip - end.goal.unwrap()).norm() < 1e-3);
+    assert!(
+        end.tip.y < -0.15,
+        "the left tool passed the point between the arms"
+    );
+    let free = simulated(&without_avoidance(&s));
+    assert!(
+        closest_between_arms(&s, &free, &pairs) < 0.0,
+        "without avoidance the tools collide"
     );
 }
