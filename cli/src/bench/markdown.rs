@@ -61,6 +61,10 @@ pub const SCENARIOS: &[(&str, &str)] = &[
         "`avoid7-near1` with 50 spheres within the influence distance (50 rows)",
     ),
     (
+        "bimanual14",
+        "two arms on one torso, 14 joints in one controller: 8 bodies per arm kept from the other arm's (64 candidate pairs, 7 within 10 cm on average), both tools following goals, joint limits",
+    ),
+    (
         "check-1000",
         "`vfc check` of a generated file of 1000 fixtures of twelve kinds: parse, check, compile (`optimal`: clean checks)",
     ),

@@ -6,6 +6,7 @@
 //! [`vfc::alloc_counter`] over the timed cycles when the binary installs it.
 
 pub mod avoid;
+pub mod bimanual;
 pub mod check;
 pub mod markdown;
 pub mod panda;
@@ -274,6 +275,7 @@ pub fn suite(instances: usize) -> Vec<Box<dyn Workload>> {
     for k in [1, 10, 50] {
         all.push(Box::new(avoid::Avoidance::near(instances, 23, k)));
     }
+    all.push(Box::new(bimanual::Bimanual::new(instances, 29)));
     all
 }
 

@@ -1,0 +1,184 @@
+//! Two arms on one torso, 14 joints in one controller: 8 capsule bodies on
+//! each arm's links kept apart from the other arm's (64 candidate pairs),
+//! each tool following its goal, the joint limits. The timed cycle writes
+//! every link frame the fixtures use and runs the controller.
+
+use super::rng::Rng;
+use super::{Outcome, Runner, Workload};
+use nalgebra::{Isometry3, Vector3};
+use vfc::fixture::{Avoid, Follow, FollowRows, JointLimits, LimitMode, Obstacle, Pair, Softness};
+use vfc::geometry::Body;
+use vfc::model::Chain;
+use vfc::optimizer::BackendKind;
+use vfc::runtime::Controller;
+use vfc::sim::SimRobot;
+use vfc::state::{FrameId, Registry};
+
+/// The model, built in (the same text as `fixtures/robots/bimanual.urdf`).
+const BIMANUAL: &str = include_str!("../../../fixtures/robots/bimanual.urdf");
+
+/// Each arm's bodies: link (without the side), segment end, radius.
+const BODIES: [(&str, [f64; 3], f64); 8] = [
+    ("link1", [0.0, 0.0, 0.19], 0.08),
+    ("link2", [0.0, 0.0, 0.21], 0.07),
+    ("link3", [0.0, 0.0, 0.19], 0.07),
+    ("link4", [0.0, 0.0, 0.21], 0.06),
+    ("link5", [0.0, 0.0, 0.19], 0.06),
+    ("link6", [0.0, 0.0, 0.08], 0.05),
+    ("link7", [0.0, 0.0, 0.05], 0.05),
+    ("tool", [0.0, 0.0, 0.0], 0.02),
+];
+
+fn tree() -> Chain {
+    Chain::from_urdf_tree(BIMANUAL, None, &["left_tool", "right_tool"]).expect("the built-in URDF")
+}
+
+pub struct Bimanual {
+    q: Vec<[f64; 14]>,
+    goals: Vec<[Isometry3<f64>; 2]>,
+}
+
+impl Bimanual {
+    pub fn new(count: usize, seed: u64) -> Self {
+        let mut rng = Rng::new(seed);
+        let mut model = tree();
+        let right = model
+            .links
+            .iter()
+            .position(|l| l.name == "right_tool")
+            .expect("a link");
+        let mut frame = vfc::state::Frame::new(14);
+        let (mut q, mut goals) = (Vec::new(), Vec::new());
+        for _ in 0..count {
+            // Both arms reaching toward the middle, where they meet: 7 pairs
+            // within the influence distance on average, none in a third.
+            let mut qi = [0.0; 14];
+            for (j, v) in qi.iter_mut().enumerate() {
+                let (lo, hi) = (model.joints[j].lower, model.joints[j].upper);
+                *v = rng.uniform(0.3 * lo, 0.3 * hi);
+            }
+            qi[0] -= 0.6;
+            qi[7] += 0.6;
+            qi[1] += 0.8;
+            qi[8] += 0.8;
+            qi[3] -= 1.2;
+            qi[10] -= 1.2;
+            let left = model.pose(&qi);
+            model.move_to(&qi);
+            model.write_link(right, &[], &mut frame);
+            let step = |rng: &mut Rng| Vector3::from_fn(|_, _| rng.uniform(-0.03, 0.03));
+            let l = Isometry3::from_parts(
+                (left.translation.vector + step(&mut rng)).into(),
+                left.rotation,
+            );
+            let r = Isometry3::from_parts(
+                (frame.pose.translation.vector + step(&mut rng)).into(),
+                frame.pose.rotation,
+            );
+            q.push(qi);
+            goals.push([l, r]);
+        }
+        Self { q, goals }
+    }
+}
+
+struct BimanualRunner<'a> {
+    bench: &'a Bimanual,
+    robot: SimRobot,
+    registry: Registry,
+    controller: Controller,
+    goals: [FrameId; 2],
+}
+
+impl Runner for BimanualRunner<'_> {
+    fn cycle(&mut self, i: usize) -> Outcome {
+        self.robot.q.copy_from_slice(&self.bench.q[i]);
+        self.robot.write(&mut self.registry);
+        for (id, pose) in self.goals.iter().zip(&self.bench.goals[i]) {
+            self.registry.frame_mut(*id).pose = *pose;
+        }
+        self.registry.update_derived();
+        Outcome::of_controller(&mut self.controller, &self.registry)
+    }
+}
+
+impl Workload for Bimanual {
+    fn name(&self) -> &str {
+        "bimanual14"
+    }
+
+    fn instances(&self) -> usize {
+        self.q.len()
+    }
+
+    fn runner(&self, kind: BackendKind) -> Box<dyn Runner + '_> {
+        let mut robot = SimRobot::new(tree(), &self.q[0], 0.002).expect("q within limits");
+        let mut registry = Registry::new();
+        let (joints, _) = robot
+            .register(&mut registry, Chain::JOINT_SET, Chain::TIP)
+            .expect("a fresh registry");
+        let goals = ["left_goal", "right_goal"]
+            .map(|g| registry.add_frame(g, joints).expect("a fresh name"));
+        let frame = |name: String| registry.frame_id(&name).expect("a link of the tree");
+        let body = |b: [f64; 3], r: f64| Body::capsule(Vector3::zeros(), Vector3::from(b), r);
+        let mut pairs = Vec::new();
+        let mut used = Vec::new();
+        for &(la, ba, ra) in &BODIES {
+            let a = frame(format!("left_{la}"));
+            used.push(a);
+            for &(lb, bb, rb) in &BODIES {
+                let b = frame(format!("right_{lb}"));
+                used.push(b);
+                pairs.push(Pair {
+                    frame: a,
+                    body: body(ba, ra),
+                    obstacle: Obstacle::Body(b, body(bb, rb)),
+                });
+            }
+        }
+        robot.keep_frames(|id| used.contains(&id));
+        let mut controller = Controller::new(14, kind);
+        for (side, goal) in ["left", "right"].into_iter().zip(goals) {
+            let tool = frame(format!("{side}_tool"));
+            let follow = Follow {
+                current: tool,
+                goal,
+                rows: FollowRows::Both,
+                gain: 0.5,
+                weight: 1.0,
+            };
+            controller
+                .add(&format!("follow_{side}"), Box::new(follow), true)
+                .expect("distinct names");
+        }
+        let limits = JointLimits {
+            joints,
+            only: None,
+            mode: LimitMode::Absolute { margin: 0.0 },
+            softness: Softness::Hard,
+        };
+        controller
+            .add("limits", Box::new(limits), true)
+            .expect("distinct names");
+        let avoid = Avoid::new(
+            pairs,
+            0.01,
+            0.1,
+            0.002,
+            Softness::Own {
+                cost: 100.0,
+                limit: 0.05,
+            },
+        );
+        controller
+            .add("arms_apart", Box::new(avoid), true)
+            .expect("distinct names");
+        Box::new(BimanualRunner {
+            bench: self,
+            robot,
+            registry,
+            controller,
+            goals,
+        })
+    }
+}
