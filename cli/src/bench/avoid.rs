@@ -19,8 +19,9 @@ use vfc::state::{FrameId, Registry};
 /// The arm's URDF, built in (the same text as `fixtures/robots/lbr7.urdf`).
 const LBR7: &str = include_str!("../../../fixtures/robots/lbr7.urdf");
 
-/// Links carrying a body, and the body in the link's frame.
-const BODIES: [(&str, [f64; 3], f64); 8] = [
+/// Links carrying a body (for the two-arm bench, without the side), the end
+/// of its segment from the link's origin, and its radius.
+pub(super) const BODIES: [(&str, [f64; 3], f64); 8] = [
     ("link1", [0.0, 0.0, 0.19], 0.08),
     ("link2", [0.0, 0.0, 0.21], 0.07),
     ("link3", [0.0, 0.0, 0.19], 0.07),

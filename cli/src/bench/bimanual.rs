@@ -3,6 +3,7 @@
 //! each tool following its goal, the joint limits. The timed cycle writes
 //! every link frame the fixtures use and runs the controller.
 
+use super::avoid::BODIES;
 use super::rng::Rng;
 use super::{Outcome, Runner, Workload};
 use nalgebra::{Isometry3, Vector3};
@@ -16,18 +17,6 @@ use vfc::state::{FrameId, Registry};
 
 /// The model, built in (the same text as `fixtures/robots/bimanual.urdf`).
 const BIMANUAL: &str = include_str!("../../../fixtures/robots/bimanual.urdf");
-
-/// Each arm's bodies: link (without the side), segment end, radius.
-const BODIES: [(&str, [f64; 3], f64); 8] = [
-    ("link1", [0.0, 0.0, 0.19], 0.08),
-    ("link2", [0.0, 0.0, 0.21], 0.07),
-    ("link3", [0.0, 0.0, 0.19], 0.07),
-    ("link4", [0.0, 0.0, 0.21], 0.06),
-    ("link5", [0.0, 0.0, 0.19], 0.06),
-    ("link6", [0.0, 0.0, 0.08], 0.05),
-    ("link7", [0.0, 0.0, 0.05], 0.05),
-    ("tool", [0.0, 0.0, 0.0], 0.02),
-];
 
 fn tree() -> Chain {
     Chain::from_urdf_tree(BIMANUAL, None, &["left_tool", "right_tool"]).expect("the built-in URDF")
