@@ -32,6 +32,21 @@ pub(super) const BODIES: [(&str, [f64; 3], f64); 8] = [
     ("tool", [0.0, 0.0, 0.0], 0.02),
 ];
 
+/// The benches' damper: 1 cm safety, 10 cm influence, 2 mm per cycle, each
+/// row softened by its own slack (cost 100, at most 5 cm).
+pub(super) fn damper(pairs: Vec<Pair>) -> Avoid {
+    Avoid::new(
+        pairs,
+        0.01,
+        0.1,
+        0.002,
+        Softness::Own {
+            cost: 100.0,
+            limit: 0.05,
+        },
+    )
+}
+
 pub struct Avoidance {
     /// Joint positions of each instance.
     q: Vec<[f64; 7]>,
@@ -200,16 +215,7 @@ impl Workload for Avoidance {
             mode: LimitMode::Absolute { margin: 0.0 },
             softness: Softness::Hard,
         };
-        let avoid = Avoid::new(
-            pairs,
-            0.01,
-            0.1,
-            0.002,
-            Softness::Own {
-                cost: 100.0,
-                limit: 0.05,
-            },
-        );
+        let avoid = damper(pairs);
         controller
             .add("follow", Box::new(follow), true)
             .expect("distinct names");

@@ -3,11 +3,11 @@
 //! each tool following its goal, the joint limits. The timed cycle writes
 //! every link frame the fixtures use and runs the controller.
 
-use super::avoid::BODIES;
+use super::avoid::{BODIES, damper};
 use super::rng::Rng;
 use super::{Outcome, Runner, Workload};
 use nalgebra::{Isometry3, Vector3};
-use vfc::fixture::{Avoid, Follow, FollowRows, JointLimits, LimitMode, Obstacle, Pair, Softness};
+use vfc::fixture::{Follow, FollowRows, JointLimits, LimitMode, Obstacle, Pair, Softness};
 use vfc::geometry::Body;
 use vfc::model::Chain;
 use vfc::optimizer::BackendKind;
@@ -149,16 +149,7 @@ impl Workload for Bimanual {
         controller
             .add("limits", Box::new(limits), true)
             .expect("distinct names");
-        let avoid = Avoid::new(
-            pairs,
-            0.01,
-            0.1,
-            0.002,
-            Softness::Own {
-                cost: 100.0,
-                limit: 0.05,
-            },
-        );
+        let avoid = damper(pairs);
         controller
             .add("arms_apart", Box::new(avoid), true)
             .expect("distinct names");
