@@ -161,7 +161,7 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
         source,
     })?;
     let mut links = Vec::new();
-    let mut bodies = Vec::new();
+    let (mut bodies, mut self_pairs) = (Vec::new(), Vec::new());
     if let Some(file) = &m.urdf {
         let file = path.parent().unwrap_or(Path::new("")).join(file);
         let chain = urdf(&file, m.tip.as_deref())?;
@@ -176,7 +176,8 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
             })
             .collect();
         links = chain.frame_names().map(str::to_string).collect();
-        bodies = chain.schema().bodies;
+        let robot = chain.schema();
+        (bodies, self_pairs) = (robot.bodies, robot.self_pairs);
     }
     let mut schema = m.schema();
     let dofs = m.joints.len();
@@ -188,6 +189,7 @@ pub fn robot_schema(path: &Path) -> Result<Schema, RobotError> {
     schema.entries.splice(1..1, fresh);
     schema.origin = Origin::Manifest(path.to_path_buf());
     schema.bodies = bodies;
+    schema.self_pairs = self_pairs;
     Ok(schema)
 }
 

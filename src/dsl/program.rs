@@ -132,6 +132,7 @@ impl Program {
             }
             if binder.out.len() == before {
                 attach_urdf_bodies(&mut f, registry, &mut diagnostics);
+                attach_self_pairs(&mut f, registry, &mut diagnostics);
             }
             if diagnostics.len() == before {
                 for p in (f.kind.validate)(&f.args) {
@@ -231,6 +232,41 @@ fn attach_urdf_bodies(f: &mut CompiledFixture, registry: &Registry, out: &mut Ve
         dim: crate::dsl::units::Dimension::LENGTH,
     };
     f.args.set(super::kinds::URDF_BODIES, Arg::fixed(val, span));
+}
+
+/// `self_collision urdf`: the registry's body pairs as the argument the
+/// builder reads; none is an error (E0202).
+fn attach_self_pairs(f: &mut CompiledFixture, registry: &Registry, out: &mut Vec<Diagnostic>) {
+    let Some(bodies) = f
+        .args
+        .get("bodies")
+        .filter(|_| f.kind.name == "self_collision")
+    else {
+        return;
+    };
+    let span = bodies.span;
+    let pairs = crate::fixture::self_pairs(registry);
+    if pairs.is_empty() {
+        out.push(no_self_pairs(f.file, span));
+        return;
+    }
+    f.args.set(
+        super::kinds::SELF_PAIRS,
+        Arg::fixed(Val::Pairs(pairs), span),
+    );
+}
+
+/// E0202 for `self_collision urdf` on a robot without two links that carry
+/// collision bodies and are not adjacent.
+pub(crate) fn no_self_pairs(file: FileId, span: Span) -> Diagnostic {
+    Diagnostic::new(
+        Code::Missing,
+        file,
+        span,
+        "`self_collision urdf`: the robot has no two links with collision bodies that are not adjacent",
+    )
+    .label("no body pairs")
+    .help("add `<collision>` sphere, capsule, cylinder or box elements to the URDF's links (at least two links that are not either side of one joint), or keep chosen links apart with `avoid LINK ... from body other LINK`")
 }
 
 /// E0202 for `body urdf` on a frame without collision bodies.

@@ -56,6 +56,9 @@ pub enum Val {
     /// A joint selection: as written, the joint set's handle and the indices once
     /// known.
     Joints(JointSelection, Option<JointsId>, Vec<usize>),
+    /// Pairs of bodies to keep apart, each on its frame: what the binder finds
+    /// in the registry for `self_collision` (never written in a file).
+    Pairs(Vec<crate::fixture::Pair>),
     /// Own slacks: `soft cost C limit L`.
     OwnSlacks {
         /// Cost weight.
@@ -91,6 +94,7 @@ impl Val {
             Val::Sensor(n, ..) => format!("sensor `{n}`"),
             Val::Group(n, ..) => format!("slack group `{n}`"),
             Val::Joints(..) => "a joint list".into(),
+            Val::Pairs(p) => format!("{} body pairs", p.len()),
             Val::OwnSlacks { .. } => "own slacks".into(),
         }
     }
@@ -139,6 +143,7 @@ impl fmt::Display for Val {
             Val::Word(w) => f.write_str(w),
             Val::Words(w) => f.write_str(&w.join(", ")),
             Val::Frame(n, _) | Val::Sensor(n, ..) | Val::Group(n, ..) => f.write_str(n),
+            Val::Pairs(p) => write!(f, "{} body pairs", p.len()),
             Val::Joints(JointSelection::All, ..) => f.write_str("all"),
             Val::Joints(JointSelection::Indices(i), ..) => {
                 let i: Vec<_> = i.iter().map(|i| i.to_string()).collect();

@@ -437,9 +437,15 @@ impl Chain {
                 (count > 0).then(|| (name.to_string(), count))
             })
             .collect();
+        let self_pairs = self
+            .self_pairs()
+            .into_iter()
+            .map(|(a, b)| (self.links[a].name.clone(), self.links[b].name.clone()))
+            .collect();
         Schema {
             entries,
             bodies,
+            self_pairs,
             ..Schema::default()
         }
     }
@@ -459,6 +465,38 @@ impl Chain {
             .iter()
             .filter(move |(link, _)| Some(*link) == k)
             .map(|(_, b)| *b)
+    }
+
+    /// The pairs of links whose bodies may touch, as indices into
+    /// [`Chain::links`] (lower first): both carry collision bodies, and they
+    /// are not adjacent. Two links are adjacent when the same actuated joint
+    /// moves them last (links joined by fixed joints) or when one's joint is
+    /// the parent of the other's (the links either side of a joint, whose
+    /// bodies meet at its axis). Links of different branches of a tree (two
+    /// arms) are never adjacent, except the first links of the branches with
+    /// the base they share.
+    pub fn self_pairs(&self) -> Vec<(usize, usize)> {
+        let parent = |joint: Option<usize>| joint.and_then(|j| self.joints[j].parent);
+        let adjacent = |a: &ChainLink, b: &ChainLink| {
+            a.joint == b.joint
+                || (b.joint.is_some() && parent(b.joint) == a.joint)
+                || (a.joint.is_some() && parent(a.joint) == b.joint)
+        };
+        let has_bodies = |k: usize| self.bodies.iter().any(|(link, _)| *link == k);
+        let mut pairs = Vec::new();
+        for (i, a) in self
+            .links
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| has_bodies(*i))
+        {
+            for (j, b) in self.links.iter().enumerate().skip(i + 1) {
+                if has_bodies(j) && !adjacent(a, b) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        pairs
     }
 
     /// The name under which the tip is registered besides its link name.

@@ -117,6 +117,13 @@ impl SimRobot {
             registry.set_bodies(id, self.chain.link_bodies(&link.name).collect());
             frames.push((k, id));
         }
+        let pairs = self.chain.self_pairs();
+        registry.set_self_pairs(
+            pairs
+                .iter()
+                .map(|&(a, b)| (frames[a].1, frames[b].1))
+                .collect(),
+        );
         let last = self.chain.tip_link();
         let t = match registry.frame_id(tip) {
             Ok(t) => t,

@@ -138,14 +138,7 @@ pub fn simulate(
         fixtures.extend(controller.load_file(file, &registry)?.fixtures);
     }
     // The link frames no fixture uses need not be computed every cycle.
-    let used: Vec<_> = fixtures
-        .iter()
-        .flat_map(|f| f.args.items.iter())
-        .filter_map(|(_, a)| match &a.val {
-            crate::dsl::value::Val::Frame(name, _) => registry.frame_id(name).ok(),
-            _ => None,
-        })
-        .collect();
+    let used: Vec<_> = fixtures.iter().flat_map(|f| f.args.frames()).collect();
     robot.keep_frames(|id| id == tip || used.contains(&id));
     let params = controller.parameters();
     if let Some(unknown) = s.sets.iter().find(|p| params.get(&p.param).is_none()) {

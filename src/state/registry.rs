@@ -133,6 +133,9 @@ pub struct Schema {
     pub fixed: Vec<(String, Isometry3<f64>)>,
     /// How many collision bodies each frame that has any carries.
     pub bodies: Vec<(String, usize)>,
+    /// The pairs of frames whose bodies may touch (links not adjacent in the
+    /// robot's tree, see [`Registry::set_self_pairs`]).
+    pub self_pairs: Vec<(String, String)>,
 }
 
 impl Schema {
@@ -152,6 +155,7 @@ pub struct Registry {
     frame_ids: HashMap<String, FrameId>,
     sensor_ids: HashMap<String, SensorId>,
     origin: Origin,
+    self_pairs: Vec<(FrameId, FrameId)>,
 }
 
 impl Registry {
@@ -311,6 +315,19 @@ impl Registry {
         &self.frames[id.0 as usize].bodies
     }
 
+    /// Says which pairs of frames carry bodies that may touch: for a robot
+    /// model, the links that are not adjacent in its tree
+    /// ([`Chain::self_pairs`](crate::model::Chain::self_pairs)). The
+    /// `self_collision` kind keeps each such pair's bodies apart.
+    pub fn set_self_pairs(&mut self, pairs: Vec<(FrameId, FrameId)>) {
+        self.self_pairs = pairs;
+    }
+
+    /// The pairs of frames whose bodies may touch.
+    pub fn self_pairs(&self) -> &[(FrameId, FrameId)] {
+        &self.self_pairs
+    }
+
     /// A frame, to write this cycle's values (offset frames are overwritten by
     /// [`Registry::update_derived`]).
     pub fn frame_mut(&mut self, id: FrameId) -> &mut Frame {
@@ -435,6 +452,11 @@ impl Registry {
                 .iter()
                 .filter(|e| !e.bodies.is_empty())
                 .map(|e| (e.name.to_string(), e.bodies.len()))
+                .collect(),
+            self_pairs: self
+                .self_pairs
+                .iter()
+                .map(|&(a, b)| (self.frame_name(a).into(), self.frame_name(b).into()))
                 .collect(),
         }
     }

@@ -287,10 +287,13 @@ fn a_loaded_body_pair_is_the_fixture_built_by_hand() {
     assert_eq!(loaded["b"].as_array().unwrap().len(), 1);
 }
 
-/// The lbr7 URDF with a collision cylinder on `link4`, written to a file.
+/// The lbr7 URDF with its collision bodies taken off, and one collision
+/// cylinder on `link4`, written to a file.
 fn urdf_with_a_forearm() -> PathBuf {
     let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fixtures/robots/lbr7.urdf");
-    let text = std::fs::read_to_string(file).unwrap().replace(
+    let text = std::fs::read_to_string(file).unwrap();
+    let bare = without_collisions(&text);
+    let text = bare.replace(
         "<link name=\"link4\"/>",
         "<link name=\"link4\"><collision><origin xyz=\"0 0 0.1\" rpy=\"0 0 0\"/>\
          <geometry><cylinder radius=\"0.06\" length=\"0.2\"/></geometry></collision></link>",
@@ -298,6 +301,20 @@ fn urdf_with_a_forearm() -> PathBuf {
     let out = std::env::temp_dir().join("vfc-lbr7-forearm.urdf");
     std::fs::write(&out, text).unwrap();
     out
+}
+
+/// `text` with every `<link NAME>...</link>` that holds collision elements
+/// written back as the empty `<link NAME/>`.
+fn without_collisions(text: &str) -> String {
+    text.lines()
+        .map(
+            |line| match (line.find("<link name="), line.find("><collision>")) {
+                (Some(start), Some(end)) => format!("{}/>", &line[..end.max(start)]),
+                _ => line.to_string(),
+            },
+        )
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// `body urdf` takes the link's collision bodies: checked against the URDF
@@ -362,9 +379,10 @@ fn body_urdf_uses_the_links_collision_bodies() {
     h.add("forearm_clear", Box::new(by_hand), true).unwrap();
     h.cycle(&reg).unwrap();
     assert_eq!(c.dump().to_json(), h.dump().to_json());
-    // On a registry whose link has no bodies, loading says so.
+    // On a registry whose link has no bodies (the shipped lbr7 gives link7
+    // none), loading says so.
     let (_, plain, _) = arm();
     let mut c = Controller::new(7, BackendKind::Dense);
-    let err = c.load_str("f.vf", &text("link4"), &plain).unwrap_err();
+    let err = c.load_str("f.vf", &text("link7"), &plain).unwrap_err();
     assert!(err.to_string().contains("E0202"), "{err}");
 }

@@ -28,6 +28,7 @@ mod malformed;
 mod one_diagnostic;
 mod planar_arm;
 mod priority;
+mod self_collision;
 mod shapes;
 mod state;
 mod urdf;

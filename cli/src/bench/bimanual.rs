@@ -1,14 +1,14 @@
-//! Two arms on one torso, 14 joints in one controller: 8 capsule bodies on
-//! each arm's links kept apart from the other arm's (64 candidate pairs),
+//! Two arms on one torso, 14 joints in one controller: self-collision over
+//! the URDF's bodies (7 on each arm, 1 on the torso: 91 candidate pairs of
+//! links not adjacent, within each arm, between the arms and with the torso),
 //! each tool following its goal, the joint limits. The timed cycle writes
 //! every link frame the fixtures use and runs the controller.
 
-use super::avoid::{BODIES, damper};
+use super::avoid::damper;
 use super::rng::Rng;
 use super::{Outcome, Runner, Workload};
 use nalgebra::{Isometry3, Vector3};
-use vfc::fixture::{Follow, FollowRows, JointLimits, LimitMode, Obstacle, Pair, Softness};
-use vfc::geometry::Body;
+use vfc::fixture::{Follow, FollowRows, JointLimits, LimitMode, Obstacle, Softness, self_pairs};
 use vfc::model::Chain;
 use vfc::optimizer::BackendKind;
 use vfc::runtime::Controller;
@@ -109,22 +109,15 @@ impl Workload for Bimanual {
         let goals = ["left_goal", "right_goal"]
             .map(|g| registry.add_frame(g, joints).expect("a fresh name"));
         let frame = |name: String| registry.frame_id(&name).expect("a link of the tree");
-        let body = |b: [f64; 3], r: f64| Body::capsule(Vector3::zeros(), Vector3::from(b), r);
-        let mut pairs = Vec::new();
-        let mut used = Vec::new();
-        for &(la, ba, ra) in &BODIES {
-            let a = frame(format!("left_{la}"));
-            used.push(a);
-            for &(lb, bb, rb) in &BODIES {
-                let b = frame(format!("right_{lb}"));
-                used.push(b);
-                pairs.push(Pair {
-                    frame: a,
-                    body: body(ba, ra),
-                    obstacle: Obstacle::Body(b, body(bb, rb)),
-                });
-            }
-        }
+        // Self-collision as `self_collision urdf` loads it: every pair of the
+        // URDF's bodies on links that are not adjacent.
+        let pairs = self_pairs(&registry);
+        let mut used: Vec<FrameId> = pairs.iter().map(|p| p.frame).collect();
+        used.extend(pairs.iter().filter_map(|p| match p.obstacle {
+            Obstacle::Body(other, _) => Some(other),
+            Obstacle::Shape(_) => None,
+        }));
+        used.extend(["left_tool", "right_tool"].map(|t| frame(t.to_string())));
         robot.keep_frames(|id| used.contains(&id));
         let mut controller = Controller::new(14, kind);
         for (side, goal) in ["left", "right"].into_iter().zip(goals) {
@@ -151,7 +144,7 @@ impl Workload for Bimanual {
             .expect("distinct names");
         let avoid = damper(pairs);
         controller
-            .add("arms_apart", Box::new(avoid), true)
+            .add("self_collision", Box::new(avoid), true)
             .expect("distinct names");
         Box::new(BimanualRunner {
             bench: self,

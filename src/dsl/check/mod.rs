@@ -216,6 +216,14 @@ fn urdf_bodies_exist(scope: &scope::Scope, program: &Program, out: &mut Vec<Diag
         return;
     };
     for f in &program.fixtures {
+        if let Some(bodies) = f
+            .args
+            .get("bodies")
+            .filter(|_| f.kind.name == "self_collision")
+            && robot.self_pairs.is_empty()
+        {
+            out.push(super::program::no_self_pairs(f.file, bodies.span));
+        }
         let (Some(body), Some(Val::Frame(frame, _))) =
             (f.args.get("body"), f.args.get("frame").map(|a| &a.val))
         else {

@@ -155,6 +155,32 @@ impl Args {
         }
     }
 
+    /// Every bound frame the arguments name, the frames of body pairs
+    /// included (with repeats): what the fixture reads each cycle.
+    pub fn frames(&self) -> impl Iterator<Item = FrameId> + '_ {
+        self.items.iter().flat_map(|(_, a)| -> Vec<FrameId> {
+            match &a.val {
+                Val::Frame(_, Some(id)) => vec![*id],
+                Val::Pairs(pairs) => pairs
+                    .iter()
+                    .flat_map(|p| match p.obstacle {
+                        crate::fixture::Obstacle::Body(other, _) => vec![p.frame, other],
+                        crate::fixture::Obstacle::Shape(_) => vec![p.frame],
+                    })
+                    .collect(),
+                _ => Vec::new(),
+            }
+        })
+    }
+
+    /// Body pairs (attached by the binder).
+    pub fn pairs(&self, name: &'static str) -> Result<&[crate::fixture::Pair], Unbound> {
+        match self.val(name)? {
+            Val::Pairs(p) => Ok(p),
+            _ => Err(Unbound(name)),
+        }
+    }
+
     /// A word.
     pub fn word(&self, name: &'static str) -> Result<&str, Unbound> {
         match self.val(name)? {

@@ -50,7 +50,58 @@ const fn optional(name: &'static str, ty: Ty, check: Check, doc: &'static str) -
     }
 }
 
-pub(super) const KINDS: &[Kind] = &[Kind {
+const SAFETY: Param = Param {
+    name: "safety",
+    ty: Ty::Scalar(LENGTH),
+    default: Default::Number(0.0),
+    check: Check::NonNegative,
+    doc: "d_s: the distance never to come closer than",
+};
+
+const INFLUENCE: Param = Param {
+    name: "influence",
+    ty: Ty::Scalar(LENGTH),
+    default: Default::Required,
+    check: Check::Positive,
+    doc: "d_i: from this distance on the approach is slowed; farther, no row",
+};
+
+const GAIN: Param = Param {
+    name: "gain",
+    ty: Ty::Scalar(LENGTH),
+    default: Default::Number(0.001),
+    check: Check::Positive,
+    doc: "ξ: the approach allowed per cycle at the influence distance",
+};
+
+pub(super) const KINDS: &[Kind] = &[AVOID, SELF_COLLISION];
+
+const SELF_COLLISION: Kind = Kind {
+    name: "self_collision",
+    roles: &[Role::Constraint],
+    summary: "keep the robot's links apart: each pair of URDF collision bodies on links that are not adjacent in its tree: `self_collision urdf safety 1 cm influence 5 cm;`",
+    positional: &["bodies"],
+    params: &[
+        Param {
+            name: "bodies",
+            ty: Ty::Word(&["urdf"]),
+            default: Default::Required,
+            check: Check::Any,
+            doc: "`urdf`: the collision bodies of the robot model's links, every pair of links not adjacent (neither joined by a fixed joint nor either side of one joint)",
+        },
+        SAFETY,
+        INFLUENCE,
+        GAIN,
+        SOFT,
+    ],
+    row_unit: LENGTH,
+    rows: |_| None,
+    validate: damper_problems,
+    build: self_collision,
+    shape: shape::none,
+};
+
+const AVOID: Kind = Kind {
     name: "avoid",
     roles: &[Role::Constraint],
     summary: "keep a body on a frame away from an obstacle: `avoid link4 capsule ((0, 0, 0), (0, 0, 30)) cm radius 6 cm from plane normal (0, 0, 1) through (0, 0, 72 cm) influence 10 cm;`",
@@ -131,27 +182,9 @@ pub(super) const KINDS: &[Kind] = &[Kind {
             Check::Positive,
             "box: half its size along the base axes",
         ),
-        Param {
-            name: "safety",
-            ty: Ty::Scalar(LENGTH),
-            default: Default::Number(0.0),
-            check: Check::NonNegative,
-            doc: "d_s: the distance never to come closer than",
-        },
-        Param {
-            name: "influence",
-            ty: Ty::Scalar(LENGTH),
-            default: Default::Required,
-            check: Check::Positive,
-            doc: "d_i: from this distance on the approach is slowed; farther, no row",
-        },
-        Param {
-            name: "gain",
-            ty: Ty::Scalar(LENGTH),
-            default: Default::Number(0.001),
-            check: Check::Positive,
-            doc: "ξ: the approach allowed per cycle at the influence distance",
-        },
+        SAFETY,
+        INFLUENCE,
+        GAIN,
         SOFT,
     ],
     row_unit: LENGTH,
@@ -159,7 +192,7 @@ pub(super) const KINDS: &[Kind] = &[Kind {
     validate: avoid_problems,
     build: avoid,
     shape: shape::none,
-}];
+};
 
 fn avoid_problems(a: &Args) -> Vec<Problem> {
     let mut out = Vec::new();
@@ -217,17 +250,21 @@ fn avoid_problems(a: &Args) -> Vec<Problem> {
             }
         }
     }
-    if let (Ok(s), Ok(i)) = (a.number("safety"), a.number("influence"))
-        && s >= i
-    {
-        out.push(problem(
-            Code::Bounds,
-            "safety",
-            format!("`safety` {s} m is not below `influence` {i} m"),
-            "the influence distance is where slowing down starts; make it larger than the safety distance",
-        ));
-    }
+    out.extend(damper_problems(a));
     out
+}
+
+/// The damper needs `d_s < d_i`.
+fn damper_problems(a: &Args) -> Vec<Problem> {
+    match (a.number("safety"), a.number("influence")) {
+        (Ok(s), Ok(i)) if s >= i => vec![Problem {
+            code: Code::Bounds,
+            at: Some("safety"),
+            message: format!("`safety` {s} m is not below `influence` {i} m"),
+            help: "the influence distance is where slowing down starts; make it larger than the safety distance".into(),
+        }],
+        _ => Vec::new(),
+    }
 }
 
 fn point(v: &[f64]) -> Vector3<f64> {
@@ -274,6 +311,20 @@ fn avoid(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
                 obstacle: obstacle.clone(),
             })
             .collect(),
+        a.number("safety")?,
+        a.number("influence")?,
+        a.number("gain")?,
+        a.softness()?,
+    )))
+}
+
+/// Where the binder puts the body pairs of `self_collision urdf`
+/// ([`self_pairs`](crate::fixture::self_pairs) of the registry).
+pub(crate) const SELF_PAIRS: &str = "self_pairs";
+
+fn self_collision(a: &Args) -> Result<Box<dyn Fixture>, Unbound> {
+    Ok(Box::new(Avoid::new(
+        a.pairs(SELF_PAIRS)?.to_vec(),
         a.number("safety")?,
         a.number("influence")?,
         a.number("gain")?,

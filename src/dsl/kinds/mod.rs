@@ -13,7 +13,7 @@ pub mod reference;
 pub mod shape;
 
 pub use args::{Arg, Args, Unbound};
-pub(crate) use avoidance::URDF_BODIES;
+pub(crate) use avoidance::{SELF_PAIRS, URDF_BODIES};
 
 use super::ast::Role;
 use super::codes::Code;
