@@ -152,7 +152,7 @@ fn actuated(j: &urdf_rs::Joint) -> bool {
 }
 
 /// The root link: the one no joint has as its child.
-fn root(robot: &urdf_rs::Robot) -> Result<&str, ModelError> {
+pub(super) fn root(robot: &urdf_rs::Robot) -> Result<&str, ModelError> {
     let children: Vec<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
     robot
         .links
@@ -182,7 +182,7 @@ fn depth(robot: &urdf_rs::Robot, link: &str, budget: usize) -> usize {
 /// The default tip: from `base`, descend into the child whose subtree holds the
 /// most actuated joints while that child is the only such one; stop where the
 /// tree branches into equal subtrees (a gripper's fingers) or ends.
-fn default_tip<'a>(robot: &'a urdf_rs::Robot, base: &'a str) -> &'a str {
+pub(super) fn default_tip<'a>(robot: &'a urdf_rs::Robot, base: &'a str) -> &'a str {
     let mut at = base;
     for _ in 0..=robot.joints.len() {
         let children: Vec<(&urdf_rs::Joint, usize)> = robot
@@ -269,7 +269,11 @@ impl Chain {
         Self::build(&robot, &base, tips)
     }
 
-    fn build(robot: &urdf_rs::Robot, base: &str, tips: &[&str]) -> Result<Self, ModelError> {
+    pub(super) fn build(
+        robot: &urdf_rs::Robot,
+        base: &str,
+        tips: &[&str],
+    ) -> Result<Self, ModelError> {
         let links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
         let known = || links.join(", ");
         let by_child: HashMap<&str, &urdf_rs::Joint> = robot

@@ -13,5 +13,5 @@ pub use path::{Goal, Path};
 pub use rig::Rig;
 pub use robot::{SimError, SimRobot};
 pub use run::{Record, RunError, RunLog, ViolationRecord, simulate};
-pub use scenario::{ForceSpec, GoalSpec, ParamSet, Scenario, ScenarioError};
+pub use scenario::{ForceSpec, GoalSpec, ParamSet, RobotSpec, Scenario, ScenarioError};
 pub use sensors::{SpringContact, WrenchProfile};

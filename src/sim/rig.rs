@@ -6,7 +6,7 @@
 
 use super::scenario::Scenario;
 use super::{Goal, RunError, SimRobot};
-use crate::model::{Chain, ModelError};
+use crate::model::Chain;
 use crate::state::{FrameId, JointsId, Origin, Registry, Schema, SensorId, SensorKind};
 
 /// A scenario's simulated robot and the registry it feeds.
@@ -33,15 +33,7 @@ fn setup<E: std::fmt::Display>(what: &str) -> impl Fn(E) -> RunError + '_ {
 impl Rig {
     /// Builds the robot at `q0` and registers everything the scenario names.
     pub fn new(s: &Scenario) -> Result<Self, RunError> {
-        let chain = if s.tips.is_empty() {
-            Chain::from_urdf_file(&s.urdf, s.base.as_deref(), s.tip.as_deref())
-        } else {
-            let tips: Vec<&str> = s.tips.iter().map(String::as_str).collect();
-            std::fs::read_to_string(&s.urdf)
-                .map_err(|e| ModelError::Urdf(format!("{}: {e}", s.urdf.display())))
-                .and_then(|text| Chain::from_urdf_tree(&text, s.base.as_deref(), &tips))
-        }
-        .map_err(setup("robot"))?;
+        let chain = s.chain().map_err(setup("robot"))?;
         let links: Vec<String> = chain.links.iter().map(|l| l.name.clone()).collect();
         let mut robot = SimRobot::new(chain, &s.q0, 1.0 / s.rate)
             .map_err(setup("`q0` (joint positions, SI)"))?;

@@ -17,7 +17,9 @@ use std::path::{Path as FsPath, PathBuf};
 #[serde(deny_unknown_fields)]
 struct Raw {
     name: Option<String>,
-    urdf: String,
+    urdf: Option<String>,
+    #[serde(default)]
+    robots: Vec<RawRobot>,
     tip: Option<String>,
     #[serde(default)]
     tips: Vec<String>,
@@ -42,6 +44,16 @@ struct RawSet {
     at: String,
     param: String,
     value: String,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    urdf: String,
+    prefix: String,
+    position: Option<String>,
+    rpy: Option<String>,
+    tip: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -120,6 +132,19 @@ pub struct ParamSet {
     pub value: String,
 }
 
+/// One robot of several in one model (`[[robots]]`).
+#[derive(Debug, Clone)]
+pub struct RobotSpec {
+    /// Its URDF.
+    pub urdf: PathBuf,
+    /// Put before its link and joint names.
+    pub prefix: String,
+    /// Where its root link is, in the shared `world`.
+    pub pose: Isometry3<f64>,
+    /// Its tip link, without the prefix.
+    pub tip: Option<String>,
+}
+
 /// A checked scenario, paths resolved against the scenario's folder.
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -127,8 +152,11 @@ pub struct Scenario {
     pub file: PathBuf,
     /// Its title.
     pub name: String,
-    /// The URDF.
+    /// The URDF (empty when `robots` are given).
     pub urdf: PathBuf,
+    /// Several robots joined in one model, each under a name prefix at a pose
+    /// in `world` (empty for one robot: `urdf`).
+    pub robots: Vec<RobotSpec>,
     /// The chain's tip link (`None`: as `vfc robot` chooses).
     pub tip: Option<String>,
     /// For a tree (two arms on a torso): every tip link; the model holds the
@@ -359,10 +387,50 @@ impl Scenario {
                 "`tip` is `{tip}` and `tips` starts with `{first}`: give `tips` alone (its first is the tip)"
             ));
         }
+        let urdf = match (&raw.urdf, raw.robots.is_empty()) {
+            (Some(u), true) => dir.join(u),
+            (None, false) => PathBuf::new(),
+            (Some(_), false) => {
+                return r.fail(
+                    "give `urdf` for one robot or `[[robots]]` for several, not both".into(),
+                );
+            }
+            (None, true) => {
+                return r.fail("no robot: give `urdf = \"ROBOT.urdf\"`, or `[[robots]]` tables with `urdf` and `prefix`".into());
+            }
+        };
+        if !raw.robots.is_empty()
+            && (raw.tip.is_some() || !raw.tips.is_empty() || raw.base.is_some())
+        {
+            return r.fail("with `[[robots]]`, give each robot's `tip` in its table (`tip`, `tips` and `base` are for one `urdf`)".into());
+        }
+        let robots = raw
+            .robots
+            .iter()
+            .enumerate()
+            .map(|(i, robot)| {
+                let at = |f: &str| format!("robots[{i}].{f}");
+                let position = match &robot.position {
+                    Some(p) => r.vec3(&at("position"), p, Dimension::LENGTH)?,
+                    None => Vector3::zeros(),
+                };
+                let rotation = match &robot.rpy {
+                    Some(t) => r.rotation(&at("rpy"), t)?,
+                    None => UnitQuaternion::identity(),
+                };
+                Ok(RobotSpec {
+                    urdf: dir.join(&robot.urdf),
+                    prefix: robot.prefix.clone(),
+                    pose: Isometry3::from_parts(Translation3::from(position), rotation),
+                    tip: robot.tip.clone(),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Scenario {
             file: file.to_path_buf(),
             name: raw.name.unwrap_or_else(|| file.display().to_string()),
-            urdf: dir.join(&raw.urdf),
+            urdf,
+            robots,
             tip: raw.tip,
             tips: raw.tips,
             base: raw.base,
@@ -377,6 +445,38 @@ impl Scenario {
             force,
             sets,
         })
+    }
+}
+
+impl Scenario {
+    /// The scenario's kinematic model: the URDF's chain (or tree, with
+    /// `tips`), or the `[[robots]]` joined under `world`.
+    pub fn chain(&self) -> Result<crate::model::Chain, crate::model::ModelError> {
+        use crate::model::{Chain, ModelError, Mount};
+        let read = |file: &FsPath| {
+            std::fs::read_to_string(file)
+                .map_err(|e| ModelError::Urdf(format!("{}: {e}", file.display())))
+        };
+        if !self.robots.is_empty() {
+            let mounts = self
+                .robots
+                .iter()
+                .map(|r| {
+                    Ok(Mount {
+                        prefix: r.prefix.clone(),
+                        urdf: read(&r.urdf)?,
+                        pose: r.pose,
+                        tip: r.tip.clone(),
+                    })
+                })
+                .collect::<Result<Vec<_>, ModelError>>()?;
+            return Chain::from_mounts(&mounts);
+        }
+        if self.tips.is_empty() {
+            return Chain::from_urdf_file(&self.urdf, self.base.as_deref(), self.tip.as_deref());
+        }
+        let tips: Vec<&str> = self.tips.iter().map(String::as_str).collect();
+        Chain::from_urdf_tree(&read(&self.urdf)?, self.base.as_deref(), &tips)
     }
 }
 

@@ -317,7 +317,7 @@ fn closest_approach(
     bodies: &[(&str, vfc::geometry::Body)],
     shape: &vfc::geometry::Shape,
 ) -> f64 {
-    let mut chain = vfc::model::Chain::from_urdf_file(&s.urdf, None, s.tip.as_deref()).unwrap();
+    let mut chain = s.chain().unwrap();
     let mut frame = vfc::state::Frame::new(7);
     let mut closest = f64::INFINITY;
     for r in &log.records {
@@ -432,9 +432,7 @@ fn closest_between_arms(
     log: &RunLog,
     pairs: &[(&str, vfc::geometry::Body, &str, vfc::geometry::Body)],
 ) -> f64 {
-    let text = std::fs::read_to_string(&s.urdf).unwrap();
-    let tips: Vec<&str> = s.tips.iter().map(String::as_str).collect();
-    let mut tree = vfc::model::Chain::from_urdf_tree(&text, None, &tips).unwrap();
+    let mut tree = s.chain().unwrap();
     let (mut fa, mut fb) = (vfc::state::Frame::new(14), vfc::state::Frame::new(14));
     let index = |tree: &vfc::model::Chain, name: &str| {
         tree.links.iter().position(|l| l.name == name).unwrap()

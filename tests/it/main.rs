@@ -25,6 +25,7 @@ mod infeasible;
 mod kkt_proptest;
 mod known_answer;
 mod malformed;
+mod mounts;
 mod one_diagnostic;
 mod planar_arm;
 mod priority;

@@ -212,9 +212,7 @@ fn meeting(with_self_collision: bool) -> (Scenario, RunLog) {
 }
 
 fn closest_over_run(s: &Scenario, log: &RunLog) -> (f64, String, String) {
-    let tips: Vec<&str> = s.tips.iter().map(String::as_str).collect();
-    let text = std::fs::read_to_string(&s.urdf).unwrap();
-    let mut chain = Chain::from_urdf_tree(&text, None, &tips).unwrap();
+    let mut chain = s.chain().unwrap();
     log.records
         .iter()
         .map(|r| closest(&mut chain, &r.q))
