@@ -62,7 +62,19 @@ pub const SCENARIOS: &[(&str, &str)] = &[
     ),
     (
         "bimanual14",
-        "two arms on one torso, 14 joints in one controller: 8 bodies per arm kept from the other arm's (64 candidate pairs, 7 within 10 cm on average), both tools following goals, joint limits",
+        "two arms on one torso, 14 joints in one controller: self-collision over the URDF's bodies (91 candidate pairs: within each arm, between the arms, with the torso), both tools following goals, joint limits",
+    ),
+    (
+        "arms7",
+        "how the cost grows with the joints: one lbr7 arm, self-collision over its URDF bodies (15 candidate pairs), the tool following its goal, joint limits",
+    ),
+    (
+        "arms14",
+        "`arms7` with two arms joined from the URDF 60 cm apart (14 joints, 79 candidate pairs)",
+    ),
+    (
+        "arms28",
+        "`arms7` with four arms in a row (28 joints, 354 candidate pairs)",
     ),
     (
         "check-1000",

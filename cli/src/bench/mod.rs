@@ -5,8 +5,8 @@
 //! allocations are counted by
 //! [`vfc::alloc_counter`] over the timed cycles when the binary installs it.
 
+pub mod arms;
 pub mod avoid;
-pub mod bimanual;
 pub mod check;
 pub mod markdown;
 pub mod panda;
@@ -275,7 +275,10 @@ pub fn suite(instances: usize) -> Vec<Box<dyn Workload>> {
     for k in [1, 10, 50] {
         all.push(Box::new(avoid::Avoidance::near(instances, 23, k)));
     }
-    all.push(Box::new(bimanual::Bimanual::new(instances, 29)));
+    all.push(Box::new(arms::Arms::bimanual(instances, 29)));
+    for k in [1, 2, 4] {
+        all.push(Box::new(arms::Arms::row(k, instances, 31)));
+    }
     all
 }
 
