@@ -197,8 +197,9 @@ fn check_in(
     scope.compile(&items, &mut program, &mut diagnostics);
     if !diagnostics.iter().any(|d| d.severity == Severity::Error) {
         scope.empty_regions(&program, &mut diagnostics);
-        urdf_bodies_exist(&scope, &program, &mut diagnostics);
     }
+    // Every error at once: a missing body is told beside the others.
+    urdf_bodies_exist(&scope, &program, &mut diagnostics);
     scope.warn_unused(&mut diagnostics);
     program.sources = sources;
     merge_couplings(&mut diagnostics);
