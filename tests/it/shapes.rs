@@ -38,6 +38,10 @@ fn every_region_kind_of_the_corpus_gives_its_shape() {
                 assert!((half - Vector3::new(0.3, 0.3, 0.2)).norm() < 1e-15);
             }
             ("plane", None, Shape::Plane { normal, .. }) => assert_eq!(normal, Vector3::z()),
+            ("avoid", None, Shape::Cuboid { center, half }) => {
+                assert!((center - Vector3::new(0.6, 0.0, 0.2)).norm() < 1e-15);
+                assert!((half - Vector3::new(0.05, 0.05, 0.2)).norm() < 1e-15);
+            }
             ("cylinder", None, Shape::Cylinder { axis, radius, .. }) => {
                 assert_eq!(axis, Vector3::z());
                 assert!((radius - 0.05).abs() < 1e-15);
@@ -56,7 +60,7 @@ fn every_region_kind_of_the_corpus_gives_its_shape() {
     assert_eq!(
         drawn,
         [
-            "box", "cylinder", "mesh", "plane", "rcm", "sphere", "surface"
+            "avoid", "box", "cylinder", "mesh", "plane", "rcm", "sphere", "surface"
         ]
     );
 }

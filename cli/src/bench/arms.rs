@@ -85,7 +85,13 @@ impl Arms {
         let tools = layout.tools();
         let links: Vec<usize> = tools
             .iter()
-            .map(|t| model.links.iter().position(|l| &l.name == t).expect("a link"))
+            .map(|t| {
+                model
+                    .links
+                    .iter()
+                    .position(|l| &l.name == t)
+                    .expect("a link")
+            })
             .collect();
         let n = model.dofs();
         let mut frame = Frame::new(n);

@@ -191,7 +191,7 @@ const AVOID: Kind = Kind {
     rows: |_| None,
     validate: avoid_problems,
     build: avoid,
-    shape: shape::none,
+    shape: shape::obstacle,
 };
 
 fn avoid_problems(a: &Args) -> Vec<Problem> {

@@ -125,6 +125,38 @@ pub(crate) fn sphere(a: &Args) -> Option<Placed> {
     })
 }
 
+/// An `avoid` obstacle fixed in the base: its plane, sphere or box, a
+/// capsule as the cylinder round its segment (another link's body is not
+/// drawn).
+pub(crate) fn obstacle(a: &Args) -> Option<Placed> {
+    match a.word("from").ok()? {
+        "plane" => plane(a),
+        "sphere" => Placed::base(Shape::Ball {
+            center: a.vec3("center").ok()?,
+            radius: a.number("size").ok()?,
+        }),
+        "box" => Placed::base(Shape::Cuboid {
+            center: a.vec3("center").ok()?,
+            half: a.vec3("half_extents").ok()?,
+        }),
+        "capsule" => match a.rows("ends").ok()? {
+            [p, q] if p.len() == 3 && q.len() == 3 => {
+                let (p, q) = (
+                    Vector3::new(p[0], p[1], p[2]),
+                    Vector3::new(q[0], q[1], q[2]),
+                );
+                Placed::base(Shape::Cylinder {
+                    point: p,
+                    axis: (q - p).try_normalize(0.0)?,
+                    radius: a.number("size").ok()?,
+                })
+            }
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
 pub(crate) fn port(a: &Args) -> Option<Placed> {
     Placed::base(Shape::Port {
         point: a.vec3("through").ok()?,
