@@ -81,6 +81,13 @@ fn settings(attempt: usize) -> DefaultSettings<f64> {
     }
 }
 
+/// Every variable's lower bound (joints, then slacks), then every upper bound.
+fn bounds(t: &Tableau) -> impl Iterator<Item = f64> + '_ {
+    let lower = t.lx.iter().chain(t.ls.iter());
+    let upper = t.ux.iter().chain(t.us.iter());
+    lower.chain(upper).copied()
+}
+
 /// How many settings [`settings`] offers.
 const ATTEMPTS: usize = 3;
 
@@ -89,9 +96,7 @@ impl ClarabelSolver {
         self.solver.is_some()
             && !self.relaxed
             && self.dims == t.dims()
-            && t.ls
-                .iter()
-                .chain(t.us.iter())
+            && bounds(t)
                 .zip(&self.bounds)
                 .all(|(v, &finite)| v.is_finite() == finite)
     }
@@ -99,24 +104,15 @@ impl ClarabelSolver {
     /// Builds the dense patterns for the tableau's structure.
     fn build_patterns(&mut self, t: &Tableau) {
         let dims = t.dims();
-        let (n, ns, nv) = (dims.n, dims.ns(), dims.variables());
+        let nv = dims.variables();
         let md = dims.rows.equality + dims.rows.inequality;
         self.dims = dims;
         self.relaxed = false;
-        self.bounds =
-            t.ls.iter()
-                .chain(t.us.iter())
-                .map(|v| v.is_finite())
-                .collect();
+        self.bounds = bounds(t).map(|v| v.is_finite()).collect();
         self.bound_rows.clear();
-        for j in 0..ns {
-            if t.ls[j].is_finite() {
-                self.bound_rows.push((j, false));
-            }
-        }
-        for j in 0..ns {
-            if t.us[j].is_finite() {
-                self.bound_rows.push((j, true));
+        for (v, &finite) in self.bounds.iter().enumerate() {
+            if finite {
+                self.bound_rows.push((v % nv, v >= nv));
             }
         }
         // P: full upper triangle.
@@ -128,13 +124,13 @@ impl ClarabelSolver {
         }
         let nnz = rowval.len();
         self.p_pattern = Some(CscMatrix::new(nv, nv, colptr, rowval, vec![0.0; nnz]));
-        // A: all dense rows in every column, bound rows in their slack's column.
+        // A: all dense rows in every column, bound rows in their variable's column.
         let mut colptr = vec![0];
         let mut rowval = Vec::new();
         for c in 0..nv {
             rowval.extend(0..md);
-            for (r, &(j, _)) in self.bound_rows.iter().enumerate() {
-                if c >= n && c - n == j {
+            for (r, &(v, _)) in self.bound_rows.iter().enumerate() {
+                if c == v {
                     rowval.push(md + r);
                 }
             }
@@ -190,8 +186,8 @@ impl ClarabelSolver {
                 };
                 k += 1;
             }
-            for &(j, upper) in &self.bound_rows {
-                if c >= n && c - n == j {
+            for &(v, upper) in &self.bound_rows {
+                if c == v {
                     self.a_values[k] = if upper { 1.0 } else { -1.0 };
                     k += 1;
                 }
@@ -199,8 +195,13 @@ impl ClarabelSolver {
         }
         self.b[..me].copy_from_slice(t.f.as_slice());
         self.b[me..me + mi].copy_from_slice(t.b.as_slice());
-        for (r, &(j, upper)) in self.bound_rows.iter().enumerate() {
-            self.b[me + mi + r] = if upper { t.us[j] } else { -t.ls[j] };
+        for (r, &(v, upper)) in self.bound_rows.iter().enumerate() {
+            self.b[me + mi + r] = match (v < n, upper) {
+                (true, false) => -t.lx[v],
+                (true, true) => t.ux[v],
+                (false, false) => -t.ls[v - n],
+                (false, true) => t.us[v - n],
+            };
         }
     }
 
@@ -230,9 +231,12 @@ impl ClarabelSolver {
         } else if r < me + mi {
             Row::Inequality(r - me)
         } else {
+            let n = self.dims.n;
             match self.bound_rows[r - me - mi] {
-                (j, true) => Row::SlackUpper(j),
-                (j, false) => Row::SlackLower(j),
+                (v, false) if v < n => Row::Lower(v),
+                (v, true) if v < n => Row::Upper(v),
+                (v, true) => Row::SlackUpper(v - n),
+                (v, false) => Row::SlackLower(v - n),
             }
         }
     }
@@ -323,12 +327,16 @@ impl Backend for ClarabelSolver {
                     .copy_from_slice(&sol.z[me..me + mi]);
                 m.slack_lower.fill(0.0);
                 m.slack_upper.fill(0.0);
-                for (r, &(j, upper)) in self.bound_rows.iter().enumerate() {
+                m.lower.fill(0.0);
+                m.upper.fill(0.0);
+                for r in 0..self.bound_rows.len() {
                     let v = sol.z[me + mi + r];
-                    if upper {
-                        m.slack_upper[j] = v;
-                    } else {
-                        m.slack_lower[j] = v;
+                    match self.row_of(me + mi + r) {
+                        Row::Lower(i) => m.lower[i] = v,
+                        Row::Upper(i) => m.upper[i] = v,
+                        Row::SlackLower(j) => m.slack_lower[j] = v,
+                        Row::SlackUpper(j) => m.slack_upper[j] = v,
+                        Row::Equality(_) | Row::Inequality(_) => {}
                     }
                 }
             }

@@ -318,9 +318,15 @@ impl ControlOptimizer {
         }
         let r = t.dims().rows;
         let rows = r.objective + r.slack_cost + r.inequality + r.equality;
-        let bounded = t.ls.iter().chain(t.us.iter()).any(|v| v.is_finite());
+        let bounds = [&t.ls, &t.us, &t.lx, &t.ux];
+        let bounded = bounds.iter().any(|b| b.iter().any(|v| v.is_finite()));
         if t.dims().variables() == 0 || (rows == 0 && !bounded) {
             out.hold_still(Status::Empty);
+            return false;
+        }
+        if let Some(i) = validate::crossed_bound(t) {
+            out.hold_still(Status::Infeasible(Infeasibility::Inequality));
+            out.conflict.extend([Row::Lower(i), Row::Upper(i)]);
             return false;
         }
         true

@@ -11,8 +11,10 @@
 //!
 //! `n` and `ns` are required. A missing block is empty: a missing `Cx`/`d`,
 //! `Ax`/`b` or `Ex`/`f` pair means no such rows, a missing `As`, `Es` or `Cs` is
-//! zero, and a missing `Ls`/`Us` means no limit. A `null` slack limit is infinite;
-//! anywhere else every entry must be a finite number. Unknown keys are refused so
+//! zero, and a missing `Ls`/`Us` means no limit. The optional joint bounds
+//! `Lx`/`Ux` (`n` entries each, `Lx <= x <= Ux`) are missing for none. A
+//! `null` slack limit or joint bound is infinite; anywhere else every entry
+//! must be a finite number. Unknown keys are refused so
 //! that a misspelt block is never silently dropped.
 
 use super::status::Block;
@@ -52,8 +54,8 @@ fn err(block: &str, row: Option<usize>, message: impl Into<String>) -> ProblemEr
     }
 }
 
-const KEYS: [&str; 13] = [
-    "n", "ns", "Cx", "d", "Cs", "Ax", "As", "b", "Ex", "Es", "f", "Ls", "Us",
+const KEYS: [&str; 15] = [
+    "n", "ns", "Cx", "d", "Cs", "Ax", "As", "b", "Ex", "Es", "f", "Ls", "Us", "Lx", "Ux",
 ];
 
 /// Parses a problem's JSON text into a filled tableau.
@@ -104,8 +106,10 @@ fn from_object(obj: &Map<String, Value>) -> Result<Tableau, ProblemError> {
     let (ax, b) = paired(obj, ax, Some((as_.clone(), Block::As)), Block::B, n, ns)?;
     let (ex, es) = (matrix(obj, Block::Ex, n)?, matrix(obj, Block::Es, ns)?);
     let (ex, f) = paired(obj, ex, Some((es.clone(), Block::Es)), Block::F, n, ns)?;
-    let ls = limits(obj, Block::Ls, ns, f64::NEG_INFINITY)?;
-    let us = limits(obj, Block::Us, ns, f64::INFINITY)?;
+    let ls = limits(obj, Block::Ls, (ns, "ns"), f64::NEG_INFINITY)?;
+    let us = limits(obj, Block::Us, (ns, "ns"), f64::INFINITY)?;
+    let lx = limits(obj, Block::Lx, (n, "n"), f64::NEG_INFINITY)?;
+    let ux = limits(obj, Block::Ux, (n, "n"), f64::INFINITY)?;
 
     let mi = b.len();
     let me = f.len();
@@ -141,6 +145,8 @@ fn from_object(obj: &Map<String, Value>) -> Result<Tableau, ProblemError> {
     }
     p.ls.copy_from(&ls);
     p.us.copy_from(&us);
+    p.lx.copy_from(&lx);
+    p.ux.copy_from(&ux);
     Ok(t)
 }
 
@@ -293,26 +299,31 @@ fn paired(
     Ok((mx, rhs))
 }
 
+/// A vector of limits, `len` of them (`len` is the size called `of`), `null`
+/// or missing for `none`.
 fn limits(
     obj: &Map<String, Value>,
     block: Block,
-    ns: usize,
+    (len, of): (usize, &str),
     none: f64,
 ) -> Result<DVector<f64>, ProblemError> {
     let Some(v) = obj.get(block.symbol()) else {
-        return Ok(DVector::from_element(ns, none));
+        return Ok(DVector::from_element(len, none));
     };
     let items = v
         .as_array()
         .ok_or_else(|| err(block.symbol(), None, "expected an array of numbers or null"))?;
-    if items.len() != ns {
+    if items.len() != len {
         return Err(err(
             block.symbol(),
             None,
-            format!("expected {ns} entries (ns = {ns}), found {}", items.len()),
+            format!(
+                "expected {len} entries ({of} = {len}), found {}",
+                items.len()
+            ),
         ));
     }
-    let mut out = DVector::from_element(ns, none);
+    let mut out = DVector::from_element(len, none);
     for (j, e) in items.iter().enumerate() {
         if !e.is_null() {
             out[j] = number(e, block, j, None)?;
@@ -362,6 +373,17 @@ pub struct Problem {
     /// Slack upper limits (`None`: unlimited).
     #[serde(rename = "Us")]
     pub us: Vec<Option<f64>>,
+    /// Joint lower bounds (`None`: unbounded); left out of the JSON when
+    /// every joint is unbounded.
+    #[serde(rename = "Lx", skip_serializing_if = "unbounded")]
+    pub lx: Vec<Option<f64>>,
+    /// Joint upper bounds (`None`: unbounded); left out when all are.
+    #[serde(rename = "Ux", skip_serializing_if = "unbounded")]
+    pub ux: Vec<Option<f64>>,
+}
+
+fn unbounded(v: &[Option<f64>]) -> bool {
+    v.iter().all(Option::is_none)
 }
 
 impl Problem {
@@ -392,6 +414,8 @@ impl Problem {
             f: vec(&t.f),
             ls: vec(&t.ls),
             us: vec(&t.us),
+            lx: vec(&t.lx),
+            ux: vec(&t.ux),
         }
     }
 

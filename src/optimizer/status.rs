@@ -30,6 +30,10 @@ pub enum Block {
     Ls,
     /// Slack upper limits.
     Us,
+    /// Joint lower bounds.
+    Lx,
+    /// Joint upper bounds.
+    Ux,
 }
 
 impl Block {
@@ -47,6 +51,8 @@ impl Block {
             Block::F => "f",
             Block::Ls => "Ls",
             Block::Us => "Us",
+            Block::Lx => "Lx",
+            Block::Ux => "Ux",
         }
     }
 }
@@ -172,6 +178,10 @@ pub enum Row {
     SlackLower(usize),
     /// `s_j <= Us_j`.
     SlackUpper(usize),
+    /// `x_i >= Lx_i`.
+    Lower(usize),
+    /// `x_i <= Ux_i`.
+    Upper(usize),
 }
 
 impl Row {
@@ -183,6 +193,8 @@ impl Row {
             Row::Equality(i) => (Block::Ex, i),
             Row::SlackLower(j) => (Block::Ls, j),
             Row::SlackUpper(j) => (Block::Us, j),
+            Row::Lower(i) => (Block::Lx, i),
+            Row::Upper(i) => (Block::Ux, i),
         }
     }
 
@@ -193,6 +205,8 @@ impl Row {
             Row::Equality(i) => (Block::F, i),
             Row::SlackLower(j) => (Block::Ls, j),
             Row::SlackUpper(j) => (Block::Us, j),
+            Row::Lower(i) => (Block::Lx, i),
+            Row::Upper(i) => (Block::Ux, i),
         }
     }
 }
@@ -260,7 +274,8 @@ impl Status {
 /// 2 C'(C z - d) + [Ax As]' mu + [Ex Es]' nu - lo + up = 0,   mu, lo, up >= 0
 /// ```
 ///
-/// with `z = (x, s)`, `C = diag(Cx, Cs)`, `lo` on `s >= Ls` and `up` on `s <= Us`.
+/// with `z = (x, s)`, `C = diag(Cx, Cs)`, `lo = (lower, slack_lower)` on
+/// `x >= Lx`, `s >= Ls` and `up = (upper, slack_upper)` on `x <= Ux`, `s <= Us`.
 #[derive(Debug, Clone, Default)]
 pub struct Multipliers {
     /// `mu`, one per inequality row.
@@ -271,6 +286,26 @@ pub struct Multipliers {
     pub slack_lower: DVector<f64>,
     /// `up`, one per slack.
     pub slack_upper: DVector<f64>,
+    /// On `x >= Lx`, one per joint.
+    pub lower: DVector<f64>,
+    /// On `x <= Ux`, one per joint.
+    pub upper: DVector<f64>,
+}
+
+impl Multipliers {
+    /// Sets every multiplier to zero.
+    pub fn clear(&mut self) {
+        for v in [
+            &mut self.inequality,
+            &mut self.equality,
+            &mut self.slack_lower,
+            &mut self.slack_upper,
+            &mut self.lower,
+            &mut self.upper,
+        ] {
+            v.fill(0.0);
+        }
+    }
 }
 
 /// A solve's result, sized once per tableau structure and reused every cycle.
@@ -314,7 +349,9 @@ impl Solution {
         fit(&mut self.multipliers.equality, me);
         fit(&mut self.multipliers.slack_lower, ns);
         fit(&mut self.multipliers.slack_upper, ns);
-        let rows = mi + me + 2 * ns;
+        fit(&mut self.multipliers.lower, n);
+        fit(&mut self.multipliers.upper, n);
+        let rows = mi + me + 2 * (n + ns);
         self.conflict.clear();
         self.conflict.reserve(rows);
     }
@@ -324,10 +361,7 @@ impl Solution {
         self.status = status;
         self.x.fill(0.0);
         self.s.fill(0.0);
-        self.multipliers.inequality.fill(0.0);
-        self.multipliers.equality.fill(0.0);
-        self.multipliers.slack_lower.fill(0.0);
-        self.multipliers.slack_upper.fill(0.0);
+        self.multipliers.clear();
         self.objective = f64::NAN;
     }
 }

@@ -7,10 +7,14 @@
 //! min_{x,s}  ||Cx x - d||^2 + ||Cs s||^2
 //! s.t.       Ax x + As s <= b
 //!            Ex x + Es s  = f
+//!            Lx <= x <= Ux
 //!            Ls <= s <= Us
 //! ```
 //!
-//! with `x` the `n` joint increments and `s` the `ns` slack variables.
+//! with `x` the `n` joint increments and `s` the `ns` slack variables. The
+//! joint bounds `Lx`, `Ux` are per variable (a row whose normal is a unit
+//! vector, such as a joint limit, costs the solver no product); pieces tighten
+//! them, so several fixtures bounding one joint combine to the tightest.
 //!
 //! A cycle runs the protocol twice: [`Tableau::reset_indices`], one
 //! [`Tableau::reserve`] per fixture, [`Tableau::allocate`]; then
@@ -115,6 +119,10 @@ pub struct Tableau {
     pub ls: DVector<f64>,
     /// Slack upper limits, `ns`; `+inf` for none.
     pub us: DVector<f64>,
+    /// Joint lower bounds, `n`; `-inf` for none.
+    pub lx: DVector<f64>,
+    /// Joint upper bounds, `n`; `+inf` for none.
+    pub ux: DVector<f64>,
 }
 
 /// One fixture's piece of the tableau: mutable views of its own rows.
@@ -148,6 +156,11 @@ pub struct Piece<'a> {
     pub ls: DVectorViewMut<'a, f64>,
     /// Upper limits of this piece's own slacks.
     pub us: DVectorViewMut<'a, f64>,
+    /// The joint lower bounds, all `n`, shared by every piece: tighten them
+    /// with [`Piece::bound_below`].
+    pub lx: DVectorViewMut<'a, f64>,
+    /// The joint upper bounds, all `n`: tighten them with [`Piece::bound_above`].
+    pub ux: DVectorViewMut<'a, f64>,
     /// Where this piece sits in the tableau.
     pub offsets: PieceOffsets,
 }
@@ -229,6 +242,8 @@ impl Tableau {
             f: DVector::zeros(0),
             ls: DVector::zeros(0),
             us: DVector::zeros(0),
+            lx: DVector::from_element(n, f64::NEG_INFINITY),
+            ux: DVector::from_element(n, f64::INFINITY),
         }
     }
 
@@ -352,6 +367,8 @@ impl Tableau {
             f: self.f.rows_mut(at.equality, size.equality),
             ls: self.ls.rows_mut(at.slacks, size.slacks),
             us: self.us.rows_mut(at.slacks, size.slacks),
+            lx: self.lx.rows_mut(0, self.n),
+            ux: self.ux.rows_mut(0, self.n),
             offsets: PieceOffsets {
                 objective: at.objective,
                 inequality: at.inequality,
@@ -383,6 +400,8 @@ impl Tableau {
             (self.f.as_mut_slice(), src.f.as_slice()),
             (self.ls.as_mut_slice(), src.ls.as_slice()),
             (self.us.as_mut_slice(), src.us.as_slice()),
+            (self.lx.as_mut_slice(), src.lx.as_slice()),
+            (self.ux.as_mut_slice(), src.ux.as_slice()),
         ] {
             to.copy_from_slice(from);
         }
@@ -406,12 +425,35 @@ impl Tableau {
         }
         self.ls.as_mut_slice().fill(f64::NEG_INFINITY);
         self.us.as_mut_slice().fill(f64::INFINITY);
+        self.lx.as_mut_slice().fill(f64::NEG_INFINITY);
+        self.ux.as_mut_slice().fill(f64::INFINITY);
     }
 }
 
 impl Piece<'_> {
-    /// Copies another tableau's rows `[offsets, offsets + size)` into this piece.
+    /// `x_i >= lower`, combined with the bounds already written: the larger
+    /// lower bound holds (a NaN is kept, for validation to refuse).
+    pub fn bound_below(&mut self, i: usize, lower: f64) {
+        if lower.is_nan() || lower > self.lx[i] {
+            self.lx[i] = lower;
+        }
+    }
+
+    /// `x_i <= upper`, combined with the bounds already written: the smaller
+    /// upper bound holds (a NaN is kept, for validation to refuse).
+    pub fn bound_above(&mut self, i: usize, upper: f64) {
+        if upper.is_nan() || upper < self.ux[i] {
+            self.ux[i] = upper;
+        }
+    }
+
+    /// Copies another tableau's rows `[offsets, offsets + size)` into this
+    /// piece, and tightens the joint bounds by its bounds.
     pub fn copy_rows_from(&mut self, src: &Tableau) {
+        for i in 0..self.lx.len().min(src.lx.len()) {
+            self.bound_below(i, src.lx[i]);
+            self.bound_above(i, src.ux[i]);
+        }
         let o = self.offsets;
         copy_rows(&mut self.cx, src.cx.as_slice(), src.cx.nrows(), o.objective);
         copy_rows(&mut self.d, src.d.as_slice(), src.d.nrows(), o.objective);

@@ -10,7 +10,8 @@ use nalgebra::{DMatrix, DVector};
 pub const MAX_ENTRY: f64 = 1e150;
 
 /// Finds the first NaN, infinite or too large (> [`MAX_ENTRY`]) entry (in block order `Cx d Cs Ax As b Ex Es f`),
-/// or a slack whose limits are NaN, cross, or leave no room (`Ls = +inf`, `Us = -inf`).
+/// a slack whose limits are NaN, cross, or leave no room (`Ls = +inf`, `Us = -inf`),
+/// or a joint bound that is NaN or leaves no room (`Lx = +inf`, `Ux = -inf`).
 pub fn check(t: &Tableau) -> Result<(), Malformed> {
     matrix(Block::Cx, &t.cx)?;
     vector(Block::D, &t.d)?;
@@ -50,7 +51,28 @@ pub fn check(t: &Tableau) -> Result<(), Malformed> {
             ));
         }
     }
+    for (i, (&lo, &up)) in t.lx.iter().zip(t.ux.iter()).enumerate() {
+        let bad = |block, defect| Malformed {
+            block,
+            row: i,
+            column: None,
+            defect,
+        };
+        if lo.is_nan() || lo == f64::INFINITY {
+            return Err(bad(Block::Lx, defect(lo).unwrap_or(Defect::Infinite)));
+        }
+        if up.is_nan() || up == f64::NEG_INFINITY {
+            return Err(bad(Block::Ux, defect(up).unwrap_or(Defect::Infinite)));
+        }
+    }
     Ok(())
+}
+
+/// The first joint whose bounds cross (`Lx_i > Ux_i`): no `x` satisfies
+/// them, an infeasibility rather than a malformed tableau (two fixtures may
+/// each ask for a reasonable bound).
+pub fn crossed_bound(t: &Tableau) -> Option<usize> {
+    t.lx.iter().zip(t.ux.iter()).position(|(lo, up)| lo > up)
 }
 
 fn defect(v: f64) -> Option<Defect> {

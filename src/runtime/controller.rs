@@ -583,6 +583,8 @@ fn owns_conflict(o: PieceOffsets, conflict: &[Row]) -> bool {
         Row::Inequality(i) => (o.inequality..o.inequality + o.size.inequality).contains(&i),
         Row::Equality(i) => (o.equality..o.equality + o.size.equality).contains(&i),
         Row::SlackLower(j) | Row::SlackUpper(j) => o.slacks().contains(&j),
+        // No fixture writes the tableau's joint bounds (yet): no piece owns one.
+        Row::Lower(_) | Row::Upper(_) => false,
     })
 }
 

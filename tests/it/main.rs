@@ -8,6 +8,7 @@ static ALLOC: vfc::alloc_counter::CountingAllocator = vfc::alloc_counter::Counti
 mod common;
 
 mod avoid;
+mod bounds;
 mod codes;
 mod degenerate;
 mod docs;

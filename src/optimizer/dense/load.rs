@@ -129,12 +129,13 @@ impl DenseSolver {
         // `md x N` entries here. Contiguous, normalised copies of single rows
         // are made on first use (`normal`).
         self.rows.normal_ready.fill(false);
-        for j in 0..ns {
-            let (lo, up) = (t.ls[j], t.us[j]);
-            self.rows.rhs[md + j] = lo;
-            self.rows.norm[md + j] = if lo.is_finite() { 1.0 } else { 0.0 };
-            self.rows.rhs[md + ns + j] = -up;
-            self.rows.norm[md + ns + j] = if up.is_finite() { 1.0 } else { 0.0 };
+        let lower = t.lx.iter().chain(t.ls.iter());
+        let upper = t.ux.iter().chain(t.us.iter());
+        for (v, (&lo, &up)) in lower.zip(upper).enumerate() {
+            self.rows.rhs[md + v] = lo;
+            self.rows.norm[md + v] = if lo.is_finite() { 1.0 } else { 0.0 };
+            self.rows.rhs[md + nv + v] = -up;
+            self.rows.norm[md + nv + v] = if up.is_finite() { 1.0 } else { 0.0 };
         }
         let eps = self.settings.feasibility;
         for (tol, rhs) in self.rows.tol.iter_mut().zip(&self.rows.rhs) {

@@ -23,12 +23,13 @@
 //! ```text
 //! 0 .. me            equality rows      Ex x + Es s = f   (entered from either side)
 //! me .. md           inequality rows    Ax x + As s <= b   (md = me + mi)
-//! md .. md + ns      slack lower bounds s_j >= Ls_j
-//! md + ns .. rows    slack upper bounds s_j <= Us_j        (rows = md + 2 ns)
+//! md .. md + N       lower bounds z_v >= (Lx, Ls)_v         (N = n + ns variables)
+//! md + N .. rows     upper bounds z_v <= (Ux, Us)_v         (rows = md + 2 N)
 //! ```
 //!
-//! The first `md` are the dense rows, with normals; the slack bounds are unit
-//! rows and cost no product. [`DenseSolver`]'s `row_of` maps an index back to
+//! The first `md` are the dense rows, with normals; the bounds (joints first,
+//! then slacks) are unit rows: their product with `z` is an entry, their `J'n`
+//! a row of `J`, so an active bound costs no row product. [`DenseSolver`]'s `row_of` maps an index back to
 //! the tableau's [`Row`].
 //!
 //! Equalities enter first and never leave. When the tableau's structure is that of
@@ -181,19 +182,32 @@ impl DenseSolver {
         self.dims.rows.equality + self.dims.rows.inequality
     }
     fn rows(&self) -> usize {
-        self.dense_rows() + 2 * self.dims.ns()
+        self.dense_rows() + 2 * self.dims.variables()
+    }
+
+    /// The variable of bound row `k >= md` and the sign of its unit normal:
+    /// `+1` for a lower bound `z_v >= lo`, `-1` for an upper `-z_v >= -up`.
+    fn bound_of(&self, k: usize) -> (usize, f64) {
+        let (md, nv) = (self.dense_rows(), self.dims.variables());
+        if k < md + nv {
+            (k - md, 1.0)
+        } else {
+            (k - md - nv, -1.0)
+        }
     }
 
     fn row_of(&self, k: usize) -> Row {
-        let (me, md, ns) = (self.me(), self.dense_rows(), self.dims.ns());
+        let (me, md, n) = (self.me(), self.dense_rows(), self.dims.n);
         if k < me {
-            Row::Equality(k)
+            return Row::Equality(k);
         } else if k < md {
-            Row::Inequality(k - me)
-        } else if k < md + ns {
-            Row::SlackLower(k - md)
-        } else {
-            Row::SlackUpper(k - md - ns)
+            return Row::Inequality(k - me);
+        }
+        match self.bound_of(k) {
+            (v, s) if v < n && s > 0.0 => Row::Lower(v),
+            (v, _) if v < n => Row::Upper(v),
+            (v, s) if s > 0.0 => Row::SlackLower(v - n),
+            (v, _) => Row::SlackUpper(v - n),
         }
     }
 
@@ -225,34 +239,22 @@ impl DenseSolver {
 
     /// `n_k' v`; a dense row's normal must have been gathered (`normal`).
     fn normal_dot_at(&self, k: usize, v: &[f64]) -> f64 {
-        let (md, ns, n, ld) = (
-            self.dense_rows(),
-            self.dims.ns(),
-            self.dims.n,
-            self.active.ld,
-        );
+        let (md, ld) = (self.dense_rows(), self.active.ld);
         if k < md {
             dot_if(
                 self.active.wide,
                 &self.rows.normals[k * ld..(k + 1) * ld],
                 v,
             )
-        } else if k < md + ns {
-            v[n + k - md]
         } else {
-            -v[n + k - md - ns]
+            let (var, s) = self.bound_of(k);
+            s * v[var]
         }
     }
 
     /// `d = J' (sign n_k)`.
     fn load_d(&mut self, k: usize, sign: f64) {
-        let (nv, ld, md, ns, n) = (
-            self.dims.variables(),
-            self.active.ld,
-            self.dense_rows(),
-            self.dims.ns(),
-            self.dims.n,
-        );
+        let (nv, ld, md) = (self.dims.variables(), self.active.ld, self.dense_rows());
         if k < md {
             self.normal(k);
             let nk = &self.rows.normals[k * ld..(k + 1) * ld];
@@ -261,11 +263,8 @@ impl DenseSolver {
                 self.iterate.jn.iter_mut().for_each(|v| *v = -*v);
             }
         } else {
-            let (var, s) = if k < md + ns {
-                (n + k - md, sign)
-            } else {
-                (n + k - md - ns, -sign)
-            };
+            let (var, s) = self.bound_of(k);
+            let s = s * sign;
             let j = &self.active.j;
             for (c, dc) in self.iterate.jn.iter_mut().enumerate() {
                 *dc = s * j[c * ld + var];
@@ -286,10 +285,7 @@ impl DenseSolver {
             .as_mut_slice()
             .copy_from_slice(&self.iterate.z[n..self.dims.variables()]);
         let m = &mut out.multipliers;
-        m.inequality.fill(0.0);
-        m.equality.fill(0.0);
-        m.slack_lower.fill(0.0);
-        m.slack_upper.fill(0.0);
+        m.clear();
         if self.warm.trial.pending {
             // The trial's rows are all inequalities or slack bounds, entered as is.
             self.warm.trial.pending = false;
@@ -316,16 +312,20 @@ impl DenseSolver {
     /// Writes the multiplier `u` of member `k` (entered with `sign`), converted
     /// from the normalised half-objective to the seed's convention.
     fn record_multiplier(&self, k: usize, u: f64, sign: f64, m: &mut Multipliers) {
-        let (md, ns, me) = (self.dense_rows(), self.dims.ns(), self.me());
+        let (md, me) = (self.dense_rows(), self.me());
         let w = 2.0 * u;
         if k < me {
             m.equality[k] = -sign * w / self.rows.norm[k];
         } else if k < md {
             m.inequality[k - me] = w / self.rows.norm[k];
-        } else if k < md + ns {
-            m.slack_lower[k - md] = w;
         } else {
-            m.slack_upper[k - md - ns] = w;
+            match self.row_of(k) {
+                Row::Lower(i) => m.lower[i] = w,
+                Row::Upper(i) => m.upper[i] = w,
+                Row::SlackLower(j) => m.slack_lower[j] = w,
+                Row::SlackUpper(j) => m.slack_upper[j] = w,
+                Row::Equality(_) | Row::Inequality(_) => {}
+            }
         }
     }
 }

@@ -198,8 +198,9 @@ impl DenseSolver {
         if p == 0 {
             return Warm::Undecided;
         }
-        let (n, ns) = (self.dims.n, self.dims.ns());
-        for (i, &k) in self.warm.trial.rows.iter().enumerate() {
+        for i in 0..p {
+            let k = self.warm.trial.rows[i];
+            let bound = (k >= md).then(|| self.bound_of(k));
             let col = &mut self.warm.trial.q[i * nv..(i + 1) * nv];
             if k < md {
                 let inv = self.rows.inv_norm[k];
@@ -207,12 +208,10 @@ impl DenseSolver {
                     *v = self.rows.unscaled_t[c * md + k] * inv;
                 }
             } else {
-                // A slack bound's normal is +-e_j, within the slack block.
+                // A bound's normal is +-e_v.
                 col.fill(0.0);
-                if k < md + ns {
-                    col[n + k - md] = 1.0;
-                } else {
-                    col[n + k - md - ns] = -1.0;
+                if let Some((v, sign)) = bound {
+                    col[v] = sign;
                 }
             }
         }

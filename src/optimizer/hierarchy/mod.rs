@@ -336,6 +336,8 @@ impl Hierarchy {
             .copy_from(&stage.solution.multipliers.slack_lower.rows(0, ns));
         m.slack_upper
             .copy_from(&stage.solution.multipliers.slack_upper.rows(0, ns));
+        m.lower.copy_from(&stage.solution.multipliers.lower);
+        m.upper.copy_from(&stage.solution.multipliers.upper);
         out.conflict.clear();
         for (i, r) in self.kept.inequality.iter().enumerate() {
             if *r > DAMPED * (1.0 + t.b[i].abs()) {

@@ -209,6 +209,9 @@ impl Stage {
         }
         p.ls.rows_mut(0, ns).copy_from(&t.ls);
         p.us.rows_mut(0, ns).copy_from(&t.us);
+        // Joint bounds hold in every stage, like the hardware's limits.
+        p.lx.copy_from(&t.lx);
+        p.ux.copy_from(&t.ux);
         if relax {
             return;
         }
@@ -233,6 +236,8 @@ impl Stage {
             Row::Equality(i) => self.equality.get(i).map(|&k| Row::Equality(k)),
             Row::SlackLower(j) if j < ns => Some(Row::SlackLower(j)),
             Row::SlackUpper(j) if j < ns => Some(Row::SlackUpper(j)),
+            Row::Lower(i) => Some(Row::Lower(i)),
+            Row::Upper(i) => Some(Row::Upper(i)),
             _ => None,
         }
     }

@@ -115,6 +115,16 @@ pub fn random_feasible(shape: Shape, seed: u64) -> Tableau {
 /// exactly through `z0`: degenerate vertices where more rows meet than there are
 /// variables.
 pub fn random_feasible_with(shape: Shape, seed: u64, tight: f64) -> Tableau {
+    generate(shape, seed, tight, false)
+}
+
+/// As [`random_feasible_with`], plus joint bounds `Lx <= x <= Ux` on about
+/// half the joints' sides, a fraction `tight` of them through `x0` as well.
+pub fn random_bounded(shape: Shape, seed: u64, tight: f64) -> Tableau {
+    generate(shape, seed, tight, true)
+}
+
+fn generate(shape: Shape, seed: u64, tight: f64, bounded: bool) -> Tableau {
     let mut rng = Rng::new(seed);
     let Shape {
         n,
@@ -176,6 +186,25 @@ pub fn random_feasible_with(shape: Shape, seed: u64, tight: f64) -> Tableau {
     p.f.copy_from(&f);
     p.ls.copy_from(&ls);
     p.us.copy_from(&us);
+    // Drawn last, so that the problems without bounds stay as they were.
+    if bounded {
+        for i in 0..n {
+            let mut side = |sign: f64| {
+                if u(0.0, 1.0) < 0.5 {
+                    return sign * f64::INFINITY;
+                }
+                let gap = if u(0.0, 1.0) < tight {
+                    0.0
+                } else {
+                    u(0.0, 0.5)
+                };
+                x0[i] + sign * gap
+            };
+            let (lo, up) = (side(-1.0), side(1.0));
+            p.lx[i] = lo;
+            p.ux[i] = up;
+        }
+    }
     t
 }
 
@@ -206,7 +235,8 @@ pub fn kkt(t: &Tableau, sol: &Solution) -> Kkt {
     let lambda = vfc::optimizer::damping(t);
     let task = 2.0 * t.cx.transpose() * (&t.cx * x - &t.d) + 2.0 * lambda * x;
     let cost = 2.0 * t.cs.transpose() * (&t.cs * s) + 2.0 * lambda * s;
-    let gx = &task + t.ax.transpose() * &m.inequality + t.ex.transpose() * &m.equality;
+    let gx = &task + t.ax.transpose() * &m.inequality + t.ex.transpose() * &m.equality - &m.lower
+        + &m.upper;
     let gs = &cost + t.as_.transpose() * &m.inequality + t.es.transpose() * &m.equality
         - &m.slack_lower
         + &m.slack_upper;
@@ -215,7 +245,9 @@ pub fn kkt(t: &Tableau, sol: &Solution) -> Kkt {
         + (t.ax.transpose() * &m.inequality).amax()
         + (t.ex.transpose() * &m.equality).amax()
         + m.slack_lower.amax()
-        + m.slack_upper.amax();
+        + m.slack_upper.amax()
+        + m.lower.amax()
+        + m.upper.amax();
     let stationarity = gx.amax().max(gs.amax()) / scale;
 
     let ineq = &t.ax * x + &t.as_ * s - &t.b;
@@ -253,6 +285,9 @@ pub fn kkt(t: &Tableau, sol: &Solution) -> Kkt {
     for j in 0..s.len() {
         primal = primal.max(t.ls[j] - s[j]).max(s[j] - t.us[j]);
     }
+    for i in 0..x.len() {
+        primal = primal.max(t.lx[i] - x[i]).max(x[i] - t.ux[i]);
+    }
 
     let mut comp: f64 = 0.0;
     for i in 0..ineq.len() {
@@ -266,11 +301,21 @@ pub fn kkt(t: &Tableau, sol: &Solution) -> Kkt {
             comp = comp.max((m.slack_upper[j] * (t.us[j] - s[j])).abs() / scale);
         }
     }
+    for i in 0..x.len() {
+        if t.lx[i].is_finite() {
+            comp = comp.max((m.lower[i] * (x[i] - t.lx[i])).abs() / scale);
+        }
+        if t.ux[i].is_finite() {
+            comp = comp.max((m.upper[i] * (t.ux[i] - x[i])).abs() / scale);
+        }
+    }
     let sign = m
         .inequality
         .iter()
         .chain(m.slack_lower.iter())
         .chain(m.slack_upper.iter())
+        .chain(m.lower.iter())
+        .chain(m.upper.iter())
         .fold(0.0f64, |w, &v| w.max(-v))
         / scale;
     Kkt {
