@@ -318,9 +318,13 @@ impl ControlOptimizer {
         }
         let r = t.dims().rows;
         let rows = r.objective + r.slack_cost + r.inequality + r.equality;
-        let bounds = [&t.ls, &t.us, &t.lx, &t.ux];
-        let bounded = bounds.iter().any(|b| b.iter().any(|v| v.is_finite()));
-        if t.dims().variables() == 0 || (rows == 0 && !bounded) {
+        let bounded = || {
+            let bounds = [&t.ls, &t.us, &t.lx, &t.ux];
+            bounds
+                .iter()
+                .any(|b| b.as_slice().iter().any(|v| v.is_finite()))
+        };
+        if t.dims().variables() == 0 || (rows == 0 && !bounded()) {
             out.hold_still(Status::Empty);
             return false;
         }

@@ -303,7 +303,8 @@ impl Multipliers {
             &mut self.lower,
             &mut self.upper,
         ] {
-            v.fill(0.0);
+            // On the slice: nalgebra's `fill` walks an iterator, not a memset.
+            v.as_mut_slice().fill(0.0);
         }
     }
 }
@@ -359,8 +360,8 @@ impl Solution {
     /// Sets the hold-still command `x = 0`, `s = 0` with `status`.
     pub fn hold_still(&mut self, status: Status) {
         self.status = status;
-        self.x.fill(0.0);
-        self.s.fill(0.0);
+        self.x.as_mut_slice().fill(0.0);
+        self.s.as_mut_slice().fill(0.0);
         self.multipliers.clear();
         self.objective = f64::NAN;
     }

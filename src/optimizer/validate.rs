@@ -22,7 +22,7 @@ pub fn check(t: &Tableau) -> Result<(), Malformed> {
     matrix(Block::Ex, &t.ex)?;
     matrix(Block::Es, &t.es)?;
     vector(Block::F, &t.f)?;
-    for (j, (&lo, &up)) in t.ls.iter().zip(t.us.iter()).enumerate() {
+    for (j, (&lo, &up)) in t.ls.as_slice().iter().zip(t.us.as_slice()).enumerate() {
         let bad = |block, defect| Malformed {
             block,
             row: j,
@@ -51,7 +51,7 @@ pub fn check(t: &Tableau) -> Result<(), Malformed> {
             ));
         }
     }
-    for (i, (&lo, &up)) in t.lx.iter().zip(t.ux.iter()).enumerate() {
+    for (i, (&lo, &up)) in t.lx.as_slice().iter().zip(t.ux.as_slice()).enumerate() {
         let bad = |block, defect| Malformed {
             block,
             row: i,
@@ -72,7 +72,10 @@ pub fn check(t: &Tableau) -> Result<(), Malformed> {
 /// them, an infeasibility rather than a malformed tableau (two fixtures may
 /// each ask for a reasonable bound).
 pub fn crossed_bound(t: &Tableau) -> Option<usize> {
-    t.lx.iter().zip(t.ux.iter()).position(|(lo, up)| lo > up)
+    t.lx.as_slice()
+        .iter()
+        .zip(t.ux.as_slice())
+        .position(|(lo, up)| lo > up)
 }
 
 fn defect(v: f64) -> Option<Defect> {

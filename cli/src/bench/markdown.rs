@@ -9,7 +9,11 @@ use super::BenchRow;
 pub const SCENARIOS: &[(&str, &str)] = &[
     (
         "cisst7",
-        "the anchor's 7-joint problem: a 6-row task objective, 14 joint-step bounds and a plane",
+        "the anchor's 7-joint problem: a 6-row task objective, the joint steps ±0.05 as 7 joint bounds and a plane",
+    ),
+    (
+        "cisst7-rows",
+        "`cisst7` with the joint steps as the anchor's 14 inequality rows",
     ),
     (
         "cisst7-slack",
@@ -19,6 +23,10 @@ pub const SCENARIOS: &[(&str, &str)] = &[
     (
         "cisst7-traj",
         "`cisst7` along a smooth trajectory, where warm starts pay",
+    ),
+    (
+        "cisst7-traj-rows",
+        "`cisst7-traj` with the joint steps as 14 inequality rows",
     ),
     (
         "medium",

@@ -29,6 +29,9 @@ pub enum Instance {
         slack: bool,
         /// The equality `dq7 = 0`.
         equality: bool,
+        /// The joint box as the tableau's joint bounds (`false`: as `2n`
+        /// rows, the anchor's form).
+        bounds: bool,
     },
     /// A random problem held as a whole tableau, copied in as one piece.
     Dense(Box<Tableau>),
@@ -54,10 +57,12 @@ impl Instance {
                 tip,
                 slack,
                 equality,
+                bounds,
             } => {
                 let n = jacobian.ncols();
                 let follow = Reservation::new(6, 0, 0, 0);
-                let limits = Reservation::new(0, 2 * n, 0, 0);
+                let box_rows = if *bounds { 0 } else { 2 * n };
+                let limits = Reservation::new(0, box_rows, 0, 0);
                 let plane = Reservation::new(0, 1, 0, usize::from(*slack));
                 let lock = Reservation::new(0, 0, usize::from(*equality), 0);
                 opt.reset_indices();
@@ -72,10 +77,15 @@ impl Instance {
                 }
                 if let Ok(mut p) = opt.piece(limits) {
                     for i in 0..n {
-                        p.ax[(i, i)] = 1.0;
-                        p.b[i] = JOINT_STEP;
-                        p.ax[(n + i, i)] = -1.0;
-                        p.b[n + i] = JOINT_STEP;
+                        if *bounds {
+                            p.bound_below(i, -JOINT_STEP);
+                            p.bound_above(i, JOINT_STEP);
+                        } else {
+                            p.ax[(i, i)] = 1.0;
+                            p.b[i] = JOINT_STEP;
+                            p.ax[(n + i, i)] = -1.0;
+                            p.b[n + i] = JOINT_STEP;
+                        }
                     }
                 }
                 if let Ok(mut p) = opt.piece(plane) {
@@ -103,13 +113,13 @@ impl Instance {
 }
 
 /// The anchor's "cisst7": J uniform(-1, 1), dx uniform(-0.1, 0.1), tip
-/// uniform(-0.05, 0.05)^3. Instances the box and plane make infeasible are drawn
+/// uniform(-0.05, 0.05)^3, the joint box `|dq_i| <= 0.05` as joint bounds or
+/// (`-rows`) as the anchor's `2n` rows. Instances the box and plane make infeasible are drawn
 /// again, so every instance has a solution.
 pub fn cisst7(
     name: &'static str,
     count: usize,
-    slack: bool,
-    equality: bool,
+    (slack, equality, bounds): (bool, bool, bool),
     seed: u64,
 ) -> Scenario {
     let mut rng = Rng::new(seed);
@@ -127,6 +137,7 @@ pub fn cisst7(
             tip,
             slack,
             equality,
+            bounds,
         });
     }
     Scenario {
@@ -147,7 +158,7 @@ fn plane_reachable(j: &DMatrix<f64>, tip_z: f64, slack: bool, equality: bool) ->
 
 /// "cisst7-traj": the cisst7 problem along a smooth 1000-step trajectory; J, dx
 /// and the tip drift slowly and the tip dips through the plane and back.
-pub fn cisst7_traj(count: usize, seed: u64) -> Scenario {
+pub fn cisst7_traj(name: &'static str, count: usize, bounds: bool, seed: u64) -> Scenario {
     let mut rng = Rng::new(seed);
     let j0 = DMatrix::from_fn(6, 7, |_, _| rng.uniform(-1.0, 1.0));
     let phase = DMatrix::from_fn(6, 7, |_, _| rng.uniform(0.0, std::f64::consts::TAU));
@@ -169,11 +180,12 @@ pub fn cisst7_traj(count: usize, seed: u64) -> Scenario {
                 tip,
                 slack: false,
                 equality: false,
+                bounds,
             }
         })
         .collect();
     Scenario {
-        name: "cisst7-traj",
+        name,
         n: 7,
         instances,
     }
@@ -260,10 +272,12 @@ pub fn random(name: &'static str, shape: Shape, count: usize, seed: u64) -> Scen
 /// The whole suite, `count` instances each.
 pub fn suite(count: usize) -> Vec<Scenario> {
     vec![
-        cisst7("cisst7", count, false, false, 7),
-        cisst7("cisst7-slack", count, true, false, 8),
-        cisst7("cisst7-eq", count, false, true, 9),
-        cisst7_traj(count, 10),
+        cisst7("cisst7", count, (false, false, true), 7),
+        cisst7("cisst7-rows", count, (false, false, false), 7),
+        cisst7("cisst7-slack", count, (true, false, true), 8),
+        cisst7("cisst7-eq", count, (false, true, true), 9),
+        cisst7_traj("cisst7-traj", count, true, 10),
+        cisst7_traj("cisst7-traj-rows", count, false, 10),
         random(
             "medium",
             Shape {

@@ -32,8 +32,8 @@ fn the_counter_sees_allocations() {
 
 #[test]
 fn a_size_change_reallocates_once_then_settles() {
-    let small = scenarios::cisst7("a", 3, false, false, 1);
-    let bigger = scenarios::cisst7("b", 3, true, true, 2);
+    let small = scenarios::cisst7("a", 3, (false, false, true), 1);
+    let bigger = scenarios::cisst7("b", 3, (true, true, false), 2);
     let mut opt = ControlOptimizer::new(7, BackendKind::Dense);
     small.instances[0].fill(&mut opt);
     opt.solve();

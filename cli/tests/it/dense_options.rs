@@ -12,7 +12,7 @@ fn optimizer(n: usize, settings: DenseSettings) -> ControlOptimizer {
 
 #[test]
 fn warm_start_gives_the_cold_answer_along_a_trajectory() {
-    let traj = scenarios::cisst7_traj(300, 3);
+    let traj = scenarios::cisst7_traj("t", 300, true, 3);
     let mut warm = optimizer(7, DenseSettings::default());
     let mut cold = optimizer(7, DenseSettings::default().with_warm_start(false));
     let (mut warm_iters, mut cold_iters) = (0, 0);
@@ -36,7 +36,7 @@ fn warm_start_gives_the_cold_answer_on_unrelated_cycles() {
     // Here the previous working set is rarely dual feasible: the warm start must
     // abandon it and leave no trace.
     for scenario in [
-        scenarios::cisst7("r", 400, true, false, 4),
+        scenarios::cisst7("r", 400, (true, false, true), 4),
         scenarios::random(
             "m",
             scenarios::Shape {
@@ -115,7 +115,7 @@ fn iteration_cap_holds_still() {
 #[test]
 fn rank_deficient_seven_joint_problems_are_never_called_infeasible() {
     // The anchor reports about 12% of these as "inequalities contradictory".
-    let suite = scenarios::cisst7("cisst7", 2000, false, false, 42);
+    let suite = scenarios::cisst7("cisst7", 2000, (false, false, true), 42);
     let mut opt = vfc::optimizer::ControlOptimizer::new(7, vfc::optimizer::BackendKind::Dense);
     for inst in &suite.instances {
         inst.fill(&mut opt);

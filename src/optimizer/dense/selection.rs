@@ -62,8 +62,9 @@ impl DenseSolver {
         v.iter_mut()
             .zip(scaled)
             .for_each(|(v, (s, b))| *v = *v * s - b);
-        for k in md..self.rows() {
-            self.pricing.slack[k] = self.normal_dot(k) - self.rows.rhs[k];
+        for &k in &self.rows.bounded {
+            let (var, s) = self.bound_of(k);
+            self.pricing.slack[k] = s * self.iterate.z[var] - self.rows.rhs[k];
         }
         self.pricing.moved = 0.0;
         self.pricing.candidates.clear();
@@ -116,10 +117,12 @@ impl DenseSolver {
 
     /// Keeps the `CANDIDATES` most violated open rows of a fresh sweep.
     fn collect_candidates(&mut self) {
-        let (lo, hi) = (self.me(), self.rows());
+        let (lo, md) = (self.me(), self.dense_rows());
         self.pricing.candidates.clear();
         self.pricing.candidate_slack.clear();
-        for k in lo..hi {
+        // The inequalities, then the finite bounds (`i >= md` counts those).
+        for i in lo..md + self.rows.bounded.len() {
+            let k = if i < md { i } else { self.rows.bounded[i - md] };
             let v = self.pricing.slack[k];
             if v >= -self.rows.tol[k] || !self.open(k) {
                 continue;
@@ -148,18 +151,25 @@ impl DenseSolver {
 
     /// The open inequality with the most negative `slack + drift` below `-tol`.
     fn most_violated(&self, drift: f64) -> Option<usize> {
-        let (lo, hi) = (self.me(), self.rows());
+        let (lo, md) = (self.me(), self.dense_rows());
         let mut best = None;
         let mut worst = 0.0;
-        let rows = self.pricing.slack[lo..hi]
+        let rows = self.pricing.slack[lo..md]
             .iter()
-            .zip(&self.rows.tol[lo..hi]);
+            .zip(&self.rows.tol[lo..md]);
         for (i, (&v, &tol)) in rows.enumerate() {
             let bound = v + drift;
             // The cheap test first: most rows are not violated at all.
             if bound < -tol && bound < worst && self.open(lo + i) {
                 worst = bound;
                 best = Some(lo + i);
+            }
+        }
+        for &k in &self.rows.bounded {
+            let bound = self.pricing.slack[k] + drift;
+            if bound < -self.rows.tol[k] && bound < worst && self.open(k) {
+                worst = bound;
+                best = Some(k);
             }
         }
         best
