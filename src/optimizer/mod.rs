@@ -285,12 +285,16 @@ impl ControlOptimizer {
     }
 
     /// Substitutes `x = factor x'` in every row: the joint columns of `Cx`, `Ax`
-    /// and `Ex` are multiplied by `factor`. With `factor = dt`, rows written for
-    /// joint increments hold for joint velocities.
+    /// and `Ex` are multiplied by `factor`, and the joint bounds divided by it
+    /// (`factor > 0`). With `factor = dt`, rows and bounds written for joint
+    /// increments hold for joint velocities.
     pub fn scale_joint_columns(&mut self, factor: f64) {
         let t = &mut self.tableau;
         for m in [&mut t.cx, &mut t.ax, &mut t.ex] {
             m.as_mut_slice().iter_mut().for_each(|v| *v *= factor);
+        }
+        for v in [&mut t.lx, &mut t.ux] {
+            v.as_mut_slice().iter_mut().for_each(|v| *v /= factor);
         }
     }
 

@@ -22,6 +22,7 @@
 //! same order, each handing out that fixture's rows.
 
 use super::priority::{Priority, RowLevels};
+use super::status::Row;
 use super::storage::{relen, reshape};
 use nalgebra::{DMatrix, DMatrixViewMut, DVector, DVectorViewMut, Dim, Dyn, MatrixViewMut, U1};
 use std::ops::Range;
@@ -91,6 +92,11 @@ pub struct Tableau {
     n: usize,
     allocated: Reservation,
     cursor: Reservation,
+    /// Pieces handed out since the last reset; the next piece's ordinal.
+    pieces: usize,
+    /// The piece that wrote each joint's tightest `[lower, upper]` bound in
+    /// this fill pass (`NO_PIECE`: none).
+    bound_owner: Vec<[usize; 2]>,
     generation: u64,
     /// The reservations since the last reset, with their levels.
     runs: Vec<(Reservation, Priority)>,
@@ -163,7 +169,11 @@ pub struct Piece<'a> {
     pub ux: DVectorViewMut<'a, f64>,
     /// Where this piece sits in the tableau.
     pub offsets: PieceOffsets,
+    bound_owner: &'a mut [[usize; 2]],
 }
+
+/// No piece has written this bound.
+const NO_PIECE: usize = usize::MAX;
 
 /// The first row (or slack) of each block a piece covers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -180,6 +190,9 @@ pub struct PieceOffsets {
     pub slack_cost: usize,
     /// The sizes that were asked for.
     pub size: Reservation,
+    /// The piece's place in its fill pass (0 for the first), by which the
+    /// tableau knows who wrote a joint bound ([`Tableau::bound_owner`]).
+    pub piece: usize,
 }
 
 impl PieceOffsets {
@@ -227,6 +240,8 @@ impl Tableau {
             n,
             allocated: Reservation::default(),
             cursor: Reservation::default(),
+            pieces: 0,
+            bound_owner: vec![[NO_PIECE; 2]; n],
             generation: 0,
             runs: Vec::new(),
             allocated_runs: Vec::new(),
@@ -269,7 +284,22 @@ impl Tableau {
     /// Sets every index back to zero (the seed's `ResetIndices`).
     pub fn reset_indices(&mut self) {
         self.cursor = Reservation::default();
+        self.pieces = 0;
         self.runs.clear();
+    }
+
+    /// The piece ([`PieceOffsets::piece`]) that wrote the bound of
+    /// [`Row::Lower`] or [`Row::Upper`] `i` in the last fill pass: with
+    /// several on one joint, the tightest. `None` for other rows and for
+    /// bounds no piece wrote.
+    pub fn bound_owner(&self, row: Row) -> Option<usize> {
+        let (i, side) = match row {
+            Row::Lower(i) => (i, 0),
+            Row::Upper(i) => (i, 1),
+            _ => return None,
+        };
+        let owner = self.bound_owner.get(i)?[side];
+        (owner != NO_PIECE).then_some(owner)
     }
 
     /// Advances the indices by one fixture's needs (the seed's `ReserveSpace`),
@@ -330,6 +360,19 @@ impl Tableau {
         true
     }
 
+    /// The joint bounds that piece `piece` ([`PieceOffsets::piece`]) wrote in
+    /// the last fill pass, the tightest on their joints, in the rows' `<=`
+    /// form: `(Row::Upper(i), Ux_i)` for `x_i <= Ux_i`, `(Row::Lower(i), -Lx_i)`
+    /// for `-x_i <= -Lx_i`.
+    pub fn bounds_of(&self, piece: usize) -> impl Iterator<Item = (Row, f64)> + '_ {
+        let owners = self.bound_owner.iter().enumerate();
+        owners.flat_map(move |(i, &[lower, upper])| {
+            let up = (upper == piece).then(|| (Row::Upper(i), self.ux[i]));
+            let lo = (lower == piece).then(|| (Row::Lower(i), -self.lx[i]));
+            up.into_iter().chain(lo)
+        })
+    }
+
     /// Hands out the next piece of `size` (the seed's `SetRefs`), zeroed, and
     /// advances the indices.
     pub fn piece(&mut self, size: Reservation) -> Result<Piece<'_>, PieceError> {
@@ -349,11 +392,13 @@ impl Tableau {
                 allocated: a,
             });
         }
-        if at == Reservation::default() {
+        if self.pieces == 0 {
             // The first piece of a fill pass clears the whole tableau in one
             // contiguous sweep; later pieces then find their rows zeroed.
             self.clear();
         }
+        let piece = self.pieces;
+        self.pieces += 1;
         self.cursor = end;
         Ok(Piece {
             cx: self.cx.rows_mut(at.objective, size.objective),
@@ -376,7 +421,9 @@ impl Tableau {
                 slacks: at.slacks,
                 slack_cost: at.slack_cost,
                 size,
+                piece,
             },
+            bound_owner: &mut self.bound_owner,
         })
     }
 
@@ -385,7 +432,7 @@ impl Tableau {
     /// [`piece`](Self::piece) does first is skipped (61 KB per `large` cycle).
     pub fn assign(&mut self, src: &Tableau) -> Result<(), PieceError> {
         let size = src.dims().rows;
-        if self.cursor != Reservation::default() || self.dims() != src.dims() {
+        if self.pieces != 0 || self.dims() != src.dims() {
             return self.piece(size).map(|mut p| p.copy_rows_from(src));
         }
         for (to, from) in [
@@ -405,6 +452,11 @@ impl Tableau {
         ] {
             to.copy_from_slice(from);
         }
+        let finite = |v: f64| if v.is_finite() { 0 } else { NO_PIECE };
+        for (owner, (&lo, &up)) in self.bound_owner.iter_mut().zip(src.lx.iter().zip(&src.ux)) {
+            *owner = [finite(lo), finite(up)];
+        }
+        self.pieces = 1;
         self.cursor = size;
         Ok(())
     }
@@ -427,6 +479,7 @@ impl Tableau {
         self.us.as_mut_slice().fill(f64::INFINITY);
         self.lx.as_mut_slice().fill(f64::NEG_INFINITY);
         self.ux.as_mut_slice().fill(f64::INFINITY);
+        self.bound_owner.fill([NO_PIECE; 2]);
     }
 }
 
@@ -436,6 +489,7 @@ impl Piece<'_> {
     pub fn bound_below(&mut self, i: usize, lower: f64) {
         if lower.is_nan() || lower > self.lx[i] {
             self.lx[i] = lower;
+            self.bound_owner[i][0] = self.offsets.piece;
         }
     }
 
@@ -444,6 +498,7 @@ impl Piece<'_> {
     pub fn bound_above(&mut self, i: usize, upper: f64) {
         if upper.is_nan() || upper < self.ux[i] {
             self.ux[i] = upper;
+            self.bound_owner[i][1] = self.offsets.piece;
         }
     }
 

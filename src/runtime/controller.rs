@@ -23,7 +23,7 @@ use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
 pub use crate::optimizer::OnConflict;
 use crate::optimizer::clarabel::ClarabelSolver;
 use crate::optimizer::{
-    BackendKind, ControlOptimizer, PieceOffsets, Priority, Row, Solution, problem,
+    BackendKind, ControlOptimizer, PieceOffsets, Priority, Row, Solution, Tableau, problem,
 };
 use crate::state::{Registry, StateError};
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -42,11 +42,23 @@ pub enum Mode {
     #[default]
     Position,
     /// Joint velocities, `x = dq / dt` (rad/s or m/s); fixtures' rows, written for
-    /// increments, get their joint columns scaled by `dt`.
+    /// increments, get their joint columns scaled by `dt` (and the joint
+    /// bounds divided by it).
     Velocity {
         /// Cycle time, s.
         dt: f64,
     },
+}
+
+impl Mode {
+    /// The factor from the optimizer's `x` to joint increments: `dt` in
+    /// velocity mode, 1 in position mode.
+    fn step(self) -> f64 {
+        match self {
+            Mode::Position => 1.0,
+            Mode::Velocity { dt } => dt,
+        }
+    }
 }
 
 /// What a cycle whose solve gives no step (infeasible under
@@ -437,10 +449,37 @@ impl Controller {
                 *cost = (*cost).min(slot.priority.costs);
             }
         }
+        // Hard joint limits go in as joint bounds; when two bounds cross (a
+        // joint outside its position limit by more than a step can mend) the
+        // cycle is filled again with them as rows, so that the recovery step of
+        // the levels moves the joint back as far as the rows allow.
+        self.fill(state, true)?;
+        let crossed = crate::optimizer::validate::crossed_bound(self.optimizer.tableau());
+        if crossed.is_some() && self.on_conflict == OnConflict::Recover {
+            self.fill(state, false)?;
+        }
+        let opt = &mut self.optimizer;
+        if let Mode::Velocity { dt } = self.mode {
+            opt.scale_joint_columns(dt);
+        }
+        let step = opt.solve().status.has_step();
+        if !step && self.on_infeasible == OnInfeasible::Fallback {
+            let fallback = self.fallback.get_or_insert_with(ClarabelSolver::default);
+            opt.solve_with(fallback);
+        }
+        self.record_violations();
+        Ok(self.optimizer.solution())
+    }
+
+    /// Reserves, allocates and fills this cycle's tableau: the slack groups,
+    /// then every active fixture in order. `bounds`: whether hard joint limits
+    /// at the top level may be written as joint bounds ([`Context::as_bounds`]).
+    fn fill(&mut self, state: &Registry, bounds: bool) -> Result<(), ControllerError> {
         let ctx = Context {
             state,
             groups: &self.group_first,
             group_sizes: &self.group_sizes,
+            as_bounds: false,
         };
         let opt = &mut self.optimizer;
         opt.on_conflict = self.on_conflict;
@@ -450,7 +489,12 @@ impl Controller {
                 opt.reserve_with(group.reservation(), Priority::level(self.group_cost[g]));
             }
         }
+        let top = |slot: &Slot| bounds && slot.priority.constraints == Priority::HARDWARE;
         for slot in self.fixtures.iter_mut().filter(|s| s.active) {
+            let ctx = Context {
+                as_bounds: top(slot),
+                ..ctx
+            };
             slot.offsets.size = slot.fixture.reservation(&ctx);
             opt.reserve_with(slot.offsets.size, slot.priority);
         }
@@ -471,25 +515,21 @@ impl Controller {
             state,
             groups: &self.group_first,
             group_sizes: &self.group_sizes,
+            as_bounds: false,
         };
         for slot in self.fixtures.iter_mut().filter(|s| s.active) {
             let Ok(mut piece) = opt.piece(slot.offsets.size) else {
                 opt.refuse();
                 return Err(ControllerError::Piece(slot.name.clone()));
             };
+            let ctx = Context {
+                as_bounds: top(slot),
+                ..ctx
+            };
             slot.fixture.fill(&ctx, &mut piece);
             slot.offsets = piece.offsets;
         }
-        if let Mode::Velocity { dt } = self.mode {
-            opt.scale_joint_columns(dt);
-        }
-        let step = opt.solve().status.has_step();
-        if !step && self.on_infeasible == OnInfeasible::Fallback {
-            let fallback = self.fallback.get_or_insert_with(ClarabelSolver::default);
-            opt.solve_with(fallback);
-        }
-        self.record_violations();
-        Ok(self.optimizer.solution())
+        Ok(())
     }
 
     /// The last cycle's report, one entry per active fixture, in order.
@@ -497,7 +537,7 @@ impl Controller {
         let (t, sol) = (self.optimizer.tableau(), self.optimizer.solution());
         self.fixtures.iter().filter(|s| s.active).map(move |s| {
             let room = (s.fixture.room_scale(), s.fixture.room_unit());
-            FixtureReport::new(&s.name, s.offsets, room, t, sol)
+            FixtureReport::new(&s.name, s.offsets, room, self.mode.step(), t, sol)
         })
     }
 
@@ -528,11 +568,14 @@ impl Controller {
     /// conflict: the rows that cannot hold together when infeasible, the rows
     /// relaxed when recovering.
     pub fn conflicting_fixtures(&self) -> impl Iterator<Item = &str> {
-        let conflict = &self.optimizer.solution().conflict;
+        let (t, conflict) = (
+            self.optimizer.tableau(),
+            &self.optimizer.solution().conflict,
+        );
         self.fixtures
             .iter()
             .filter(|s| s.active)
-            .filter(move |s| owns_conflict(s.offsets, conflict))
+            .filter(move |s| owns_conflict(s.offsets, t, conflict))
             .map(|s| &*s.name)
     }
 
@@ -561,15 +604,15 @@ impl Controller {
 
     fn record_violations(&mut self) {
         let (t, sol) = (self.optimizer.tableau(), self.optimizer.solution());
-        let tolerance = self.violation_tolerance;
+        let (tolerance, step) = (self.violation_tolerance, self.mode.step());
         for s in self.fixtures.iter_mut().filter(|s| s.active) {
             let relaxed = matches!(sol.status, crate::optimizer::Status::Recovering)
-                && owns_conflict(s.offsets, &sol.conflict);
+                && owns_conflict(s.offsets, t, &sol.conflict);
             s.log.observe(
                 self.cycles,
                 t,
                 s.offsets,
-                s.fixture.room_scale(),
+                (s.fixture.room_scale(), step),
                 relaxed,
                 tolerance,
             );
@@ -577,14 +620,14 @@ impl Controller {
     }
 }
 
-/// Whether a row of `conflict` is one of the piece's.
-fn owns_conflict(o: PieceOffsets, conflict: &[Row]) -> bool {
+/// Whether a row of `conflict` is one of the piece's: in its blocks, or a
+/// joint bound that it wrote (the tightest on its joint).
+fn owns_conflict(o: PieceOffsets, t: &Tableau, conflict: &[Row]) -> bool {
     conflict.iter().any(|row| match *row {
         Row::Inequality(i) => (o.inequality..o.inequality + o.size.inequality).contains(&i),
         Row::Equality(i) => (o.equality..o.equality + o.size.equality).contains(&i),
         Row::SlackLower(j) | Row::SlackUpper(j) => o.slacks().contains(&j),
-        // No fixture writes the tableau's joint bounds (yet): no piece owns one.
-        Row::Lower(_) | Row::Upper(_) => false,
+        Row::Lower(_) | Row::Upper(_) => t.bound_owner(*row) == Some(o.piece),
     })
 }
 

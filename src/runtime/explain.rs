@@ -38,7 +38,7 @@ impl ViolationLog {
         cycle: u64,
         t: &Tableau,
         o: PieceOffsets,
-        scale: f64,
+        (scale, step): (f64, f64),
         relaxed: bool,
         tolerance: f64,
     ) {
@@ -54,7 +54,13 @@ impl ViolationLog {
             let a = t.f[j].abs();
             if a > v { (a, j) } else { (v, at) }
         });
+        // Joint bounds are hard, in joint increments once scaled by `step`.
+        let bound = t.bounds_of(o.piece).map(|(_, b)| b * step);
+        let bound_low = bound.fold(f64::INFINITY, f64::min);
         let (mut depth, mut soft) = (0.0_f64, false);
+        if -bound_low > tolerance * scale || relaxed {
+            depth = depth.max(-bound_low / scale);
+        }
         if -low > tolerance * scale || high > tolerance * scale || relaxed {
             if at != usize::MAX && -low / scale > depth {
                 depth = -low / scale;

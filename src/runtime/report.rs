@@ -2,7 +2,7 @@
 //! physical units, how close its constraints are to binding and the values of
 //! its own slacks.
 
-use crate::optimizer::{PieceOffsets, Solution, Tableau};
+use crate::optimizer::{PieceOffsets, Row, Solution, Tableau};
 
 /// One active fixture's share of the last cycle.
 #[derive(Debug, Clone, Copy)]
@@ -16,6 +16,9 @@ pub struct FixtureReport<'a> {
     pub scale: f64,
     /// The unit of its rooms (`"m"`, `"rad"`, `"1"`).
     pub unit: &'static str,
+    /// The factor from the tableau's joint bounds to joint increments: the
+    /// cycle time in velocity mode, 1 in position mode.
+    step: f64,
     tableau: &'a Tableau,
     solution: &'a Solution,
 }
@@ -25,6 +28,7 @@ impl<'a> FixtureReport<'a> {
         name: &'a str,
         offsets: PieceOffsets,
         (scale, unit): (f64, &'static str),
+        step: f64,
         tableau: &'a Tableau,
         solution: &'a Solution,
     ) -> Self {
@@ -33,6 +37,7 @@ impl<'a> FixtureReport<'a> {
             offsets,
             scale: if scale > 0.0 { scale } else { 1.0 },
             unit,
+            step,
             tableau,
             solution,
         }
@@ -40,21 +45,30 @@ impl<'a> FixtureReport<'a> {
 
     /// Room of each inequality row at the start of the cycle, `b / k`, in the
     /// row's physical unit ([`FixtureReport::unit`]; negative: the robot is
-    /// outside by that much). Not scaled by the approach gain.
+    /// outside by that much). Not scaled by the approach gain. The joint
+    /// bounds the fixture wrote follow its rows, each as its row would be.
     pub fn rooms(&self) -> impl Iterator<Item = f64> + 'a {
-        let (t, o, k) = (self.tableau, self.offsets, self.scale);
-        (o.inequality..o.inequality + o.size.inequality).map(move |i| t.b[i] / k)
+        let (t, o, k, step) = (self.tableau, self.offsets, self.scale, self.step);
+        let rows = (o.inequality..o.inequality + o.size.inequality).map(move |i| t.b[i] / k);
+        rows.chain(t.bounds_of(o.piece).map(move |(_, b)| b * step / k))
     }
 
     /// Margin of each inequality row after the step, `b - Ax x - As s`, as the
     /// optimizer sees it: scaled by the approach gain (0 is binding, negative
-    /// is violated).
+    /// is violated); then those of its joint bounds, `Ux_i - x_i` and
+    /// `x_i - Lx_i` in joint increments.
     pub fn margins(&self) -> impl Iterator<Item = f64> + 'a {
-        let (t, sol) = (self.tableau, self.solution);
+        let (t, sol, step) = (self.tableau, self.solution, self.step);
         let o = self.offsets;
-        (o.inequality..o.inequality + o.size.inequality).map(move |i| {
+        let rows = (o.inequality..o.inequality + o.size.inequality).map(move |i| {
             t.b[i] - t.ax.row(i).dot(&sol.x.transpose()) - t.as_.row(i).dot(&sol.s.transpose())
-        })
+        });
+        let bounds = t.bounds_of(o.piece).map(move |(row, b)| match row {
+            Row::Lower(i) => (b + sol.x[i]) * step,
+            Row::Upper(i) => (b - sol.x[i]) * step,
+            _ => b * step,
+        });
+        rows.chain(bounds)
     }
 
     /// Residual of each objective row, `Cx x - d`.

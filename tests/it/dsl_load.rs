@@ -529,19 +529,21 @@ fn a_parameter_inside_a_list_of_points_moves_that_vertex() {
     assert!(close(&tableau_after_cycle(&mut c, &reg), &want));
 }
 
-/// `margin` keeps the rows that far inside the position limits, `scale` takes
-/// that fraction of the rated speeds: the rows are the plain limits' minus
-/// the margin, and half the speed rows.
+/// `margin` keeps the bounds that far inside the position limits, `scale`
+/// takes that fraction of the rated speeds: the bounds (written as the
+/// tableau's `Ux`, `Lx`, as rows `dq <= Ux`, `-dq <= -Lx` would be) are the
+/// plain limits' minus the margin, and half the speed bounds.
 #[test]
 fn joint_limits_take_a_margin_and_a_speed_scale() {
     let reg = registry();
     let b = |text: &str| -> Vec<f64> {
-        tableau_of(&reg, text)["b"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_f64().unwrap())
-            .collect()
+        let t = tableau_of(&reg, text);
+        assert_eq!(t["b"].as_array().map(Vec::len), Some(0), "no rows: bounds");
+        let side = |key: &str, sign: f64| -> Vec<f64> {
+            let values = t[key].as_array().unwrap().iter();
+            values.map(|v| sign * v.as_f64().unwrap()).collect()
+        };
+        [side("Ux", 1.0), side("Lx", -1.0)].concat()
     };
     let plain = b("constraint l { joint_limits all absolute; }\n");
     let inside = b("constraint l { joint_limits all absolute margin 5 deg; }\n");

@@ -256,9 +256,11 @@ fn a_slack_group_shared_by_two_planes_is_reserved_once() {
         let sol = ctl.cycle(&reg).unwrap().clone();
         let t = ctl.optimizer().tableau();
         assert_eq!(t.dims().ns(), 1, "one slack for the group");
-        // Rows: 14 step limits, then the two planes, both coupled to slack 0.
-        assert_eq!((t.as_[(14, 0)], t.as_[(15, 0)]), (-1.0, -1.0));
-        assert!(t.as_.rows(0, 14).iter().all(|v| *v == 0.0));
+        // The step limits are joint bounds; the rows are the two planes, both
+        // coupled to slack 0.
+        assert_eq!(t.dims().rows.inequality, 2);
+        assert_eq!((t.as_[(0, 0)], t.as_[(1, 0)]), (-1.0, -1.0));
+        assert!(t.ux.iter().zip(&t.lx).all(|(u, l)| *u > 0.0 && *l == -*u));
         assert_eq!(t.cs[(0, 0)], 3.0);
         assert_eq!((t.ls[0], t.us[0]), (0.0, 0.02));
         if feasible {

@@ -23,6 +23,7 @@ mod fixtures;
 mod geometry;
 mod hierarchy;
 mod infeasible;
+mod joint_bounds;
 mod kkt_proptest;
 mod known_answer;
 mod malformed;

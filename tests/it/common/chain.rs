@@ -107,6 +107,7 @@ pub fn fill_one(fixture: &dyn Fixture, reg: &Registry) -> Tableau {
         state: reg,
         groups: &[],
         group_sizes: &[],
+        as_bounds: false,
     };
     let size = fixture.reservation(&ctx);
     let mut opt = ControlOptimizer::new(N, BackendKind::Dense);
