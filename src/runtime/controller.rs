@@ -489,7 +489,11 @@ impl Controller {
                 opt.reserve_with(group.reservation(), Priority::level(self.group_cost[g]));
             }
         }
-        let top = |slot: &Slot| bounds && slot.priority.constraints == Priority::HARDWARE;
+        // Bounds hold at every level: only fixtures at the most important
+        // level of hard rows write them (hardware limits, by default).
+        let active = self.fixtures.iter().filter(|s| s.active);
+        let first = active.map(|s| s.priority.constraints).min().unwrap_or(0);
+        let top = move |slot: &Slot| bounds && slot.priority.constraints <= first;
         for slot in self.fixtures.iter_mut().filter(|s| s.active) {
             let ctx = Context {
                 as_bounds: top(slot),

@@ -221,3 +221,26 @@ fn soft_or_lower_priority_limits_stay_rows() {
     );
     assert!(t.ux.iter().all(|u| *u > 0.02), "only the position bounds");
 }
+
+/// `joint_rows` rows with one non-zero entry are bounds (`2 q2 <= 1` and
+/// `-q3 <= 0.4` on positions after the step), the others stay rows; the
+/// step is the one of the same rows all written as rows.
+#[test]
+fn joint_rows_of_one_joint_are_bounds() {
+    let (reg, arm, ..) = chain::registry();
+    let q = reg.joints(arm).position.clone();
+    let text = "constraint r {\n    joint_rows all matrix ((0, 2, 0, 0, 0, 0, 0), \
+                (0, 0, -1, 0, 0, 0, 0), (1, 1, 0, 0, 0, 0, 0)) rhs (1, 0.4, 0.2);\n}\n";
+    let mut ctl = Controller::new(N, BackendKind::Dense);
+    ctl.load_str("r.vf", text, &reg).unwrap();
+    let sol = ctl.cycle(&reg).unwrap().clone();
+    let t = ctl.optimizer().tableau();
+    assert_eq!(t.dims().rows.inequality, 1, "q1 + q2 <= 0.2 stays a row");
+    assert!((t.ux[1] - (0.5 - q[1])).abs() < 1e-15);
+    assert!((t.lx[2] - (-0.4 - q[2])).abs() < 1e-15);
+    let finite = t.lx.iter().chain(t.ux.iter()).filter(|v| v.is_finite());
+    assert_eq!(finite.count(), 2);
+    let reference = common::solve(&as_rows(t), BackendKind::Dense);
+    assert_eq!(sol.status, reference.status);
+    assert!((&sol.x - &reference.x).amax() < 1e-9);
+}
