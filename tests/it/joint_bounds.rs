@@ -244,3 +244,38 @@ fn joint_rows_of_one_joint_are_bounds() {
     assert_eq!(sol.status, reference.status);
     assert!((&sol.x - &reference.x).amax() < 1e-9);
 }
+
+/// Going in and out of crossed bounds switches the tableau between bounds and
+/// rows; after each form has been seen once, neither allocates.
+#[test]
+fn switching_between_bounds_and_rows_allocates_nothing() {
+    use vfc::alloc_counter::allocations;
+    let (mut ctl, mut reg, arm, tip) = controller(None);
+    ctl.limit_tolerance = 1.0;
+    let inside = reg.joints(arm).position.clone();
+    let mut outside = inside.clone();
+    outside[0] = 2.6;
+    // Allocations of the cycles alone (writing the kinematics allocates).
+    let mut cycle = |q: &nalgebra::DVector<f64>| {
+        chain::set_q(&mut reg, arm, tip, q.as_slice());
+        let before = allocations();
+        let status = ctl.cycle(&reg).unwrap().status;
+        (status, allocations() - before)
+    };
+    for _ in 0..2 {
+        assert!(cycle(&inside).0.is_optimal());
+        assert_eq!(cycle(&outside).0, Status::Recovering);
+    }
+    for _ in 0..3 {
+        let (status, allocated) = cycle(&inside);
+        assert!(
+            status.is_optimal() && allocated == 0,
+            "{status:?} {allocated}"
+        );
+        let (status, allocated) = cycle(&outside);
+        assert!(
+            status == Status::Recovering && allocated == 0,
+            "{status:?} {allocated}"
+        );
+    }
+}
