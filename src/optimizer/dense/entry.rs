@@ -101,11 +101,7 @@ impl DenseSolver {
             up += t;
             if !dependent {
                 axpy_if(self.active.wide, t, &self.iterate.step, &mut self.iterate.z);
-                // A distance: `t` is never negative (see the ratio above), and
-                // even so only its size may count, or two opposite steps would
-                // sum to 0 and leave every slack looking current.
-                self.pricing.moved += t.abs()
-                    * dot_if(self.active.wide, &self.iterate.step, &self.iterate.step).sqrt();
+                self.pricing.stale = true;
                 slack += t * null2;
             }
             if t2 <= t1 {

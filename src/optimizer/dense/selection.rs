@@ -6,12 +6,12 @@
 //!   violated at the sweep, refreshed exactly (`N` each); the most violated of
 //!   them enters. The sweep's one scan both ranks the candidates and finds the
 //!   most violated row, which heads them;
-//! - on the others, rows violated for certain without any refresh: since
-//!   `|n_k| = 1`, a row's slack has changed by at most the distance `z`
-//!   travelled, so a row with `slack + moved < -tol` is still violated. With
-//!   candidates kept this test never found a row (`large`, 200 instances), so
-//!   it is skipped there: that and the shared scan took 2% of the instructions
-//!   and ~3% of the median off a `large` solve (interleaved runs).
+//! - on the others, a fresh sweep. A test for rows violated for certain
+//!   without a sweep (`slack + distance travelled < -tol`, since `|n_k| = 1`)
+//!   was tried: it never found a row on `cisst7` (1000 instances) or `large`,
+//!   and found too few on `medium` to pay for itself; without it (and its
+//!   distance, a dot product per step) `medium` took 8% fewer instructions
+//!   per cycle and `cisst7` 5%.
 //!
 //! Any violated row is a valid choice for the dual method; only the iteration
 //! count depends on the choice. The optimum is declared only after a sweep finds
@@ -23,17 +23,15 @@ use super::DenseSolver;
 use super::RowIndex;
 use super::factor::gemv_cols;
 
-/// What the choice of the next row knows. `slack` is valid at the last sweep,
-/// and `moved` says how far `z` has gone since; the candidates are that
-/// sweep's. Reset at the start of every solve.
+/// What the choice of the next row knows. `slack` is valid at the last sweep
+/// unless `stale`; the candidates are that sweep's. Reset at the start of
+/// every solve.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Pricing {
     /// Slack `n_k'z - b_k` of every row at the last sweep (negative: violated).
     pub(super) slack: Vec<f64>,
-    /// Distance `|dz|` travelled since the last sweep. Since `|n_k| = 1`, a
-    /// row's slack has changed by at most `moved`, so a row with
-    /// `slack + moved < 0` is violated for certain and may enter without a sweep.
-    pub(super) moved: f64,
+    /// Whether `z` has moved since the last sweep.
+    pub(super) stale: bool,
     /// The most violated open rows at the last sweep, most violated first.
     pub(super) candidates: Vec<RowIndex>,
     /// Their slacks then.
@@ -66,7 +64,7 @@ impl DenseSolver {
             let (var, s) = self.bound_of(k);
             self.pricing.slack[k] = s * self.iterate.z[var] - self.rows.rhs[k];
         }
-        self.pricing.moved = 0.0;
+        self.pricing.stale = false;
         self.pricing.candidates.clear();
     }
 
@@ -75,12 +73,8 @@ impl DenseSolver {
     /// the most violated row. `None` means that no row is violated.
     pub(super) fn pick(&mut self, warm: bool) -> Option<usize> {
         let pricing = self.dense_rows() * self.dims.variables() >= PRICING_MIN;
-        if self.pricing.moved != 0.0 {
-            if pricing {
-                if let Some(k) = self.pick_candidate() {
-                    return Some(k);
-                }
-            } else if let Some(k) = self.pick_certain() {
+        if self.pricing.stale {
+            if pricing && let Some(k) = self.pick_candidate() {
                 return Some(k);
             }
             self.all_slacks();
@@ -141,16 +135,8 @@ impl DenseSolver {
         }
     }
 
-    /// A row that is violated for certain without computing anything: its slack
-    /// when last computed plus the distance travelled since is still below
-    /// `-tol`. The one with the most negative such bound is taken; `None` when no
-    /// row is certainly violated and the slacks must be refreshed.
-    pub(super) fn pick_certain(&self) -> Option<usize> {
-        self.most_violated(self.pricing.moved)
-    }
-
-    /// The open inequality with the most negative `slack + drift` below `-tol`.
-    fn most_violated(&self, drift: f64) -> Option<usize> {
+    /// The open inequality with the most negative slack below `-tol`.
+    fn most_violated(&self) -> Option<usize> {
         let (lo, md) = (self.me(), self.dense_rows());
         let mut best = None;
         let mut worst = 0.0;
@@ -158,17 +144,16 @@ impl DenseSolver {
             .iter()
             .zip(&self.rows.tol[lo..md]);
         for (i, (&v, &tol)) in rows.enumerate() {
-            let bound = v + drift;
             // The cheap test first: most rows are not violated at all.
-            if bound < -tol && bound < worst && self.open(lo + i) {
-                worst = bound;
+            if v < -tol && v < worst && self.open(lo + i) {
+                worst = v;
                 best = Some(lo + i);
             }
         }
         for &k in &self.rows.bounded {
-            let bound = self.pricing.slack[k] + drift;
-            if bound < -self.rows.tol[k] && bound < worst && self.open(k) {
-                worst = bound;
+            let v = self.pricing.slack[k];
+            if v < -self.rows.tol[k] && v < worst && self.open(k) {
+                worst = v;
                 best = Some(k);
             }
         }
@@ -182,7 +167,7 @@ impl DenseSolver {
 
     /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
     pub(super) fn pick_fresh(&self, warm: bool) -> Option<usize> {
-        self.warm_offer(warm).or_else(|| self.most_violated(0.0))
+        self.warm_offer(warm).or_else(|| self.most_violated())
     }
 
     /// The first violated open row of the previous working set, when it is offered.
