@@ -336,6 +336,15 @@ pub fn gemv_cols(
     coef: &[f64],
     out: &mut [f64],
 ) {
+    if rows < 4 {
+        // A few rows (a plane beside joint bounds): one strided dot each, not
+        // a pass of column updates of one or two entries each (2% of a
+        // `cisst7` cycle's instructions).
+        for (k, o) in out[..rows].iter_mut().enumerate() {
+            *o += cols.clone().map(|c| m[c * rows + k] * coef[c]).sum::<f64>();
+        }
+        return;
+    }
     if simd::gemv_cols(m, rows, cols.clone(), coef, out) {
         return;
     }
