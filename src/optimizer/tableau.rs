@@ -170,6 +170,7 @@ pub struct Piece<'a> {
     /// Where this piece sits in the tableau.
     pub offsets: PieceOffsets,
     bound_owner: &'a mut [[usize; 2]],
+    bound_room: f64,
 }
 
 /// No piece has written this bound.
@@ -424,6 +425,7 @@ impl Tableau {
                 piece,
             },
             bound_owner: &mut self.bound_owner,
+            bound_room: f64::INFINITY,
         })
     }
 
@@ -487,6 +489,7 @@ impl Piece<'_> {
     /// `x_i >= lower`, combined with the bounds already written: the larger
     /// lower bound holds (a NaN is kept, for validation to refuse).
     pub fn bound_below(&mut self, i: usize, lower: f64) {
+        self.bound_room = self.bound_room.min(-lower);
         if lower.is_nan() || lower > self.lx[i] {
             self.lx[i] = lower;
             self.bound_owner[i][0] = self.offsets.piece;
@@ -496,10 +499,18 @@ impl Piece<'_> {
     /// `x_i <= upper`, combined with the bounds already written: the smaller
     /// upper bound holds (a NaN is kept, for validation to refuse).
     pub fn bound_above(&mut self, i: usize, upper: f64) {
+        self.bound_room = self.bound_room.min(upper);
         if upper.is_nan() || upper < self.ux[i] {
             self.ux[i] = upper;
             self.bound_owner[i][1] = self.offsets.piece;
         }
+    }
+
+    /// The smallest room of the joint bounds this piece asked for, tightest
+    /// or not, in the rows' `<=` form (`upper` for `x_i <= upper`, `-lower`
+    /// for `x_i >= lower`; negative: already outside); `+inf` for none.
+    pub fn bound_room(&self) -> f64 {
+        self.bound_room
     }
 
     /// Copies another tableau's rows `[offsets, offsets + size)` into this

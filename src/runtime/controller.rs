@@ -103,6 +103,9 @@ pub(super) struct Slot {
     pub(super) fixture: Box<dyn Fixture>,
     pub(super) active: bool,
     pub(super) offsets: PieceOffsets,
+    /// The smallest room of the joint bounds it wrote this cycle
+    /// ([`Piece::bound_room`](crate::optimizer::Piece::bound_room)).
+    pub(super) bound_room: f64,
     /// The level given by the user (`priority N`), if any.
     pub(super) level: Option<u8>,
     /// The levels its rows are reserved at.
@@ -287,6 +290,7 @@ impl Controller {
             fixture,
             active,
             offsets: PieceOffsets::default(),
+            bound_room: f64::INFINITY,
             level: None,
             priority,
             source: None,
@@ -531,7 +535,7 @@ impl Controller {
                 ..ctx
             };
             slot.fixture.fill(&ctx, &mut piece);
-            slot.offsets = piece.offsets;
+            (slot.offsets, slot.bound_room) = (piece.offsets, piece.bound_room());
         }
         Ok(())
     }
@@ -541,7 +545,8 @@ impl Controller {
         let (t, sol) = (self.optimizer.tableau(), self.optimizer.solution());
         self.fixtures.iter().filter(|s| s.active).map(move |s| {
             let room = (s.fixture.room_scale(), s.fixture.room_unit());
-            FixtureReport::new(&s.name, s.offsets, room, self.mode.step(), t, sol)
+            let bounds = (s.bound_room, self.mode.step());
+            FixtureReport::new(&s.name, s.offsets, room, bounds, t, sol)
         })
     }
 
@@ -608,15 +613,15 @@ impl Controller {
 
     fn record_violations(&mut self) {
         let (t, sol) = (self.optimizer.tableau(), self.optimizer.solution());
-        let (tolerance, step) = (self.violation_tolerance, self.mode.step());
+        let tolerance = self.violation_tolerance;
         for s in self.fixtures.iter_mut().filter(|s| s.active) {
             let relaxed = matches!(sol.status, crate::optimizer::Status::Recovering)
                 && owns_conflict(s.offsets, t, &sol.conflict);
             s.log.observe(
                 self.cycles,
                 t,
-                s.offsets,
-                (s.fixture.room_scale(), step),
+                (s.offsets, s.bound_room),
+                s.fixture.room_scale(),
                 relaxed,
                 tolerance,
             );

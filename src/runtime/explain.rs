@@ -37,8 +37,8 @@ impl ViolationLog {
         &mut self,
         cycle: u64,
         t: &Tableau,
-        o: PieceOffsets,
-        (scale, step): (f64, f64),
+        (o, bound_room): (PieceOffsets, f64),
+        scale: f64,
         relaxed: bool,
         tolerance: f64,
     ) {
@@ -54,12 +54,10 @@ impl ViolationLog {
             let a = t.f[j].abs();
             if a > v { (a, j) } else { (v, at) }
         });
-        // Joint bounds are hard, in joint increments once scaled by `step`.
-        let bound = t.bounds_of(o.piece).map(|(_, b)| b * step);
-        let bound_low = bound.fold(f64::INFINITY, f64::min);
+        // Joint bounds are hard; their room is in joint increments.
         let (mut depth, mut soft) = (0.0_f64, false);
-        if -bound_low > tolerance * scale || relaxed {
-            depth = depth.max(-bound_low / scale);
+        if -bound_room > tolerance * scale || relaxed {
+            depth = depth.max(-bound_room / scale);
         }
         if -low > tolerance * scale || high > tolerance * scale || relaxed {
             if at != usize::MAX && -low / scale > depth {

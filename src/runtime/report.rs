@@ -16,6 +16,8 @@ pub struct FixtureReport<'a> {
     pub scale: f64,
     /// The unit of its rooms (`"m"`, `"rad"`, `"1"`).
     pub unit: &'static str,
+    /// The smallest room of the joint bounds it wrote, in joint increments.
+    bound_room: f64,
     /// The factor from the tableau's joint bounds to joint increments: the
     /// cycle time in velocity mode, 1 in position mode.
     step: f64,
@@ -28,7 +30,7 @@ impl<'a> FixtureReport<'a> {
         name: &'a str,
         offsets: PieceOffsets,
         (scale, unit): (f64, &'static str),
-        step: f64,
+        (bound_room, step): (f64, f64),
         tableau: &'a Tableau,
         solution: &'a Solution,
     ) -> Self {
@@ -37,6 +39,7 @@ impl<'a> FixtureReport<'a> {
             offsets,
             scale: if scale > 0.0 { scale } else { 1.0 },
             unit,
+            bound_room,
             step,
             tableau,
             solution,
@@ -45,18 +48,22 @@ impl<'a> FixtureReport<'a> {
 
     /// Room of each inequality row at the start of the cycle, `b / k`, in the
     /// row's physical unit ([`FixtureReport::unit`]; negative: the robot is
-    /// outside by that much). Not scaled by the approach gain. The joint
-    /// bounds the fixture wrote follow its rows, each as its row would be.
+    /// outside by that much). Not scaled by the approach gain. When the
+    /// fixture wrote joint bounds, the smallest of their rooms follows its
+    /// rows (`Ux_i` of `x_i <= Ux_i`, `-Lx_i` of `x_i >= Lx_i`, as it asked,
+    /// tighter bounds of other fixtures or not).
     pub fn rooms(&self) -> impl Iterator<Item = f64> + 'a {
-        let (t, o, k, step) = (self.tableau, self.offsets, self.scale, self.step);
+        let (t, o, k) = (self.tableau, self.offsets, self.scale);
         let rows = (o.inequality..o.inequality + o.size.inequality).map(move |i| t.b[i] / k);
-        rows.chain(t.bounds_of(o.piece).map(move |(_, b)| b * step / k))
+        let bounds = self.bound_room.is_finite().then_some(self.bound_room / k);
+        rows.chain(bounds)
     }
 
     /// Margin of each inequality row after the step, `b - Ax x - As s`, as the
     /// optimizer sees it: scaled by the approach gain (0 is binding, negative
-    /// is violated); then those of its joint bounds, `Ux_i - x_i` and
-    /// `x_i - Lx_i` in joint increments.
+    /// is violated); then those of the joint bounds it wrote that are the
+    /// tightest on their joints, `Ux_i - x_i` and `x_i - Lx_i` in joint
+    /// increments.
     pub fn margins(&self) -> impl Iterator<Item = f64> + 'a {
         let (t, sol, step) = (self.tableau, self.solution, self.step);
         let o = self.offsets;
