@@ -488,9 +488,10 @@ impl Controller {
 
     /// Per active fixture of the last cycle: ``name``, ``rooms`` (of its
     /// constraint rows at the start of the cycle, in ``unit``, m or rad, not
-    /// scaled by the approach gain; negative: outside by that much),
-    /// ``margins`` (after the step, as the optimizer sees them: 0 binds,
-    /// negative is violated), ``residuals`` (of its objective rows),
+    /// scaled by the approach gain; negative: outside by that much; hard joint
+    /// limits, written as joint bounds, give the smallest room of their
+    /// bounds), ``margins`` (after the step, as the optimizer sees them: 0
+    /// binds, negative is violated), ``residuals`` (of its objective rows),
     /// ``slacks`` and ``binding``.
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, pyo3::types::PyDict>>> {
         self.controller
