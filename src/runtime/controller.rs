@@ -19,7 +19,7 @@ use super::command::{Command, CommandQueue, CommandSender, Retired};
 use super::explain::{Violation, ViolationLog};
 use super::parameters::Parameters;
 use super::report::FixtureReport;
-use crate::fixture::{Context, Fixture, SlackGroup, SlackGroupId};
+use crate::fixture::{BoundUse, Context, Fixture, SlackGroup, SlackGroupId};
 pub use crate::optimizer::OnConflict;
 use crate::optimizer::clarabel::ClarabelSolver;
 use crate::optimizer::{
@@ -455,12 +455,12 @@ impl Controller {
         }
         // Hard joint limits go in as joint bounds; when two bounds cross (a
         // joint outside its position limit by more than a step can mend) the
-        // cycle is filled again with them as rows, so that the recovery step of
-        // the levels moves the joint back as far as the rows allow.
-        self.fill(state, true)?;
+        // cycle is filled again with the position limits as rows, so that the
+        // recovery step moves the joint back as fast as the speed bounds allow.
+        self.fill(state, BoundUse::All)?;
         let crossed = crate::optimizer::validate::crossed_bound(self.optimizer.tableau());
         if crossed.is_some() && self.on_conflict == OnConflict::Recover {
-            self.fill(state, false)?;
+            self.fill(state, BoundUse::Rates)?;
         }
         let opt = &mut self.optimizer;
         if let Mode::Velocity { dt } = self.mode {
@@ -476,14 +476,14 @@ impl Controller {
     }
 
     /// Reserves, allocates and fills this cycle's tableau: the slack groups,
-    /// then every active fixture in order. `bounds`: whether hard joint limits
-    /// at the top level may be written as joint bounds ([`Context::as_bounds`]).
-    fn fill(&mut self, state: &Registry, bounds: bool) -> Result<(), ControllerError> {
+    /// then every active fixture in order. `bounds`: which hard joint limits
+    /// at the most important level are written as joint bounds.
+    fn fill(&mut self, state: &Registry, bounds: BoundUse) -> Result<(), ControllerError> {
         let ctx = Context {
             state,
             groups: &self.group_first,
             group_sizes: &self.group_sizes,
-            as_bounds: false,
+            bounds: BoundUse::None,
         };
         let opt = &mut self.optimizer;
         opt.on_conflict = self.on_conflict;
@@ -497,10 +497,16 @@ impl Controller {
         // level of hard rows write them (hardware limits, by default).
         let active = self.fixtures.iter().filter(|s| s.active);
         let first = active.map(|s| s.priority.constraints).min().unwrap_or(0);
-        let top = move |slot: &Slot| bounds && slot.priority.constraints <= first;
+        let top = move |slot: &Slot| {
+            if slot.priority.constraints <= first {
+                bounds
+            } else {
+                BoundUse::None
+            }
+        };
         for slot in self.fixtures.iter_mut().filter(|s| s.active) {
             let ctx = Context {
-                as_bounds: top(slot),
+                bounds: top(slot),
                 ..ctx
             };
             slot.offsets.size = slot.fixture.reservation(&ctx);
@@ -523,7 +529,7 @@ impl Controller {
             state,
             groups: &self.group_first,
             group_sizes: &self.group_sizes,
-            as_bounds: false,
+            bounds: BoundUse::None,
         };
         for slot in self.fixtures.iter_mut().filter(|s| s.active) {
             let Ok(mut piece) = opt.piece(slot.offsets.size) else {
@@ -531,7 +537,7 @@ impl Controller {
                 return Err(ControllerError::Piece(slot.name.clone()));
             };
             let ctx = Context {
-                as_bounds: top(slot),
+                bounds: top(slot),
                 ..ctx
             };
             slot.fixture.fill(&ctx, &mut piece);

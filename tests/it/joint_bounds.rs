@@ -167,9 +167,10 @@ fn a_conflict_through_a_bound_names_its_fixture() {
 }
 
 /// Joint 1 starts 0.1 rad beyond its upper limit, five steps of 0.02 rad:
-/// position and speed bounds cross. Recovering, the cycle goes back to rows
-/// and the levels' recovery moves the joint back; holding still, it is an
-/// infeasibility naming both limits. The report shows the limit's room.
+/// position and speed bounds cross. Recovering, the position limits become
+/// rows for that cycle and the levels' recovery moves the joint back at its
+/// full speed, no faster; holding still, it is an infeasibility naming both
+/// limits. The report shows the limit's room.
 #[test]
 fn a_joint_beyond_its_limit_by_more_than_a_step_is_brought_back() {
     let (mut ctl, mut reg, arm, tip) = controller(None);
@@ -179,12 +180,20 @@ fn a_joint_beyond_its_limit_by_more_than_a_step_is_brought_back() {
     ctl.limit_tolerance = 1.0;
     let sol = ctl.cycle(&reg).unwrap().clone();
     assert_eq!(sol.status, Status::Recovering);
-    assert!(sol.x[0] < -0.01, "joint 1 moves back: {}", sol.x[0]);
-    let names: Vec<&str> = ctl.conflicting_fixtures().collect();
     assert!(
-        names.contains(&"limits") && names.contains(&"velocity"),
-        "{names:?}"
+        (sol.x[0] + 0.02).abs() < 1e-9,
+        "joint 1 moves back at 2 rad/s: {}",
+        sol.x[0]
     );
+    assert!(sol.x.amax() <= 0.02 + 1e-12, "no joint beyond its speed");
+    let t = ctl.optimizer().tableau();
+    assert_eq!(
+        t.dims().rows.inequality,
+        2 * N,
+        "the position limits as rows"
+    );
+    let names: Vec<&str> = ctl.conflicting_fixtures().collect();
+    assert_eq!(names, ["limits"], "the position limit gives way");
     let room = ctl.report().find(|r| r.name == "limits").unwrap();
     let worst = room.rooms().fold(f64::INFINITY, f64::min);
     assert!((worst + 0.1).abs() < 1e-12, "0.1 rad outside: {worst}");

@@ -107,7 +107,7 @@ pub fn fill_one(fixture: &dyn Fixture, reg: &Registry) -> Tableau {
         state: reg,
         groups: &[],
         group_sizes: &[],
-        as_bounds: false,
+        bounds: vfc::fixture::BoundUse::None,
     };
     let size = fixture.reservation(&ctx);
     let mut opt = ControlOptimizer::new(N, BackendKind::Dense);
