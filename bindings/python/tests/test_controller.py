@@ -95,7 +95,11 @@ def test_activation_report_and_dump(robot, teleop):
     table = next(r for r in teleop.report() if r["name"] == "table")
     assert table["margins"].shape == (1,) and table["margins"][0] >= -1e-12
     problem = teleop.dump()
-    assert problem["n"] == 7 and len(problem["Ax"]) == 1 + 14 + 14
+    # The table is the one row; the position and speed limits are joint bounds,
+    # the tighter of the two on each side.
+    assert problem["n"] == 7 and len(problem["Ax"]) == 1
+    assert len(problem["Lx"]) == len(problem["Ux"]) == 7
+    assert all(lo < 0 < up for lo, up in zip(problem["Lx"], problem["Ux"]))
     with pytest.raises(KeyError, match="no fixture `tabel`"):
         teleop.activate("tabel")
 
