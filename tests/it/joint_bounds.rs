@@ -150,20 +150,26 @@ fn in_velocity_mode_the_bounds_are_speeds() {
 #[test]
 fn a_conflict_through_a_bound_names_its_fixture() {
     let (mut ctl, reg, ..) = controller(Some(0.5));
+    let names = holds_still(&mut ctl, &reg);
+    assert!(
+        names.contains(&"floor") && names.contains(&"velocity"),
+        "{names:?}"
+    );
+    assert!(!names.contains(&"follow"), "{names:?}");
+}
+
+/// One cycle holding still on conflicts: infeasible, `dq = 0`; the fixtures
+/// in conflict.
+fn holds_still<'a>(ctl: &'a mut Controller, reg: &Registry) -> Vec<&'a str> {
     ctl.on_conflict = OnConflict::HoldStill;
-    let sol = ctl.cycle(&reg).unwrap().clone();
+    let sol = ctl.cycle(reg).unwrap().clone();
     assert!(
         matches!(sol.status, Status::Infeasible(_)),
         "{:?}",
         sol.status
     );
     assert!(sol.x.iter().all(|v| *v == 0.0));
-    let names: Vec<&str> = ctl.conflicting_fixtures().collect();
-    assert!(
-        names.contains(&"floor") && names.contains(&"velocity"),
-        "{names:?}"
-    );
-    assert!(!names.contains(&"follow"), "{names:?}");
+    ctl.conflicting_fixtures().collect()
 }
 
 /// Joint 1 starts 0.1 rad beyond its upper limit, five steps of 0.02 rad:
@@ -200,15 +206,7 @@ fn a_joint_beyond_its_limit_by_more_than_a_step_is_brought_back() {
     let violated: Vec<_> = ctl.violations().map(|v| v.name.to_string()).collect();
     assert!(violated.contains(&"limits".to_string()), "{violated:?}");
 
-    ctl.on_conflict = OnConflict::HoldStill;
-    let sol = ctl.cycle(&reg).unwrap().clone();
-    assert!(
-        matches!(sol.status, Status::Infeasible(_)),
-        "{:?}",
-        sol.status
-    );
-    assert!(sol.x.iter().all(|v| *v == 0.0));
-    let names: Vec<&str> = ctl.conflicting_fixtures().collect();
+    let names = holds_still(&mut ctl, &reg);
     assert!(
         names.contains(&"limits") && names.contains(&"velocity"),
         "{names:?}"
