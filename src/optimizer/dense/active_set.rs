@@ -23,7 +23,8 @@ pub struct ActiveSet {
     /// Number of variables `N`.
     pub dim: usize,
     /// Leading dimension of `J`: `N`, rounded up to whole 256-bit lanes when
-    /// `wide`. The padding rows stay zero, since every update combines columns.
+    /// `wide` or `N` is 5 to 8 (see [`lanes`]). The padding rows stay zero,
+    /// since every update combines columns.
     pub ld: usize,
     /// `J`, column-major `N x N` with leading dimension `ld`.
     pub j: Vec<f64>,
@@ -218,9 +219,15 @@ impl ActiveSet {
 }
 
 /// Rows of `J` (and entries of the primal vectors) for `n` variables: a whole
-/// number of 256-bit lanes when `wide`, so that the kernels have no tails.
+/// number of 256-bit lanes when `wide`, so that the kernels have no tails, and
+/// 8 for 5 to 8 variables, where the portable kernels' length-8 loops then
+/// run without a scalar tail (`cisst7`: 2% fewer instructions per cycle).
 pub fn lanes(n: usize, wide: bool) -> usize {
-    if wide { n.next_multiple_of(4) } else { n }
+    if wide || (5..=8).contains(&n) {
+        n.next_multiple_of(4)
+    } else {
+        n
+    }
 }
 
 /// `x, y <- c x + s y, -s x + c y`, entry by entry (a Givens rotation of two

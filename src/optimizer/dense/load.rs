@@ -1,8 +1,8 @@
 //! Loading a tableau into the dense workspace: the damped normal matrix and its
 //! factor, the unconstrained minimiser and the rows in normalised `>=` form.
 
+use super::DenseSolver;
 use super::factor::{Block, cholesky, dot, gram_into, inverse_upper, solve_upper, solve_upper_t};
-use super::{DenseSolver, RowIndex};
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
 
@@ -28,9 +28,6 @@ pub(super) struct Rows {
     pub(super) norm: Vec<f64>,
     /// Feasibility tolerance of every row, `feasibility (1 + |b_k|)`.
     pub(super) tol: Vec<f64>,
-    /// The bound rows (`>= md`) with a finite bound, in order. Only these are
-    /// priced: an infinite bound can never bind, and most variables have none.
-    pub(super) bounded: Vec<RowIndex>,
 }
 
 impl DenseSolver {
@@ -137,7 +134,6 @@ impl DenseSolver {
             *tol = eps * (1.0 + rhs.abs());
         }
         // Bound rows: `z_v >= lo` as is, `z_v <= up` as `-z_v >= -up`.
-        self.rows.bounded.clear();
         self.load_bounds(md, t.lx.as_slice(), 1.0);
         self.load_bounds(md + n, t.ls.as_slice(), 1.0);
         self.load_bounds(md + nv, t.ux.as_slice(), -1.0);
@@ -146,8 +142,7 @@ impl DenseSolver {
     }
 
     /// Loads the bound rows `at..at + values.len()` as `sign z_v >= sign value`.
-    /// An infinite one keeps a slack of +inf and is left out of `bounded`, so
-    /// no scan ever picks it.
+    /// An infinite one has an infinite slack, so no scan ever picks it.
     fn load_bounds(&mut self, at: usize, values: &[f64], sign: f64) {
         let eps = self.settings.feasibility;
         for (k, &v) in (at..).zip(values) {
@@ -156,10 +151,6 @@ impl DenseSolver {
             self.rows.rhs[k] = rhs;
             self.rows.norm[k] = if finite { 1.0 } else { 0.0 };
             self.rows.tol[k] = eps * (1.0 + rhs.abs());
-            self.pricing.slack[k] = f64::INFINITY;
-            if finite {
-                self.rows.bounded.push(k);
-            }
         }
     }
 

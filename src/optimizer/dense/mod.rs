@@ -359,8 +359,6 @@ impl Backend for DenseSolver {
         refill(&mut self.rows.rhs, rows, 0.0);
         refill(&mut self.rows.norm, rows, 0.0);
         refill(&mut self.rows.tol, rows, 0.0);
-        self.rows.bounded.clear();
-        self.rows.bounded.reserve(2 * nv);
         self.warm.trial.resize(nv);
         self.pricing.candidates.clear();
         self.pricing.candidates.reserve(selection::CANDIDATES);

@@ -50,7 +50,9 @@ pub(super) const CANDIDATES: usize = 8;
 const PRICING_MIN: usize = 1024;
 
 impl DenseSolver {
-    /// Slacks `n_k'z - b_k` of every row at the current iterate, in one sweep.
+    /// Slacks `n_k'z - b_k` of every dense row at the current iterate, in one
+    /// sweep. A bound's slack is one subtraction, so it is never stored: it is
+    /// read off `z` where it is needed ([`slack`](Self::slack)).
     pub(super) fn all_slacks(&mut self) {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
         let v = &mut self.pricing.slack[..md];
@@ -60,12 +62,38 @@ impl DenseSolver {
         v.iter_mut()
             .zip(scaled)
             .for_each(|(v, (s, b))| *v = *v * s - b);
-        for &k in &self.rows.bounded {
-            let (var, s) = self.bound_of(k);
-            self.pricing.slack[k] = s * self.iterate.z[var] - self.rows.rhs[k];
-        }
         self.pricing.stale = false;
         self.pricing.candidates.clear();
+    }
+
+    /// Row `k`'s slack: a dense row's at the last sweep, a bound's at the
+    /// current iterate (the same point right after a sweep).
+    fn slack(&self, k: usize) -> f64 {
+        if k < self.dense_rows() {
+            self.pricing.slack[k]
+        } else {
+            let (var, s) = self.bound_of(k);
+            s * self.iterate.z[var] - self.rows.rhs[k]
+        }
+    }
+
+    /// Calls `visit(k, slack)` for every violated bound, lower and upper bound
+    /// of each variable in turn. An infinite bound has an infinite slack and
+    /// is never visited, so no list of the finite ones is needed.
+    fn violated_bounds(&self, mut visit: impl FnMut(usize, f64)) {
+        let (md, nv) = (self.dense_rows(), self.dims.variables());
+        let z = &self.iterate.z[..nv];
+        let (lower, upper) = self.rows.rhs[md..md + 2 * nv].split_at(nv);
+        let (tol_lower, tol_upper) = self.rows.tol[md..md + 2 * nv].split_at(nv);
+        for (v, &zv) in z.iter().enumerate() {
+            let (lo, up) = (zv - lower[v], -zv - upper[v]);
+            if lo < -tol_lower[v] {
+                visit(md + v, lo);
+            }
+            if up < -tol_upper[v] {
+                visit(md + nv + v, up);
+            }
+        }
     }
 
     /// The constraint to add next: a candidate or a certainly violated row while
@@ -114,25 +142,32 @@ impl DenseSolver {
         let (lo, md) = (self.me(), self.dense_rows());
         self.pricing.candidates.clear();
         self.pricing.candidate_slack.clear();
-        // The inequalities, then the finite bounds (`i >= md` counts those).
-        for i in lo..md + self.rows.bounded.len() {
-            let k = if i < md { i } else { self.rows.bounded[i - md] };
-            let v = self.pricing.slack[k];
-            if v >= -self.rows.tol[k] || !self.open(k) {
-                continue;
+        let keep = |pricing: &mut Pricing, k: usize, v: f64| {
+            let full = pricing.candidates.len() == CANDIDATES;
+            if full && v >= pricing.candidate_slack[CANDIDATES - 1] {
+                return;
             }
-            let full = self.pricing.candidates.len() == CANDIDATES;
-            if full && v >= self.pricing.candidate_slack[CANDIDATES - 1] {
-                continue;
-            }
-            let at = self.pricing.candidate_slack.partition_point(|&w| w <= v);
+            let at = pricing.candidate_slack.partition_point(|&w| w <= v);
             if full {
-                self.pricing.candidates.pop();
-                self.pricing.candidate_slack.pop();
+                pricing.candidates.pop();
+                pricing.candidate_slack.pop();
             }
-            self.pricing.candidates.insert(at, k);
-            self.pricing.candidate_slack.insert(at, v);
+            pricing.candidates.insert(at, k);
+            pricing.candidate_slack.insert(at, v);
+        };
+        let mut pricing = std::mem::take(&mut self.pricing);
+        for k in lo..md {
+            let v = pricing.slack[k];
+            if v < -self.rows.tol[k] && self.open_in(&pricing, k) {
+                keep(&mut pricing, k, v);
+            }
         }
+        self.violated_bounds(|k, v| {
+            if self.open_in(&pricing, k) {
+                keep(&mut pricing, k, v);
+            }
+        });
+        self.pricing = pricing;
     }
 
     /// The open inequality with the most negative slack below `-tol`.
@@ -150,19 +185,23 @@ impl DenseSolver {
                 best = Some(lo + i);
             }
         }
-        for &k in &self.rows.bounded {
-            let v = self.pricing.slack[k];
-            if v < -self.rows.tol[k] && v < worst && self.open(k) {
+        self.violated_bounds(|k, v| {
+            if v < worst && self.open(k) {
                 worst = v;
                 best = Some(k);
             }
-        }
+        });
         best
     }
 
     /// Whether row `k` may enter: not in the working set, not deferred, not void.
     fn open(&self, k: usize) -> bool {
-        !self.active.in_set[k] && !self.pricing.deferred[k] && self.rows.norm[k] != 0.0
+        self.open_in(&self.pricing, k)
+    }
+
+    /// [`open`](Self::open) with the deferred rows of `pricing`.
+    fn open_in(&self, pricing: &Pricing, k: usize) -> bool {
+        !self.active.in_set[k] && !pricing.deferred[k] && self.rows.norm[k] != 0.0
     }
 
     /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
@@ -179,6 +218,6 @@ impl DenseSolver {
             .rows
             .iter()
             .copied()
-            .find(|&k| self.pricing.slack[k] < -self.rows.tol[k] && self.open(k))
+            .find(|&k| self.slack(k) < -self.rows.tol[k] && self.open(k))
     }
 }
