@@ -12,8 +12,6 @@ pub(super) struct Objective {
     /// `H`, then in place its Cholesky factor `R` (upper triangle, `H = R'R`),
     /// `N x N` row-major.
     pub(super) chol: Vec<f64>,
-    /// Objective columns padded to a fixed length for the Gram products.
-    pub(super) pad: Vec<[f64; SHORT]>,
     /// `1 / R[i][i]`.
     pub(super) inv_diag: Vec<f64>,
     /// `g = R^{-T} C'd`, the unconstrained minimiser in whitened variables
@@ -26,46 +24,47 @@ pub(super) struct Objective {
     pub(super) z0_ready: bool,
 }
 
-/// Length of the short columns that [`gram_into`] pads.
+/// Rows of `J` for 5 to 8 variables (see `active_set::lanes`), and the
+/// longest objective columns whose Gram products [`gram_into`] unrolls.
 pub const SHORT: usize = 8;
 
 /// Writes the upper triangle of `H = C'C` for a column-major `m x k` block `c`
 /// into the square `N x N` matrix `h` at diagonal offset `at`.
-/// Columns of at most `SHORT` entries (a 6-row task) go through `pad`, which
-/// must then hold `k` entries: zero-padded to a fixed length, each product is
-/// straight-line code without a length test per entry.
-pub fn gram_into(
-    h: &mut [f64],
-    big_n: usize,
-    at: usize,
-    c: &[f64],
-    (m, k): (usize, usize),
-    pad: &mut [[f64; SHORT]],
-) {
+pub fn gram_into(h: &mut [f64], big_n: usize, at: usize, c: &[f64], (m, k): (usize, usize)) {
     if m >= 16 {
         return gram_into_by_four(h, big_n, at, c, m, k);
     }
-    if m <= SHORT && pad.len() >= k {
-        let pad = &mut pad[..k];
-        // Every entry is reset, also when `m = 0` and `c` has no columns to
-        // copy: a stale pad from the previous solve would enter `H`.
-        for (j, p) in pad.iter_mut().enumerate() {
-            // Entry by entry: a `memcpy` call would cost more than six moves.
-            *p = [0.0; SHORT];
-            p.iter_mut()
-                .zip(&c[j * m..(j + 1) * m])
-                .for_each(|(d, s)| *d = *s);
-        }
-        for (j, cj) in pad.iter().enumerate() {
-            let out = &mut h[(at + j) * big_n + at..(at + j) * big_n + at + j + 1];
-            for (o, ci) in out.iter_mut().zip(pad.iter()) {
-                let p: [f64; SHORT] = std::array::from_fn(|l| ci[l] * cj[l]);
-                *o = ((p[0] + p[1]) + (p[2] + p[3])) + ((p[4] + p[5]) + (p[6] + p[7]));
-            }
-        }
-        return;
+    // Columns of at most `SHORT` entries (a task of up to 8 rows) are arrays of
+    // their length, so that each product is straight-line code: a third fewer
+    // instructions per `cisst7` cycle's Gram matrix than padding them to 8.
+    let c = &c[..m * k];
+    match m {
+        0 => {}
+        1 => gram_short::<1>(h, big_n, at, c),
+        2 => gram_short::<2>(h, big_n, at, c),
+        3 => gram_short::<3>(h, big_n, at, c),
+        4 => gram_short::<4>(h, big_n, at, c),
+        5 => gram_short::<5>(h, big_n, at, c),
+        6 => gram_short::<6>(h, big_n, at, c),
+        7 => gram_short::<7>(h, big_n, at, c),
+        8 => gram_short::<8>(h, big_n, at, c),
+        _ => gram_by_dots(h, big_n, at, c, m, k),
     }
-    // Other short columns are quicker one product at a time.
+}
+
+/// [`gram_into`] for columns of exactly `M` entries.
+fn gram_short<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64]) {
+    let (cols, _) = c.as_chunks::<M>();
+    for (j, cj) in cols.iter().enumerate() {
+        let out = &mut h[(at + j) * big_n + at..(at + j) * big_n + at + j + 1];
+        for (o, ci) in out.iter_mut().zip(cols) {
+            *o = (0..M).map(|l| ci[l] * cj[l]).sum();
+        }
+    }
+}
+
+/// [`gram_into`] one product at a time (short columns of 9 to 15 entries).
+fn gram_by_dots(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize, k: usize) {
     for j in 0..k {
         let cj = &c[j * m..(j + 1) * m];
         for i in 0..=j {
@@ -154,6 +153,9 @@ pub fn cholesky(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
 /// short tails apart).
 pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], ld_j: usize) {
     let jb = Block { ld: ld_j, ..b };
+    if ld_j == SHORT {
+        return inverse_short(r, b, inv_diag, j);
+    }
     // Below 16 columns the sums are too short to pay for their set-up (7 x 7:
     // 5% more instructions per cisst7 cycle).
     if b.size < 16 {
@@ -217,6 +219,34 @@ pub fn solve_upper(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
         let v = x[i] * inv_diag[b.at + i];
         x[i] = v;
         axpy(-v, &r[b.col(i)..b.col(i) + i], &mut x[..i]);
+    }
+}
+
+/// [`inverse_upper`] for `J` of 8 rows (5 to 8 variables, see
+/// `active_set::lanes`): `J R = I` gives, column by column,
+/// `J[:, c] = (e_c - sum_{l<c} R[l][c] J[:, l]) / R[c][c]`, each term a whole
+/// column of 8 entries. Columns of the other block vanish on this block's rows,
+/// so whole columns are exact. A quarter of the instructions of the
+/// substitution (`cisst7`).
+fn inverse_short(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
+    for c in b.at..b.at + b.size {
+        let (done, rest) = j.split_at_mut(c * SHORT);
+        let (done, _) = done.as_chunks::<SHORT>();
+        let Some((out, _)) = rest.split_first_chunk_mut::<SHORT>() else {
+            return;
+        };
+        let mut col = [0.0; SHORT];
+        for (l, jl) in (b.at..c).zip(&done[b.at..]) {
+            let a = r[c * b.ld + l];
+            for (o, v) in col.iter_mut().zip(jl) {
+                *o -= a * v;
+            }
+        }
+        col[c] += 1.0;
+        let d = inv_diag[c];
+        for (o, v) in out.iter_mut().zip(col) {
+            *o = v * d;
+        }
     }
 }
 
@@ -433,7 +463,7 @@ mod tests {
 
     /// Factors the block-diagonal `H = diag(C1'C1, C2'C2) + 1e-3 I` block by
     /// block and checks `J' H J = I` entry by entry, zero blocks included.
-    fn whitens(sizes: [usize; 2]) {
+    fn whitens(sizes: [usize; 2], ld: usize) {
         let n = sizes[0] + sizes[1];
         let blocks = [
             Block {
@@ -453,7 +483,7 @@ mod tests {
             let c: Vec<f64> = (0..m * b.size)
                 .map(|k| (((k + 5 * bi) * 37 % 11) as f64) - 5.0)
                 .collect();
-            gram_into(&mut h, n, b.at, &c, (m, b.size), &mut [[0.0; SHORT]; 21]);
+            gram_into(&mut h, n, b.at, &c, (m, b.size));
         }
         for i in 0..n {
             h[i * n + i] += 1e-3;
@@ -466,7 +496,6 @@ mod tests {
             .collect();
         let mut inv = vec![0.0; n];
         // J is written with padded columns, as the solver keeps it.
-        let ld = n.next_multiple_of(4) + 4;
         let mut j = vec![0.0; ld * n];
         for b in blocks {
             assert!(cholesky(&mut h, b, &mut inv));
@@ -494,13 +523,20 @@ mod tests {
 
     #[test]
     fn inverse_factor_whitens_a_small_matrix() {
-        whitens([4, 0]);
+        whitens([4, 0], 8);
+        whitens([4, 0], 12);
+    }
+
+    #[test]
+    fn inverse_factor_of_eight_rows_whitens_both_blocks() {
+        // Joints and slacks in the short columns of 8 rows, one of them padding.
+        whitens([5, 2], 8);
     }
 
     #[test]
     fn inverse_factor_whitens_each_block_of_a_large_matrix() {
         // 21 columns take the four-column sums with a remainder; 3 substitute.
-        whitens([21, 3]);
+        whitens([21, 3], 28);
     }
 
     #[test]
@@ -510,7 +546,7 @@ mod tests {
         let b = Block { ld, at, size };
         let c: Vec<f64> = (0..6 * size).map(|k| ((k * 7 % 13) as f64) - 6.0).collect();
         let mut h = vec![0.0; ld * ld];
-        gram_into(&mut h, ld, at, &c, (6, size), &mut []);
+        gram_into(&mut h, ld, at, &c, (6, size));
         for i in at..at + size {
             h[i * ld + i] += 1.0;
         }

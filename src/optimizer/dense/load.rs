@@ -38,22 +38,8 @@ impl DenseSolver {
         let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
         self.objective.chol.fill(0.0);
         let (cx, cs) = (t.cx.as_slice(), t.cs.as_slice());
-        gram_into(
-            &mut self.objective.chol,
-            nv,
-            0,
-            cx,
-            (t.cx.nrows(), n),
-            &mut self.objective.pad,
-        );
-        gram_into(
-            &mut self.objective.chol,
-            nv,
-            n,
-            cs,
-            (t.cs.nrows(), ns),
-            &mut self.objective.pad,
-        );
+        gram_into(&mut self.objective.chol, nv, 0, cx, (t.cx.nrows(), n));
+        gram_into(&mut self.objective.chol, nv, n, cs, (t.cs.nrows(), ns));
         let trace: f64 = (0..nv).map(|i| self.objective.chol[i * nv + i]).sum();
         let lambda = damping_for_trace(trace, nv);
         for i in 0..nv {

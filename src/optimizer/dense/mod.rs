@@ -347,7 +347,6 @@ impl Backend for DenseSolver {
         let nv = dims.variables();
         let (rows, dense_rows) = (self.rows(), self.dense_rows());
         refill(&mut self.objective.chol, nv * nv, 0.0);
-        refill(&mut self.objective.pad, nv, [0.0; factor::SHORT]);
         refill(&mut self.objective.inv_diag, nv, 0.0);
         self.active.resize(nv, rows);
         let ld = self.active.ld;
