@@ -370,10 +370,17 @@ pub fn gemv_cols(
         // A few rows (a plane beside joint bounds): one strided dot each, not
         // a pass of column updates of one or two entries each (2% of a
         // `cisst7` cycle's instructions).
+        let coef = &coef[cols.clone()];
         for (k, o) in out[..rows].iter_mut().enumerate() {
-            *o += cols.clone().map(|c| m[c * rows + k] * coef[c]).sum::<f64>();
+            // An empty range may start past the end.
+            let row = m.get(cols.start * rows + k..).unwrap_or(&[]);
+            let row = row.iter().step_by(rows);
+            *o += row.zip(coef).map(|(a, b)| a * b).sum::<f64>();
         }
         return;
+    }
+    if rows == SHORT {
+        return gemv_cols_short(m, cols, coef, out);
     }
     if simd::gemv_cols(m, rows, cols.clone(), coef, out) {
         return;
@@ -393,6 +400,23 @@ pub fn gemv_cols(
     for c in c..cols.end {
         axpy(coef[c], &m[c * rows..(c + 1) * rows], out);
     }
+}
+
+/// [`gemv_cols`] on columns of 8 rows: the sum stays in registers, set up
+/// once (a quarter of the instructions of the four-column passes on the
+/// `cisst7` steps).
+fn gemv_cols_short(m: &[f64], cols: std::ops::Range<usize>, coef: &[f64], out: &mut [f64]) {
+    let (m, _) = m.as_chunks::<SHORT>();
+    let Some((out, _)) = out.split_first_chunk_mut::<SHORT>() else {
+        return;
+    };
+    let mut acc = *out;
+    for (col, &a) in m[cols.clone()].iter().zip(&coef[cols]) {
+        for (s, v) in acc.iter_mut().zip(col) {
+            *s += a * v;
+        }
+    }
+    *out = acc;
 }
 
 /// `out = sum_{c in cols} coef[c] m[:, c]`: [`gemv_cols`] without zeroing `out`

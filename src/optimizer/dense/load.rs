@@ -24,10 +24,16 @@ pub(super) struct Rows {
     pub(super) inv_norm: Vec<f64>,
     /// Right-hand side `b_k` of every row in normalised `n_k'z >= b_k` form.
     pub(super) rhs: Vec<f64>,
-    /// `|n_k|` of every row as written; 0 marks a row that can never bind.
+    /// `|n_k|` of every equality and inequality row as written; 0 marks a row
+    /// that can never bind (for a bound: an infinite `b_k`).
     pub(super) norm: Vec<f64>,
-    /// Feasibility tolerance of every row, `feasibility (1 + |b_k|)`.
+    /// Feasibility tolerance `feasibility (1 + |b_k|)` of every equality and
+    /// inequality row (a bound's is computed where needed, see `tolerance`).
     pub(super) tol: Vec<f64>,
+    /// Where each bound counts as violated, as a value of its variable: a
+    /// lower bound below `lo - tol`, an upper one above `up + tol` (bound row
+    /// `md + i` at `i`; infinite for no bound). One comparison per bound.
+    pub(super) limit: Vec<f64>,
 }
 
 impl DenseSolver {
@@ -127,16 +133,17 @@ impl DenseSolver {
         true
     }
 
-    /// Loads the bound rows `at..at + values.len()` as `sign z_v >= sign value`.
-    /// An infinite one has an infinite slack, so no scan ever picks it.
+    /// Loads the bound rows `at..at + values.len()` as `sign z_v >= sign value`,
+    /// with the value where each counts as violated. An infinite one has an
+    /// infinite slack and limit, so no scan ever picks it.
     fn load_bounds(&mut self, at: usize, values: &[f64], sign: f64) {
-        let eps = self.settings.feasibility;
-        for (k, &v) in (at..).zip(values) {
-            let rhs = sign * v;
-            let finite = rhs.is_finite();
-            self.rows.rhs[k] = rhs;
-            self.rows.norm[k] = if finite { 1.0 } else { 0.0 };
-            self.rows.tol[k] = eps * (1.0 + rhs.abs());
+        let (eps, md) = (self.settings.feasibility, self.dense_rows());
+        let end = at + values.len();
+        let rhs = &mut self.rows.rhs[at..end];
+        let limit = &mut self.rows.limit[at - md..end - md];
+        for ((b, l), &v) in rhs.iter_mut().zip(limit).zip(values) {
+            *b = sign * v;
+            *l = v - sign * eps * (1.0 + v.abs());
         }
     }
 

@@ -272,8 +272,22 @@ impl DenseSolver {
         }
     }
 
+    /// Row `k`'s feasibility tolerance, `feasibility (1 + |b_k|)`.
     fn tolerance(&self, k: usize) -> f64 {
-        self.rows.tol[k]
+        if k < self.dense_rows() {
+            self.rows.tol[k]
+        } else {
+            self.settings.feasibility * (1.0 + self.rows.rhs[k].abs())
+        }
+    }
+
+    /// Whether row `k` can never bind: a zero dense row or an infinite bound.
+    fn void(&self, k: usize) -> bool {
+        if k < self.dense_rows() {
+            self.rows.norm[k] == 0.0
+        } else {
+            !self.rows.rhs[k].is_finite()
+        }
     }
 
     fn finish_optimal(&mut self, t: &Tableau, iterations: usize, out: &mut Solution) {
@@ -356,8 +370,9 @@ impl Backend for DenseSolver {
         refill(&mut self.rows.normal_ready, dense_rows, false);
         refill(&mut self.pricing.slack, rows, 0.0);
         refill(&mut self.rows.rhs, rows, 0.0);
-        refill(&mut self.rows.norm, rows, 0.0);
-        refill(&mut self.rows.tol, rows, 0.0);
+        refill(&mut self.rows.norm, dense_rows, 0.0);
+        refill(&mut self.rows.tol, dense_rows, 0.0);
+        refill(&mut self.rows.limit, 2 * nv, 0.0);
         self.warm.trial.resize(nv);
         self.pricing.candidates.clear();
         self.pricing.candidates.reserve(selection::CANDIDATES);

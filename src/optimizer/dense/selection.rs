@@ -83,15 +83,13 @@ impl DenseSolver {
     fn violated_bounds(&self, mut visit: impl FnMut(usize, f64)) {
         let (md, nv) = (self.dense_rows(), self.dims.variables());
         let z = &self.iterate.z[..nv];
-        let (lower, upper) = self.rows.rhs[md..md + 2 * nv].split_at(nv);
-        let (tol_lower, tol_upper) = self.rows.tol[md..md + 2 * nv].split_at(nv);
-        for (v, &zv) in z.iter().enumerate() {
-            let (lo, up) = (zv - lower[v], -zv - upper[v]);
-            if lo < -tol_lower[v] {
-                visit(md + v, lo);
+        let (below, above) = self.rows.limit[..2 * nv].split_at(nv);
+        for (v, ((&zv, &lo), &up)) in z.iter().zip(below).zip(above).enumerate() {
+            if zv < lo {
+                visit(md + v, self.slack(md + v));
             }
-            if up < -tol_upper[v] {
-                visit(md + nv + v, up);
+            if zv > up {
+                visit(md + nv + v, self.slack(md + nv + v));
             }
         }
     }
@@ -129,7 +127,7 @@ impl DenseSolver {
             }
             let v = self.normal_dot(k) - self.rows.rhs[k];
             self.pricing.slack[k] = v;
-            if v < -self.rows.tol[k] && v < worst {
+            if v < -self.tolerance(k) && v < worst {
                 worst = v;
                 best = Some(k);
             }
@@ -201,7 +199,7 @@ impl DenseSolver {
 
     /// [`open`](Self::open) with the deferred rows of `pricing`.
     fn open_in(&self, pricing: &Pricing, k: usize) -> bool {
-        !self.active.in_set[k] && !pricing.deferred[k] && self.rows.norm[k] != 0.0
+        !self.active.in_set[k] && !pricing.deferred[k] && !self.void(k)
     }
 
     /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
@@ -218,6 +216,6 @@ impl DenseSolver {
             .rows
             .iter()
             .copied()
-            .find(|&k| self.slack(k) < -self.rows.tol[k] && self.open(k))
+            .find(|&k| self.slack(k) < -self.tolerance(k) && self.open(k))
     }
 }

@@ -190,7 +190,7 @@ impl DenseSolver {
         self.warm.trial.rows.clear();
         for i in 0..self.warm.rows.len() {
             let k = self.warm.rows[i];
-            if self.rows.norm[k] != 0.0 {
+            if !self.void(k) {
                 self.warm.trial.rows.push(k);
             }
         }
@@ -319,7 +319,7 @@ impl DenseSolver {
         self.warm.j_saved.copy_from_slice(&self.active.j);
         for i in 0..self.warm.rows.len() {
             let k = self.warm.rows[i];
-            if !self.active.in_set[k] && self.rows.norm[k] != 0.0 {
+            if !self.active.in_set[k] && !self.void(k) {
                 // A dependent row is left out; the multipliers follow below.
                 self.add_by_update(k, 0.0);
             }
