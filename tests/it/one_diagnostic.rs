@@ -30,6 +30,21 @@ fn a_misspelt_frame_is_one_error_and_its_declaration_counts_as_used() {
 }
 
 #[test]
+fn of_two_frames_equally_close_to_a_typo_the_first_declared_is_suggested_every_time() {
+    // `gop` is two edits from both `tip` and `goal`. The suggestion (and so
+    // which declaration counts as used) once followed a hash map's order and
+    // changed from run to run; each check builds new maps, so 20 runs of a
+    // random order would almost surely disagree.
+    let text = "uses frame tip, goal;\nobjective f { follow gop -> goal; }\n";
+    for _ in 0..20 {
+        let d = check(text);
+        assert_eq!(codes(&d), ["E0101"], "{d:?}");
+        let help = d[0].help.as_deref().unwrap_or_default();
+        assert!(help.contains("did you mean `tip`?"), "{help}");
+    }
+}
+
+#[test]
 fn a_misspelt_slack_group_is_one_error() {
     let d = check(
         "uses frame tip;\nslack margin[1] cost 100;\n\

@@ -219,16 +219,20 @@ impl Scope {
                         format!("uses sensor {w}: wrench;"),
                     ),
                 };
+                // In declaration order, not the map's: of two names equally
+                // close the first declared is suggested, the same every run.
                 let known: Vec<&str> = self
-                    .names
+                    .order
                     .iter()
-                    .filter(|(_, e)| {
-                        matches!(
-                            (ty, &e.symbol),
-                            (Ty::Frame, Symbol::Frame) | (Ty::Sensor, Symbol::Sensor(_))
-                        )
+                    .filter(|n| {
+                        self.names.get(n.as_str()).is_some_and(|e| {
+                            matches!(
+                                (ty, &e.symbol),
+                                (Ty::Frame, Symbol::Frame) | (Ty::Sensor, Symbol::Sensor(_))
+                            )
+                        })
                     })
-                    .map(|(n, _)| n.as_str())
+                    .map(String::as_str)
                     .collect();
                 let help = match suggest(w, known.iter().copied()) {
                     Some(s) => {
