@@ -32,7 +32,18 @@
 //! a row of `J`, so an active bound costs no row product. [`DenseSolver`]'s `row_of` maps an index back to
 //! the tableau's [`Row`].
 //!
-//! Equalities enter first and never leave. When the tableau's structure is that of
+//! Equalities enter first and never leave. Entering them *is* their null-space
+//! elimination: after `me` entries the first `me` columns of `J` span the
+//! equalities' normals and every later step `J_2 J_2' n` stays on them, so the
+//! inequalities are solved in the equalities' null space from then on. An
+//! explicit elimination up front (one Householder update per equality, then
+//! `z = z0 + J_1 R_E^{-T} (f - E z0)` once, as DAQP reduces equalities) was
+//! measured against it: callgrind instructions per cycle 18.6k -> 18.7k on
+//! `cisst7-eq` (one equality), 64.2k -> 63.9k on `medium` (three), 1.079M ->
+//! 1.081M on `large` (six). It saves per equality only the ratio test and dual
+//! step over the rows before it, which are empty, so it was not kept.
+//!
+//! When the tableau's structure is that of
 //! the previous solve, the previous optimal working set is entered in one step
 //! (see `warm.rs`) and kept when it is dual feasible; while such warm starts keep
 //! succeeding, it is also offered first to the selection of violated rows.
