@@ -488,6 +488,7 @@ impl Tableau {
 impl Piece<'_> {
     /// `x_i >= lower`, combined with the bounds already written: the larger
     /// lower bound holds (a NaN is kept, for validation to refuse).
+    #[inline]
     pub fn bound_below(&mut self, i: usize, lower: f64) {
         self.bound_room = self.bound_room.min(-lower);
         if lower.is_nan() || lower > self.lx[i] {
@@ -498,6 +499,7 @@ impl Piece<'_> {
 
     /// `x_i <= upper`, combined with the bounds already written: the smaller
     /// upper bound holds (a NaN is kept, for validation to refuse).
+    #[inline]
     pub fn bound_above(&mut self, i: usize, upper: f64) {
         self.bound_room = self.bound_room.min(upper);
         if upper.is_nan() || upper < self.ux[i] {
