@@ -600,6 +600,35 @@ mod tests {
         }
     }
 
+    /// `gemv_cols` against the plain sum for the strided (fewer than 4 rows),
+    /// 8-row and general paths, over ranges of columns including empty ones
+    /// that start past the end.
+    #[test]
+    fn column_sums_match_the_plain_sum_on_every_path() {
+        for rows in [1, 2, 3, 5, 8, 12] {
+            let cols = 6;
+            let m: Vec<f64> = (0..rows * cols)
+                .map(|k| ((k * 13 % 7) as f64) - 3.0)
+                .collect();
+            let coef: Vec<f64> = (0..cols).map(|c| 0.5 * c as f64 - 1.0).collect();
+            for range in [0..cols, 2..5, 3..3, cols..cols] {
+                let mut out: Vec<f64> = (0..rows).map(|r| r as f64).collect();
+                gemv_cols(&m, rows, range.clone(), &coef, &mut out);
+                for (r, &o) in out.iter().enumerate() {
+                    let want = r as f64
+                        + range
+                            .clone()
+                            .map(|c| coef[c] * m[c * rows + r])
+                            .sum::<f64>();
+                    assert!(
+                        (o - want).abs() < 1e-12,
+                        "rows {rows} {range:?} row {r}: {o} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn cholesky_refuses_an_indefinite_block() {
         let mut h = vec![1.0, 0.0, 2.0, 1.0];
