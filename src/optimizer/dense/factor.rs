@@ -520,7 +520,10 @@ mod tests {
             .collect();
         let mut inv = vec![0.0; n];
         // J is written with padded columns, as the solver keeps it.
-        let mut j = vec![0.0; ld * n];
+        // Columns of 8 rows are written whole, so their `J` may start as
+        // anything (the solver skips zeroing it); the others need zeros.
+        let start = if ld == SHORT { f64::NAN } else { 0.0 };
+        let mut j = vec![start; ld * n];
         for b in blocks {
             assert!(cholesky(&mut h, b, &mut inv));
         }

@@ -2,7 +2,9 @@
 //! factor, the unconstrained minimiser and the rows in normalised `>=` form.
 
 use super::DenseSolver;
-use super::factor::{Block, cholesky, dot, gram_into, inverse_upper, solve_upper, solve_upper_t};
+use super::factor::{
+    Block, SHORT, cholesky, dot, gram_into, inverse_upper, solve_upper, solve_upper_t,
+};
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
 
@@ -180,7 +182,11 @@ impl DenseSolver {
         if self.active.j_ready {
             return;
         }
-        self.active.j.fill(0.0);
+        // Columns of 8 rows are written whole (see `inverse_short`); other
+        // forms write only their blocks' triangles onto zeros.
+        if self.active.ld != SHORT {
+            self.active.j.fill(0.0);
+        }
         for b in self.blocks() {
             inverse_upper(
                 &self.objective.chol,
