@@ -217,3 +217,21 @@ fn a_plain_component_beside_ones_with_a_unit_is_warned() {
     );
     assert!(d.is_empty(), "{d:?}");
 }
+
+#[test]
+fn an_angle_out_of_range_is_reported_in_degrees() {
+    let (d, _) =
+        check("uses frame tip;\nconstraint c { cone tip axis (0, 0, -1) angle 200 deg; }\n");
+    assert_eq!(codes(&d), ["E0405"], "{d:?}");
+    assert!(
+        d[0].message.ends_with("and it is 200 deg"),
+        "{}",
+        d[0].message
+    );
+    let (d, _) = check("uses frame tip;\nconstraint c { cone tip axis (0, 0, -1) angle 3.5; }\n");
+    assert!(
+        d.iter()
+            .any(|d| d.message.ends_with("and it is 200.535 deg")),
+        "{d:?}"
+    );
+}

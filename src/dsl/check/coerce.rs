@@ -421,9 +421,23 @@ pub(crate) fn value_check(
                 .iter()
                 .any(|v| !(*v > 0.0 && *v < std::f64::consts::PI)) =>
         {
+            // In degrees, the unit the range is given in (`200 deg`, not
+            // `3.490658503988659 rad`).
+            let degrees: Vec<String> = numbers
+                .iter()
+                .map(|v| {
+                    format!("{:.3}", v.to_degrees())
+                        .trim_end_matches('0')
+                        .trim_end_matches('.')
+                        .to_string()
+                })
+                .collect();
             fail(
                 Code::Range,
-                format!("`{param}` must be in (0, 180 deg), and it is {val}"),
+                format!(
+                    "`{param}` must be in (0, 180 deg), and it is {} deg",
+                    degrees.join(", ")
+                ),
                 "use an angle such as 30 deg",
             )
         }
