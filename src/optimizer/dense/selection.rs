@@ -28,7 +28,8 @@ use super::factor::gemv_cols;
 /// every solve.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Pricing {
-    /// Slack `n_k'z - b_k` of every row at the last sweep (negative: violated).
+    /// Slack `n_k'z - b_k` of every dense row at the last sweep (negative:
+    /// violated); bounds' slacks are read off `z` (`DenseSolver::slack`).
     pub(super) slack: Vec<f64>,
     /// Whether `z` has moved since the last sweep.
     pub(super) stale: bool,
@@ -126,7 +127,9 @@ impl DenseSolver {
                 continue;
             }
             let v = self.normal_dot(k) - self.rows.rhs[k];
-            self.pricing.slack[k] = v;
+            if k < self.dense_rows() {
+                self.pricing.slack[k] = v;
+            }
             if v < -self.tolerance(k) && v < worst {
                 worst = v;
                 best = Some(k);
@@ -153,6 +156,8 @@ impl DenseSolver {
             pricing.candidates.insert(at, k);
             pricing.candidate_slack.insert(at, v);
         };
+        // Taken out while the scan reads the rows through `self` and fills
+        // the candidates; `take` leaves empty vectors, so nothing allocates.
         let mut pricing = std::mem::take(&mut self.pricing);
         for k in lo..md {
             let v = pricing.slack[k];
