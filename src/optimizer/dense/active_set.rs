@@ -114,8 +114,8 @@ impl ActiveSet {
                 let inv_beta = 1.0 / beta;
                 let coef = &mut d[q..];
                 coef.iter_mut().for_each(|v| *v *= -inv_beta);
-                if let Some((step, _)) = step.split_first_chunk::<SHORT>()
-                    && ld == SHORT
+                if ld == SHORT
+                    && let Some((step, _)) = step.split_first_chunk::<SHORT>()
                 {
                     // Columns of 8 rows: the step stays in registers.
                     let (cols, _) = tail.as_chunks_mut::<SHORT>();

@@ -27,7 +27,8 @@ pub(super) struct Rows {
     /// Right-hand side `b_k` of every row in normalised `n_k'z >= b_k` form.
     pub(super) rhs: Vec<f64>,
     /// `|n_k|` of every equality and inequality row as written; 0 marks a row
-    /// that can never bind (for a bound: an infinite `b_k`).
+    /// that can never bind (a bound never binds when its `b_k` is infinite,
+    /// see `DenseSolver::void`).
     pub(super) norm: Vec<f64>,
     /// Feasibility tolerance `feasibility (1 + |b_k|)` of every equality and
     /// inequality row (a bound's is computed where needed, see `tolerance`).
