@@ -93,8 +93,38 @@ fn cone_rows() {
         softness: Softness::Hard,
     };
     check_rows(&fill_one(&c, &reg), |q, _| {
-        (chain::kinematics(q).0.rotation * Vector3::z()).dot(&direction) - 0.6f64.cos()
+        let cos = (chain::kinematics(q).0.rotation * Vector3::z()).dot(&direction);
+        0.6 - cos.clamp(-1.0, 1.0).acos()
     });
+}
+
+/// A tool 0.2 rad outside its cone is reported as 0.2 rad deep, in rad, by
+/// the fixture's name and line (the room is the angle, not a cosine margin).
+#[test]
+fn a_cone_violation_is_an_angle_in_rad() {
+    let (reg, _) = arm();
+    let z = chain::kinematics(&Q0).0.rotation * Vector3::z();
+    // A direction at 0.5 rad from the tool axis, in the plane of z and x.
+    let side = (Vector3::x() - z * z.x).normalize();
+    let a = z * 0.5f64.cos() + side * 0.5f64.sin();
+    let text = format!(
+        "uses frame tip;\nconstraint down {{ cone tip axis ({}, {}, {}) angle 0.3 rad; }}\n",
+        a.x, a.y, a.z
+    );
+    let mut c = Controller::new(N, BackendKind::Dense);
+    c.load_str("cone.vf", &text, &reg).unwrap();
+    c.cycle(&reg).unwrap();
+    let v: Vec<_> = c.violations().collect();
+    assert_eq!(v.len(), 1);
+    assert_eq!(
+        (v[0].name, v[0].source, v[0].unit),
+        ("down", Some("cone.vf:2:12"), "rad")
+    );
+    assert!(
+        (v[0].worst_depth - 0.2).abs() < 1e-9,
+        "{}",
+        v[0].worst_depth
+    );
 }
 
 #[test]

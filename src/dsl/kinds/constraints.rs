@@ -216,7 +216,7 @@ pub(super) const KINDS: &[Kind] = &[
     Kind {
         name: "cone",
         roles: CONSTRAINT,
-        summary: "keep a tool axis within an angle of a direction: `cone tip axis (0, 0, -1) angle 30 deg;`",
+        summary: "keep a tool axis within an angle of a direction (the room, a violation and a `soft` limit are angles, rad): `cone tip axis (0, 0, -1) angle 30 deg;`",
         positional: &["frame"],
         params: &[
             FRAME,
@@ -237,7 +237,7 @@ pub(super) const KINDS: &[Kind] = &[
             SOFT,
             APPROACH,
         ],
-        row_unit: PLAIN,
+        row_unit: ANGLE,
         rows: one_row,
         validate: no_problems,
         build: cone,
