@@ -235,3 +235,77 @@ fn an_angle_out_of_range_is_reported_in_degrees() {
         "{d:?}"
     );
 }
+
+/// Arithmetic on a vector is refused at the vector, with the help that its
+/// components may be expressions; the form the help shows then checks clean.
+#[test]
+fn arithmetic_on_a_vector_points_to_expressions_as_components() {
+    let text = "uses frame tip;\nconst hole = (0.55, 0.05, 0.15) m;\n\
+                constraint f { plane tip normal (0, 0, 1) through hole - (0, 0, 2 cm); }\n";
+    let (d, _) = check(text);
+    assert_eq!(codes(&d), ["E0301", "E0301"]);
+    let spans: Vec<_> = d
+        .iter()
+        .map(|d| &text[d.primary.span.start..d.primary.span.end])
+        .collect();
+    assert_eq!(spans, ["hole", "(0, 0, 2 cm)"]);
+    assert!(
+        d[0].help
+            .as_deref()
+            .unwrap()
+            .contains("`(55, 5, 15 - 2) cm`")
+    );
+    let fixed = text
+        .replace("const hole = (0.55, 0.05, 0.15) m;\n", "")
+        .replace("hole - (0, 0, 2 cm)", "(55, 5, 15 - 2) cm");
+    let z = through(&fixed)[2];
+    assert!((z - 0.13).abs() < 1e-15, "{z}");
+}
+
+/// A unit after `)` covers every plain component, not only literals: a plain
+/// constant, a plain runtime parameter (also after it is set) and an
+/// expression are in that unit. Without it, such a component beside ones with
+/// a unit is read in SI and warned at the component.
+#[test]
+fn a_unit_after_the_vector_covers_plain_constants_parameters_and_expressions() {
+    assert_eq!(
+        through(
+            "uses frame tip;\nconst k = 5;\nconstraint f { plane tip normal (0, 0, 1) through (55, k, 15 - 2) cm; }\n"
+        ),
+        [0.55, 0.05, 0.13]
+    );
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &[0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2]);
+    let tableau = |text: &str, set: Option<&str>| {
+        let mut c = Controller::new(N, BackendKind::Dense);
+        c.load_str("u.vf", text, &reg)
+            .unwrap_or_else(|e| panic!("{e}"));
+        if let Some(v) = set {
+            c.parameters().set("h", v).unwrap();
+        }
+        c.cycle(&reg).unwrap();
+        c.dump().to_json()
+    };
+    let with_param = "uses frame tip;\nparam h = 15;\n\
+                      constraint f { plane tip normal (0, 0, 1) through (0, 0, h - 2) cm; }\n";
+    let at = |z: &str| {
+        format!(
+            "uses frame tip;\nconstraint f {{ plane tip normal (0, 0, 1) through (0, 0, {z}); }}\n"
+        )
+    };
+    same_tableau(&tableau(with_param, None), &tableau(&at("13 cm"), None));
+    same_tableau(
+        &tableau(with_param, Some("40")),
+        &tableau(&at("38 cm"), None),
+    );
+
+    let text = "uses frame tip;\nconst k = 2;\n\
+                constraint w { plane tip normal (0, 0, 1) through (1 cm, k, 3 - 1); }\n";
+    let (d, _) = check(text);
+    assert_eq!(codes(&d), ["W0004", "W0004"], "{d:?}");
+    let spans: Vec<_> = d
+        .iter()
+        .map(|d| &text[d.primary.span.start..d.primary.span.end])
+        .collect();
+    assert_eq!(spans, ["k", "3 - 1"]);
+}

@@ -141,6 +141,13 @@ impl Scope {
                         None
                     }
                     other => {
+                        // Vectors have no arithmetic of their own, but their
+                        // components may each be an expression.
+                        let help = if matches!(other, Val::Vector { .. }) {
+                            "`+ - * /` take numbers: write the vector with expressions as its components, as in `(55, 5, 15 - 2) cm`"
+                        } else {
+                            "use numbers, number constants and number parameters in `+ - * /`"
+                        };
                         out.push(error(
                             Code::Type,
                             file,
@@ -150,7 +157,7 @@ impl Scope {
                                 other.describe()
                             ),
                             "not a number",
-                            "use numbers, number constants and number parameters in `+ - * /`",
+                            help,
                         ));
                         None
                     }

@@ -2,7 +2,7 @@
 //! stand for; [`super::coerce`] then checks the result against a parameter.
 
 use super::scope::{Scope, Symbol};
-use crate::dsl::ast::{Span, Value, ValueKind};
+use crate::dsl::ast::{Op, Span, Value, ValueKind};
 use crate::dsl::codes::Code;
 use crate::dsl::diagnostic::{Diagnostic, FileId};
 use crate::dsl::formula::{Formula, Part};
@@ -153,6 +153,7 @@ impl Scope {
         let mut plain = Vec::new();
         for item in items {
             let at = numbers.len() + rows.iter().map(Vec::len).sum::<usize>();
+            let first_part = parts.len();
             let val = match &item.kind {
                 ValueKind::Number { value, unit: own } => {
                     self.number(*value, own.as_ref(), unit, file, out)
@@ -210,6 +211,21 @@ impl Scope {
             {
                 plain.push(item.span);
             }
+            let literal = matches!(
+                item.kind,
+                ValueKind::Number { .. } | ValueKind::Vector { .. }
+            );
+            let val = match val {
+                Some(Val::Number { value, dim }) if !literal && dim == Dimension::NONE => {
+                    let fed = parts.len() > first_part;
+                    Some(
+                        self.plain_component(value, unit, &mut parts[first_part..], fed, || {
+                            plain.push(item.span)
+                        }),
+                    )
+                }
+                v => v,
+            };
             match val {
                 Some(Val::Number { value, dim }) => {
                     numbers.push(value);
@@ -297,6 +313,38 @@ impl Scope {
             param: None,
             parts,
         })
+    }
+
+    /// A component that is no literal (a constant, a parameter, an expression)
+    /// and comes out a plain number: it takes the unit written after `)`, as a
+    /// plain literal does, so `(k, 0, 15 - 2) cm` is in cm throughout, and the
+    /// formulas of its runtime parameters are scaled alike. Without that unit
+    /// it is read in SI, and `warn` records it for W0004 if others have a unit.
+    fn plain_component(
+        &self,
+        value: f64,
+        unit: Option<&(String, Span)>,
+        parts: &mut [Part],
+        fed: bool,
+        warn: impl FnOnce(),
+    ) -> Val {
+        // A misspelt unit is reported where the vector's literals or its
+        // expected type are read; it is not reported again here.
+        let scale = unit.and_then(|u| u.0.parse::<Unit>().ok());
+        let Some(u) = scale else {
+            if unit.is_none() && (value != 0.0 || fed) {
+                warn();
+            }
+            return Val::number(value);
+        };
+        for p in parts {
+            let f = std::mem::replace(&mut p.formula, Formula::Number(0.0));
+            p.formula = Formula::Apply(Op::Mul, Box::new(f), Box::new(Formula::Number(u.scale)));
+        }
+        Val::Number {
+            value: value * u.scale,
+            dim: u.dimension,
+        }
     }
 
     fn joint_list(
