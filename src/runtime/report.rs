@@ -48,15 +48,18 @@ impl<'a> FixtureReport<'a> {
 
     /// Room of each inequality row at the start of the cycle, `b / k`, in the
     /// row's physical unit ([`FixtureReport::unit`]; negative: the robot is
-    /// outside by that much). Not scaled by the approach gain. When the
-    /// fixture wrote joint bounds, the smallest of their rooms follows its
-    /// rows (`Ux_i` of `x_i <= Ux_i`, `-Lx_i` of `x_i >= Lx_i`, as it asked,
-    /// tighter bounds of other fixtures or not).
+    /// outside by that much). Not scaled by the approach gain. An equality
+    /// row `e' dq = f` has no room to spare: its room is `-|f| / k`, 0 when it
+    /// holds and minus the distance to it otherwise (the depth the
+    /// violations report). When the fixture wrote joint bounds, the smallest
+    /// of their rooms follows its rows (`Ux_i` of `x_i <= Ux_i`, `-Lx_i` of
+    /// `x_i >= Lx_i`, as it asked, tighter bounds of other fixtures or not).
     pub fn rooms(&self) -> impl Iterator<Item = f64> + 'a {
         let (t, o, k) = (self.tableau, self.offsets, self.scale);
         let rows = (o.inequality..o.inequality + o.size.inequality).map(move |i| t.b[i] / k);
+        let equalities = (o.equality..o.equality + o.size.equality).map(move |j| -t.f[j].abs() / k);
         let bounds = self.bound_room.is_finite().then_some(self.bound_room / k);
-        rows.chain(bounds)
+        rows.chain(equalities).chain(bounds)
     }
 
     /// Margin of each inequality row after the step, `b - Ax x - As s`, as the

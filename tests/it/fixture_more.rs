@@ -102,6 +102,35 @@ fn stay_on_axis_rows_are_the_change_of_the_offset() {
     }
 }
 
+/// An equality fixture's rooms in the report are minus its distances: the
+/// tool 2 cm off its axis gives a smallest room of -2 cm (the depth its
+/// violation reports), not an infinite room for having no inequality rows.
+#[test]
+fn an_axis_off_by_two_centimetres_has_a_room_of_minus_two() {
+    let (reg, _, tip) = arm();
+    let mut ctl = Controller::new(N, BackendKind::Dense);
+    let axis = Vector3::z_axis();
+    ctl.add(
+        "axis",
+        Box::new(StayOnAxis {
+            frame: tip,
+            point: tip_pos(&Q0) + Vector3::new(0.02, 0.0, 0.0),
+            axis,
+        }),
+        true,
+    )
+    .unwrap();
+    ctl.cycle(&reg).unwrap();
+    let report = ctl.report().find(|r| r.name == "axis").unwrap();
+    let rooms: Vec<f64> = report.rooms().collect();
+    assert_eq!(rooms.len(), 2);
+    let worst = rooms.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!((worst + 0.02).abs() < 1e-12, "{rooms:?}");
+    assert!(rooms.iter().all(|r| *r <= 0.0));
+    let v = ctl.violations().next().unwrap();
+    assert!((v.worst_depth + worst).abs() < 1e-12);
+}
+
 #[test]
 fn closest_point_on_a_triangle_matches_dense_sampling() {
     let (a, b, c) = (
