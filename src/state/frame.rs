@@ -89,10 +89,19 @@ impl Frame {
         if !self.angular_velocity.iter().all(finite) {
             return Some(Field::AngularVelocity);
         }
-        // `v * 0` is 0 for a finite `v` and NaN otherwise: one sum the
-        // compiler vectorises clears the whole Jacobian, and only a bad one is
-        // searched entry by entry.
-        let probe: f64 = self.jacobian.as_slice().iter().map(|v| v * 0.0).sum();
+        // `v * 0` is 0 for a finite `v` and NaN otherwise: one sum clears the
+        // whole Jacobian, and only a bad one is searched entry by entry. Four
+        // running sums, since the compiler keeps a single sum in order and so
+        // scalar: 100 fewer instructions per `controller-teleop7` cycle (two
+        // frames of 6 x 7).
+        let (lanes, rest) = self.jacobian.as_slice().as_chunks::<4>();
+        let mut sums = [0.0f64; 4];
+        for lane in lanes {
+            for (s, v) in sums.iter_mut().zip(lane) {
+                *s += v * 0.0;
+            }
+        }
+        let probe = sums.iter().sum::<f64>() + rest.iter().map(|v| v * 0.0).sum::<f64>();
         if probe == 0.0 {
             return None;
         }

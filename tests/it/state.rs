@@ -309,3 +309,30 @@ fn a_refused_check_allocates_nothing_and_names_the_fault() {
         assert!(reg.check(0.0).is_ok());
     }
 }
+
+/// A NaN or an infinity anywhere in a 6 x 7 Jacobian (in the four-lane sums
+/// and in their remainder of two) is found and placed at its row and column.
+#[test]
+fn every_bad_jacobian_entry_is_found_where_it_is() {
+    let mut reg = Registry::new();
+    let arm = reg
+        .add_joints("arm", JointState::new(["a", "b", "c", "d", "e", "f", "g"]))
+        .unwrap();
+    let tip = reg.add_frame("tip", arm).unwrap();
+    for k in 0..42 {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            reg.frame_mut(tip).jacobian = DMatrix::from_element(6, 7, 1e300);
+            reg.frame_mut(tip).jacobian[(k % 6, k / 6)] = bad;
+            assert_eq!(
+                reg.frame(tip).first_non_finite(),
+                Some(Field::Jacobian {
+                    row: k % 6,
+                    column: k / 6
+                }),
+                "entry {k}: {bad}"
+            );
+        }
+    }
+    reg.frame_mut(tip).jacobian = DMatrix::from_element(6, 7, f64::MAX);
+    assert_eq!(reg.frame(tip).first_non_finite(), None, "huge is finite");
+}
