@@ -367,10 +367,17 @@ pub fn gemv_cols(
     out: &mut [f64],
 ) {
     if rows < 4 {
-        // A few rows (a plane beside joint bounds): one strided dot each, not
-        // a pass of column updates of one or two entries each (2% of a
-        // `cisst7` cycle's instructions).
+        // A few rows: one dot each, not a pass of column updates of one or
+        // two entries each (2% of a `cisst7` cycle's instructions).
         let coef = &coef[cols.clone()];
+        if rows == 1 {
+            // One row (a plane beside joint bounds) is contiguous: a plain
+            // dot, without the strided iterator's set-up (`cisst7`: 80 fewer
+            // instructions per cycle).
+            let row = m.get(cols).unwrap_or(&[]);
+            out[0] += row.iter().zip(coef).map(|(a, b)| a * b).sum::<f64>();
+            return;
+        }
         for (k, o) in out[..rows].iter_mut().enumerate() {
             // An empty range may start past the end.
             let row = m.get(cols.start * rows + k..).unwrap_or(&[]);
