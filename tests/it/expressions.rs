@@ -236,30 +236,97 @@ fn an_angle_out_of_range_is_reported_in_degrees() {
     );
 }
 
-/// Arithmetic on a vector is refused at the vector, with the help that its
-/// components may be expressions; the form the help shows then checks clean.
+/// Vectors add and subtract component by component and scale by numbers,
+/// with their dimensions checked once for the whole operation; a runtime
+/// parameter in a component is recomputed when set.
 #[test]
-fn arithmetic_on_a_vector_points_to_expressions_as_components() {
-    let text = "uses frame tip;\nconst hole = (0.55, 0.05, 0.15) m;\n\
-                constraint f { plane tip normal (0, 0, 1) through hole - (0, 0, 2 cm); }\n";
-    let (d, _) = check(text);
-    assert_eq!(codes(&d), ["E0301", "E0301"]);
-    let spans: Vec<_> = d
-        .iter()
-        .map(|d| &text[d.primary.span.start..d.primary.span.end])
-        .collect();
-    assert_eq!(spans, ["hole", "(0, 0, 2 cm)"]);
-    assert!(
-        d[0].help
-            .as_deref()
-            .unwrap()
-            .contains("`(55, 5, 15 - 2) cm`")
+fn vectors_add_subtract_and_scale() {
+    let at = |expr: &str| {
+        through(&format!(
+            "uses frame tip;\nconst hole = (0.55, 0.05, 0.15) m;\nconst up = (0, 0, 1);\n\
+             constraint f {{ plane tip normal up through {expr}; }}\n"
+        ))
+    };
+    let close = |a: Vec<f64>, b: [f64; 3]| {
+        assert!(
+            a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-15),
+            "{a:?} vs {b:?}"
+        );
+    };
+    close(at("hole - (0, 0, 2 cm)"), [0.55, 0.05, 0.13]);
+    close(at("hole + 2 * (0, 0, 1 cm)"), [0.55, 0.05, 0.17]);
+    close(at("(hole + (0.05, -0.05, 0.05) m) / 2"), [0.3, 0.0, 0.1]);
+    close(at("-(1, 2, 3) cm * 2 + hole"), [0.53, 0.01, 0.09]);
+    close(at("hole - 10 cm * up"), [0.55, 0.05, 0.05]);
+
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &[0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2]);
+    let tableau = |text: &str, set: Option<&str>| {
+        let mut c = Controller::new(N, BackendKind::Dense);
+        c.load_str("v.vf", text, &reg)
+            .unwrap_or_else(|e| panic!("{e}"));
+        if let Some(v) = set {
+            c.parameters().set("lift", v).unwrap();
+        }
+        c.cycle(&reg).unwrap();
+        c.dump().to_json()
+    };
+    let lifted = "uses frame tip;\nconst hole = (0.55, 0.05, 0.15) m;\nparam lift = 2 cm;\n\
+                  constraint f { plane tip normal (0, 0, 1) through hole + (0, 0, lift); }\n";
+    let fixed = |z: &str| {
+        format!(
+            "uses frame tip;\nconstraint f {{ plane tip normal (0, 0, 1) through (0.55, 0.05, {z}); }}\n"
+        )
+    };
+    same_tableau(&tableau(lifted, None), &tableau(&fixed("17 cm"), None));
+    same_tableau(
+        &tableau(lifted, Some("5 cm")),
+        &tableau(&fixed("20 cm"), None),
     );
-    let fixed = text
-        .replace("const hole = (0.55, 0.05, 0.15) m;\n", "")
-        .replace("hole - (0, 0, 2 cm)", "(55, 5, 15 - 2) cm");
-    let z = through(&fixed)[2];
-    assert!((z - 0.13).abs() < 1e-15, "{z}");
+}
+
+/// What vectors cannot do is one diagnostic at the operation, both operands
+/// labelled: vectors of two lengths, two kinds of unit, a product of two
+/// vectors, a number added to a vector, a vector parameter; a plain vector
+/// beside a length is read in SI and warned.
+#[test]
+fn vector_arithmetic_mistakes_are_one_diagnostic_each() {
+    let one = |expr: &str| {
+        let text = format!(
+            "uses frame tip;\nconst hole = (0.55, 0.05, 0.15) m;\nparam aim = (0, 0, 1);\n\
+             constraint f {{ plane tip normal (0, 0, 1) through {expr}; }}\n\
+             constraint g {{ plane tip normal aim through (0, 0, 0); }}\n"
+        );
+        let (d, _) = check(&text);
+        assert_eq!(d.len(), 1, "{expr}: {d:?}");
+        let span = |s: vfc::dsl::ast::Span| text[s.start..s.end].to_string();
+        let labels: Vec<String> = std::iter::once(span(d[0].primary.span))
+            .chain(d[0].secondary.iter().map(|l| span(l.span)))
+            .collect();
+        (d[0].code.as_str().to_string(), d[0].message.clone(), labels)
+    };
+    let (code, message, labels) = one("hole + (0, 1) cm");
+    assert_eq!(
+        (code.as_str(), labels),
+        ("E0302", vec!["(0, 1) cm".into(), "hole".into()])
+    );
+    assert!(message.contains("3-vector to a 2-vector"), "{message}");
+    let (code, _, labels) = one("hole + (0, 0, 5 deg)");
+    assert_eq!(
+        (code.as_str(), labels),
+        ("E0305", vec!["(0, 0, 5 deg)".into(), "hole".into()])
+    );
+    let (code, message, _) = one("hole * (1, 1, 1)");
+    assert_eq!(code, "E0301");
+    assert!(message.contains("two vectors"), "{message}");
+    let (code, message, _) = one("hole + 1 cm");
+    assert_eq!(code, "E0301");
+    assert!(message.contains("a number and a vector"), "{message}");
+    let (code, message, labels) = one("hole + aim");
+    assert_eq!((code.as_str(), labels), ("E0301", vec!["aim".into()]));
+    assert!(message.contains("vector runtime parameter"), "{message}");
+    let (code, _, labels) = one("hole + (0, 0, 2)");
+    assert_eq!((code.as_str(), labels), ("W0004", vec!["(0, 0, 2)".into()]));
 }
 
 /// A unit after `)` covers every plain component, not only literals: a plain
