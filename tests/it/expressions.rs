@@ -144,6 +144,21 @@ fn a_constant_cannot_be_computed_from_a_runtime_parameter() {
     assert!(d[0].message.contains("`table_z`"));
 }
 
+/// The dumped tableau of one cycle of `text` on the 7-joint arm, after
+/// setting the runtime parameter `(name, value)` if one is given.
+fn tableau_after(text: &str, set: Option<(&str, &str)>) -> serde_json::Value {
+    let (mut reg, arm, tip, _) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &[0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2]);
+    let mut c = Controller::new(N, BackendKind::Dense);
+    c.load_str("t.vf", text, &reg)
+        .unwrap_or_else(|e| panic!("{e}"));
+    if let Some((name, value)) = set {
+        c.parameters().set(name, value).unwrap();
+    }
+    c.cycle(&reg).unwrap();
+    c.dump().to_json()
+}
+
 #[test]
 fn setting_a_parameter_recomputes_the_expressions_that_use_it() {
     let (mut reg, arm, tip, _) = chain::registry();
@@ -259,18 +274,7 @@ fn vectors_add_subtract_and_scale() {
     close(at("-(1, 2, 3) cm * 2 + hole"), [0.53, 0.01, 0.09]);
     close(at("hole - 10 cm * up"), [0.55, 0.05, 0.05]);
 
-    let (mut reg, arm, tip, _) = chain::registry();
-    chain::set_q(&mut reg, arm, tip, &[0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2]);
-    let tableau = |text: &str, set: Option<&str>| {
-        let mut c = Controller::new(N, BackendKind::Dense);
-        c.load_str("v.vf", text, &reg)
-            .unwrap_or_else(|e| panic!("{e}"));
-        if let Some(v) = set {
-            c.parameters().set("lift", v).unwrap();
-        }
-        c.cycle(&reg).unwrap();
-        c.dump().to_json()
-    };
+    let tableau = |text: &str, set: Option<&str>| tableau_after(text, set.map(|v| ("lift", v)));
     let lifted = "uses frame tip;\nconst hole = (0.55, 0.05, 0.15) m;\nparam lift = 2 cm;\n\
                   constraint f { plane tip normal (0, 0, 1) through hole + (0, 0, lift); }\n";
     let fixed = |z: &str| {
@@ -341,18 +345,7 @@ fn a_unit_after_the_vector_covers_plain_constants_parameters_and_expressions() {
         ),
         [0.55, 0.05, 0.13]
     );
-    let (mut reg, arm, tip, _) = chain::registry();
-    chain::set_q(&mut reg, arm, tip, &[0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2]);
-    let tableau = |text: &str, set: Option<&str>| {
-        let mut c = Controller::new(N, BackendKind::Dense);
-        c.load_str("u.vf", text, &reg)
-            .unwrap_or_else(|e| panic!("{e}"));
-        if let Some(v) = set {
-            c.parameters().set("h", v).unwrap();
-        }
-        c.cycle(&reg).unwrap();
-        c.dump().to_json()
-    };
+    let tableau = |text: &str, set: Option<&str>| tableau_after(text, set.map(|v| ("h", v)));
     let with_param = "uses frame tip;\nparam h = 15;\n\
                       constraint f { plane tip normal (0, 0, 1) through (0, 0, h - 2) cm; }\n";
     let at = |z: &str| {
