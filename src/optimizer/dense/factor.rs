@@ -4,6 +4,26 @@
 
 use super::simd;
 
+/// `$fixed::<S>(args)` for a block of `S = 1..=8` rows, whose loops then have
+/// lengths known at compile time and become straight-line code; `$general`
+/// otherwise. For 7 joints this took a tenth of the instructions of a
+/// warm-started cycle out of the short dots' loop overhead.
+macro_rules! by_size {
+    ($size:expr, $fixed:ident($($a:expr),*), $general:expr) => {
+        match $size {
+            1 => $fixed::<1>($($a),*),
+            2 => $fixed::<2>($($a),*),
+            3 => $fixed::<3>($($a),*),
+            4 => $fixed::<4>($($a),*),
+            5 => $fixed::<5>($($a),*),
+            6 => $fixed::<6>($($a),*),
+            7 => $fixed::<7>($($a),*),
+            8 => $fixed::<8>($($a),*),
+            _ => $general,
+        }
+    };
+}
+
 /// The objective's factorisation: `H = C'C + lambda I`, factorised as `H = R'R`
 /// by `load` at the start of every solve, and what follows from it. Valid for
 /// the whole solve once `load` has run; `z0` only when `z0_ready`.
@@ -120,6 +140,14 @@ impl Block {
 /// A right-looking form with rank-4 updates measured no faster on a 40 x 40
 /// block and 5% slower on 7 x 7. Returns `false` when a pivot is not positive.
 pub fn cholesky(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
+    by_size!(
+        b.size,
+        cholesky_fixed(h, b, inv_diag),
+        cholesky_general(h, b, inv_diag)
+    )
+}
+
+fn cholesky_general(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
     let inv_diag = &mut inv_diag[b.at..b.at + b.size];
     for j in 0..b.size {
         let (done, rest) = h.split_at_mut(b.col(j));
@@ -186,10 +214,67 @@ pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], ld_j:
     }
 }
 
+/// [`cholesky`] of a block of exactly `S` rows, on a copy in an array: every
+/// loop has a length known at compile time and is straight-line code.
+fn cholesky_fixed<const S: usize>(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
+    let mut r = [[0.0; S]; S];
+    for (j, rj) in r.iter_mut().enumerate() {
+        let col = &h[b.col(j)..b.col(j) + S];
+        rj[..=j].copy_from_slice(&col[..=j]);
+    }
+    let mut inv = [0.0; S];
+    for j in 0..S {
+        // R[i][j] = (H[i][j] - sum_{k<i} R[k][i] R[k][j]) / R[i][i]
+        let (done, rest) = r.split_at_mut(j);
+        let rj = &mut rest[0];
+        for (i, ri) in done.iter().enumerate() {
+            let v = ri[..i]
+                .iter()
+                .zip(&rj[..i])
+                .fold(rj[i], |v, (a, b)| v - a * b);
+            rj[i] = v * inv[i];
+        }
+        let pivot = rj[..j].iter().fold(rj[j], |v, a| v - a * a);
+        if !pivot.is_finite() || pivot <= 0.0 {
+            return false;
+        }
+        rj[j] = pivot.sqrt();
+        inv[j] = 1.0 / rj[j];
+    }
+    for (j, rj) in r.iter().enumerate() {
+        h[b.col(j)..=b.col(j) + j].copy_from_slice(&rj[..=j]);
+    }
+    inv_diag[b.at..b.at + S].copy_from_slice(&inv);
+    true
+}
+
 /// `x <- R^{-T} x` on the block's entries of `x`, for the upper-triangular `R` of
 /// [`cholesky`] (forward substitution with `L = R'`, one dot per row on `R`'s
 /// contiguous columns).
 pub fn solve_upper_t(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
+    by_size!(
+        b.size,
+        solve_upper_t_fixed(r, b, inv_diag, x),
+        solve_upper_t_general(r, b, inv_diag, x)
+    );
+}
+
+fn solve_upper_t_fixed<const S: usize>(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
+    let Some((x, _)) = x[b.at..].split_first_chunk_mut::<S>() else {
+        return;
+    };
+    let inv = &inv_diag[b.at..b.at + S];
+    for i in 0..S {
+        let col = &r[b.col(i)..b.col(i) + i];
+        let mut v = x[i];
+        for k in 0..i {
+            v -= col[k] * x[k];
+        }
+        x[i] = v * inv[i];
+    }
+}
+
+fn solve_upper_t_general(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
     let x = &mut x[b.at..b.at + b.size];
     for i in 0..b.size {
         let col = &r[b.col(i)..b.col(i) + i];
@@ -201,6 +286,12 @@ pub fn solve_upper_t(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
 /// entries), row by row across the columns: the columns' chains of dependent
 /// steps interleave, and each row of `R` is set up once for all of them.
 pub fn solve_upper_t_cols(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64], ld: usize) {
+    if (1..=8).contains(&b.size) {
+        for col in x.chunks_exact_mut(ld) {
+            solve_upper_t(r, b, inv_diag, col);
+        }
+        return;
+    }
     for i in 0..b.size {
         let row = &r[b.col(i)..b.col(i) + i];
         let inv = inv_diag[b.at + i];
@@ -214,6 +305,29 @@ pub fn solve_upper_t_cols(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64], 
 /// `x <- R^{-1} x` on the block's entries of `x` (back substitution, one axpy
 /// per column of `R`).
 pub fn solve_upper(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
+    by_size!(
+        b.size,
+        solve_upper_fixed(r, b, inv_diag, x),
+        solve_upper_general(r, b, inv_diag, x)
+    );
+}
+
+fn solve_upper_fixed<const S: usize>(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
+    let Some((x, _)) = x[b.at..].split_first_chunk_mut::<S>() else {
+        return;
+    };
+    let inv = &inv_diag[b.at..b.at + S];
+    for i in (0..S).rev() {
+        let v = x[i] * inv[i];
+        x[i] = v;
+        let col = &r[b.col(i)..b.col(i) + i];
+        for k in 0..i {
+            x[k] -= v * col[k];
+        }
+    }
+}
+
+fn solve_upper_general(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
     let x = &mut x[b.at..b.at + b.size];
     for i in (0..b.size).rev() {
         let v = x[i] * inv_diag[b.at + i];
@@ -573,40 +687,60 @@ mod tests {
         whitens([21, 3], 28);
     }
 
+    /// For every block size on both paths (1 to 8 rows unrolled, more in
+    /// loops), placed at 2 in a larger matrix: `R'R` reproduces `H`, the
+    /// solves with `R` and `R'` are undone by multiplying back, and nothing
+    /// outside the block changes.
     #[test]
-    fn triangular_solves_invert_the_factor_and_its_transpose() {
-        // H = C'C + I on a 5-column block placed at 2 in a 9 x 9 matrix.
-        let (ld, at, size) = (9, 2, 5);
-        let b = Block { ld, at, size };
-        let c: Vec<f64> = (0..6 * size).map(|k| ((k * 7 % 13) as f64) - 6.0).collect();
-        let mut h = vec![0.0; ld * ld];
-        gram_into(&mut h, ld, at, &c, (6, size));
-        for i in at..at + size {
-            h[i * ld + i] += 1.0;
-        }
-        let mut inv = vec![0.0; ld];
-        assert!(cholesky(&mut h, b, &mut inv));
-        let r = |i: usize, j: usize| {
-            if i <= j {
-                h[(at + j) * ld + at + i]
-            } else {
-                0.0
+    fn factor_and_triangular_solves_are_exact_on_every_size() {
+        for size in 1..=11 {
+            let (ld, at) = (size + 4, 2);
+            let b = Block { ld, at, size };
+            let c: Vec<f64> = (0..6 * size).map(|k| ((k * 7 % 13) as f64) - 6.0).collect();
+            let mut h = vec![0.0; ld * ld];
+            gram_into(&mut h, ld, at, &c, (6, size));
+            for i in at..at + size {
+                h[i * ld + i] += 1.0;
             }
-        };
-        let want: Vec<f64> = (0..ld).map(|i| i as f64 - 3.5).collect();
-        // R x = want and R' y = want, checked by multiplying back.
-        let (mut x, mut y) = (want.clone(), want.clone());
-        solve_upper(&h, b, &inv, &mut x);
-        solve_upper_t(&h, b, &inv, &mut y);
-        for i in 0..size {
-            let rx: f64 = (0..size).map(|j| r(i, j) * x[at + j]).sum();
-            let rty: f64 = (0..size).map(|j| r(j, i) * y[at + j]).sum();
-            assert!((rx - want[at + i]).abs() < 1e-9, "R x row {i}: {rx}");
-            assert!((rty - want[at + i]).abs() < 1e-9, "R'y row {i}: {rty}");
-        }
-        // Entries outside the block are left alone.
-        for i in (0..at).chain(at + size..ld) {
-            assert_eq!((x[i], y[i]), (want[i], want[i]));
+            let h0 = h.clone();
+            let mut inv = vec![0.0; ld];
+            assert!(cholesky(&mut h, b, &mut inv), "size {size}");
+            let r = |i: usize, j: usize| {
+                if i <= j {
+                    h[(at + j) * ld + at + i]
+                } else {
+                    0.0
+                }
+            };
+            for j in 0..size {
+                assert!((inv[at + j] * r(j, j) - 1.0).abs() < 1e-12);
+                for i in 0..=j {
+                    let rtr: f64 = (0..size).map(|k| r(k, i) * r(k, j)).sum();
+                    let want = h0[(at + j) * ld + at + i];
+                    assert!((rtr - want).abs() < 1e-9, "size {size} H({i},{j})");
+                }
+            }
+            let want: Vec<f64> = (0..ld).map(|i| i as f64 - 3.5).collect();
+            // R x = want and R' y = want, checked by multiplying back; the
+            // column form solves three columns of `ld` entries at once.
+            let (mut x, mut y) = (want.clone(), want.clone());
+            let mut cols: Vec<f64> = (0..3).flat_map(|_| want.clone()).collect();
+            solve_upper(&h, b, &inv, &mut x);
+            solve_upper_t(&h, b, &inv, &mut y);
+            solve_upper_t_cols(&h, b, &inv, &mut cols, ld);
+            for i in 0..size {
+                let rx: f64 = (0..size).map(|j| r(i, j) * x[at + j]).sum();
+                let rty: f64 = (0..size).map(|j| r(j, i) * y[at + j]).sum();
+                assert!((rx - want[at + i]).abs() < 1e-9, "size {size} R x row {i}");
+                assert!((rty - want[at + i]).abs() < 1e-9, "size {size} R'y row {i}");
+            }
+            for col in cols.chunks_exact(ld) {
+                assert_eq!(col, y.as_slice(), "size {size}");
+            }
+            // Entries outside the block are left alone.
+            for i in (0..at).chain(at + size..ld) {
+                assert_eq!((x[i], y[i]), (want[i], want[i]));
+            }
         }
     }
 
@@ -641,6 +775,8 @@ mod tests {
 
     #[test]
     fn cholesky_refuses_an_indefinite_block() {
+        // [[1, 2], [2, 1]] has the eigenvalue -1; on its own (unrolled) and
+        // as the last rows of a 10 x 10 identity (loops).
         let mut h = vec![1.0, 0.0, 2.0, 1.0];
         let b = Block {
             ld: 2,
@@ -648,5 +784,16 @@ mod tests {
             size: 2,
         };
         assert!(!cholesky(&mut h, b, &mut [0.0; 2]));
+        let mut h = vec![0.0; 100];
+        for i in 0..10 {
+            h[i * 10 + i] = 1.0;
+        }
+        h[9 * 10 + 8] = 2.0;
+        let b = Block {
+            ld: 10,
+            at: 0,
+            size: 10,
+        };
+        assert!(!cholesky(&mut h, b, &mut [0.0; 10]));
     }
 }
