@@ -384,7 +384,7 @@ impl Backend for DenseSolver {
         refill(&mut self.rows.norm, dense_rows, 0.0);
         refill(&mut self.rows.tol, dense_rows, 0.0);
         refill(&mut self.rows.limit, 2 * nv, 0.0);
-        self.warm.trial.resize(nv);
+        self.warm.trial.resize(nv, ld);
         self.pricing.candidates.clear();
         self.pricing.candidates.reserve(selection::CANDIDATES);
         self.pricing.candidate_slack.clear();

@@ -28,7 +28,7 @@
 //!   and `u = R^{-1} y`.
 
 use super::RowIndex;
-use super::factor::{Block, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
+use super::factor::{Block, SHORT, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
 use super::factor::{solve_upper, solve_upper_t, solve_upper_t_cols};
 use super::{DEPENDENT, DenseSolver};
 use crate::optimizer::storage::refill;
@@ -117,7 +117,10 @@ pub enum Warm {
 #[derive(Debug, Clone, Default)]
 pub struct Trial {
     rows: Vec<usize>,
-    /// `D`, then in place `Q`, column-major `N x |A|`.
+    /// Entries per column of `q`: the `N` variables, then zero padding up to
+    /// the solver's `active.ld`.
+    ld: usize,
+    /// `D`, then in place `Q`, column-major `ld x |A|`.
     q: Vec<f64>,
     /// `R_D`, upper triangular, column-major `|A| x |A|`.
     r: Vec<f64>,
@@ -130,12 +133,13 @@ pub struct Trial {
 }
 
 impl Trial {
-    /// Sizes the trial workspace for `dim` variables (at most `dim` rows are
-    /// tried), reusing its storage.
-    pub fn resize(&mut self, dim: usize) {
+    /// Sizes the trial workspace for `dim` variables in columns of `ld`
+    /// entries (at most `dim` rows are tried), reusing its storage.
+    pub fn resize(&mut self, dim: usize, ld: usize) {
         self.rows.clear();
         self.rows.reserve(dim);
-        refill(&mut self.q, dim * dim, 0.0);
+        self.ld = ld;
+        refill(&mut self.q, ld * dim, 0.0);
         refill(&mut self.r, dim * dim, 0.0);
         refill(&mut self.inv_diag, dim, 0.0);
         refill(&mut self.u, dim, 0.0);
@@ -148,15 +152,19 @@ impl Trial {
     /// trajectory's answer missed a bound by 1.8e-9). `false` when a column
     /// depends on the ones before it: its orthogonal part is below `DEPENDENT`
     /// of its norm, the test the updates make.
-    fn orthonormalise(&mut self, nv: usize, p: usize) -> bool {
+    fn orthonormalise(&mut self, p: usize) -> bool {
+        if self.ld == SHORT {
+            return self.orthonormalise_short(p);
+        }
+        let ld = self.ld;
         self.r[..p * p].fill(0.0);
         for i in 0..p {
-            let (done, rest) = self.q.split_at_mut(i * nv);
-            let col = &mut rest[..nv];
+            let (done, rest) = self.q.split_at_mut(i * ld);
+            let col = &mut rest[..ld];
             let norm2 = dot(col, col);
             for _ in 0..2 {
                 for j in 0..i {
-                    let qj = &done[j * nv..(j + 1) * nv];
+                    let qj = &done[j * ld..(j + 1) * ld];
                     let c = dot(qj, col);
                     axpy(-c, qj, col);
                     self.r[i * p + j] += c;
@@ -165,6 +173,45 @@ impl Trial {
             let rest2 = dot(col, col);
             let independent = rest2 > DEPENDENT * DEPENDENT * norm2;
             if !independent {
+                return false;
+            }
+            let rii = rest2.sqrt();
+            self.r[i * p + i] = rii;
+            self.inv_diag[i] = 1.0 / rii;
+            col.iter_mut().for_each(|v| *v *= self.inv_diag[i]);
+        }
+        true
+    }
+
+    /// [`orthonormalise`](Self::orthonormalise) on columns of 8 entries (5
+    /// to 8 variables): every product is straight-line code on arrays, where
+    /// the general loops spent more on their set-up than on the 7 products
+    /// (a tenth of a warm-started `cisst7-traj` cycle).
+    fn orthonormalise_short(&mut self, p: usize) -> bool {
+        fn dot8(a: &[f64; SHORT], b: &[f64; SHORT]) -> f64 {
+            let mut s = [0.0; SHORT];
+            for l in 0..SHORT {
+                s[l] = a[l] * b[l];
+            }
+            ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7]))
+        }
+        self.r[..p * p].fill(0.0);
+        let (cols, _) = self.q.as_chunks_mut::<SHORT>();
+        for i in 0..p {
+            let (done, rest) = cols.split_at_mut(i);
+            let col = &mut rest[0];
+            let norm2 = dot8(col, col);
+            for _ in 0..2 {
+                for (j, qj) in done.iter().enumerate() {
+                    let c = dot8(qj, col);
+                    for (v, q) in col.iter_mut().zip(qj) {
+                        *v -= c * q;
+                    }
+                    self.r[i * p + j] += c;
+                }
+            }
+            let rest2 = dot8(col, col);
+            if rest2 <= DEPENDENT * DEPENDENT * norm2 {
                 return false;
             }
             let rii = rest2.sqrt();
@@ -198,10 +245,14 @@ impl DenseSolver {
         if p == 0 {
             return Warm::Undecided;
         }
+        let ld = self.warm.trial.ld;
         for i in 0..p {
             let k = self.warm.trial.rows[i];
             let bound = (k >= md).then(|| self.bound_of(k));
-            let col = &mut self.warm.trial.q[i * nv..(i + 1) * nv];
+            // Entries nv..ld are padding, zeroed so that no earlier solve's
+            // rounding stays there.
+            let (col, padding) = self.warm.trial.q[i * ld..(i + 1) * ld].split_at_mut(nv);
+            padding.fill(0.0);
             if k < md {
                 let inv = self.rows.inv_norm[k];
                 for (c, v) in col.iter_mut().enumerate() {
@@ -215,23 +266,23 @@ impl DenseSolver {
                 }
             }
         }
-        let normals = &mut self.warm.trial.q[..p * nv];
+        let normals = &mut self.warm.trial.q[..p * ld];
         for b in [joints, slacks] {
             solve_upper_t_cols(
                 &self.objective.chol,
                 b,
                 &self.objective.inv_diag,
                 normals,
-                nv,
+                ld,
             );
         }
         for (i, &k) in self.warm.trial.rows.iter().enumerate() {
             // n_k'z = d_k'(R z): the row's miss at the unconstrained minimum.
-            let col = &self.warm.trial.q[i * nv..(i + 1) * nv];
+            let col = &self.warm.trial.q[i * ld..i * ld + nv];
             self.warm.trial.u[i] = self.rows.rhs[k] - dot(col, &self.objective.g);
         }
         let t = &mut self.warm.trial;
-        if !t.orthonormalise(nv, p) {
+        if !t.orthonormalise(p) {
             return Warm::Undecided;
         }
         let rb = Block {
@@ -242,7 +293,7 @@ impl DenseSolver {
         // y = R_D^{-T} (b_A - D'g), R z = g + Q y, u = R_D^{-1} y.
         solve_upper_t(&t.r, rb, &t.inv_diag, &mut t.u);
         self.iterate.z[..nv].copy_from_slice(&self.objective.g);
-        gemv_cols(&t.q, nv, 0..p, &t.u, &mut self.iterate.z);
+        gemv_cols(&t.q, ld, 0..p, &t.u, &mut self.iterate.z);
         solve_upper(&t.r, rb, &t.inv_diag, &mut t.u);
         if !t.u[..p].iter().all(|&u| u >= 0.0) {
             return Warm::Rejected;
@@ -375,7 +426,54 @@ impl DenseSolver {
 
 #[cfg(test)]
 mod tests {
-    use super::Retry;
+    use super::{Retry, SHORT, Trial};
+
+    /// A trial workspace holding the columns `d` (7 entries each) in columns of `ld`.
+    fn trial_of(d: &[[f64; 7]], ld: usize) -> Trial {
+        let mut t = Trial::default();
+        t.resize(7, ld);
+        for (i, col) in d.iter().enumerate() {
+            t.q[i * ld..i * ld + 7].copy_from_slice(col);
+        }
+        t
+    }
+
+    /// Both Gram-Schmidt paths (8-entry arrays, general loops) give an
+    /// orthonormal `Q` with `Q R_D = D`, the same factors, and refuse a
+    /// column that depends on the ones before it.
+    #[test]
+    fn both_orthonormalisations_factor_the_trial_rows() {
+        let d = [
+            [1.0, 2.0, 0.0, -1.0, 0.5, 3.0, 1.0],
+            [0.0, 1.0, 1.0, 2.0, -2.0, 0.0, 1.5],
+            [2.0, -1.0, 0.5, 0.0, 1.0, 1.0, -1.0],
+        ];
+        let (p, short, general) = (3, trial_of(&d, SHORT), trial_of(&d, 7));
+        for (mut t, ld) in [(short, SHORT), (general, 7)] {
+            assert!(t.orthonormalise(p));
+            let q = |i: usize, r: usize| t.q[i * ld + r];
+            for (i, di) in d.iter().enumerate() {
+                for j in 0..p {
+                    let qq: f64 = (0..7).map(|r| q(i, r) * q(j, r)).sum();
+                    assert!((qq - f64::from(u8::from(i == j))).abs() < 1e-12);
+                }
+                for (r, &want) in di.iter().enumerate() {
+                    // Column i of Q R_D: sum over j <= i of Q[:, j] R_D[j][i].
+                    let qr: f64 = (0..=i).map(|j| q(j, r) * t.r[i * p + j]).sum();
+                    assert!((qr - want).abs() < 1e-12, "ld {ld} ({r}, {i})");
+                }
+                assert!((t.inv_diag[i] * t.r[i * p + i] - 1.0).abs() < 1e-12);
+            }
+            assert!(t.q[7..ld].iter().all(|&v| v == 0.0), "padding stays zero");
+        }
+        let mut dependent = d;
+        for (r, v) in dependent[2].iter_mut().enumerate() {
+            *v = 2.0 * d[0][r] - 0.5 * d[1][r];
+        }
+        for ld in [SHORT, 7] {
+            assert!(!trial_of(&dependent, ld).orthonormalise(p), "ld {ld}");
+        }
+    }
 
     /// The solves (numbered from 1) in which a warm start that always misses
     /// is tried, up to `last`.
