@@ -34,12 +34,10 @@ impl DenseSolver {
             if fresh {
                 self.load_d(k, sign);
                 // Primal step direction z = J_2 d_2 and its length along n_k.
-                full2 = dot_if(self.active.wide, &self.iterate.jn, &self.iterate.jn);
-                null2 = dot_if(
-                    self.active.wide,
-                    &self.iterate.jn[q..],
-                    &self.iterate.jn[q..],
-                );
+                // |d|^2 = |d_1|^2 + |d_2|^2: each entry squared once.
+                let (d1, d2) = self.iterate.jn.split_at(q);
+                null2 = dot_if(self.active.wide, d2, d2);
+                full2 = dot_if(self.active.wide, d1, d1) + null2;
                 gemv_cols_set(
                     &self.active.j,
                     ld,

@@ -72,6 +72,30 @@ pub fn gram_into(h: &mut [f64], big_n: usize, at: usize, c: &[f64], (m, k): (usi
     }
 }
 
+/// `out[j] = c[:, j]' d` for the columns of the column-major `m x out.len()`
+/// matrix `c` (the right-hand side `C'd` of the normal equations).
+pub fn column_dots(c: &[f64], m: usize, d: &[f64], out: &mut [f64]) {
+    by_size!(m, column_dots_short(c, d, out), {
+        if m == 0 {
+            out.fill(0.0);
+        }
+        for (o, col) in out.iter_mut().zip(c.chunks_exact(m.max(1))) {
+            *o = dot(col, d);
+        }
+    });
+}
+
+/// [`column_dots`] for columns of exactly `M` entries.
+fn column_dots_short<const M: usize>(c: &[f64], d: &[f64], out: &mut [f64]) {
+    let (cols, _) = c.as_chunks::<M>();
+    let Some((d, _)) = d.split_first_chunk::<M>() else {
+        return;
+    };
+    for (o, col) in out.iter_mut().zip(cols) {
+        *o = (0..M).map(|l| col[l] * d[l]).sum();
+    }
+}
+
 /// [`gram_into`] for columns of exactly `M` entries.
 fn gram_short<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64]) {
     let (cols, _) = c.as_chunks::<M>();
@@ -740,6 +764,23 @@ mod tests {
             // Entries outside the block are left alone.
             for i in (0..at).chain(at + size..ld) {
                 assert_eq!((x[i], y[i]), (want[i], want[i]));
+            }
+        }
+    }
+
+    /// `column_dots` against the plain sum, unrolled (1 to 8 rows) and in
+    /// loops (none, or 9 and more).
+    #[test]
+    fn column_dots_match_the_plain_sum_on_every_path() {
+        for m in 0..=10 {
+            let cols = 5;
+            let c: Vec<f64> = (0..m * cols).map(|k| ((k * 5 % 11) as f64) - 4.0).collect();
+            let d: Vec<f64> = (0..m).map(|i| 0.5 * i as f64 - 1.0).collect();
+            let mut out = vec![f64::NAN; cols];
+            column_dots(&c, m, &d, &mut out);
+            for (j, &o) in out.iter().enumerate() {
+                let want: f64 = (0..m).map(|i| c[j * m + i] * d[i]).sum();
+                assert!((o - want).abs() < 1e-12, "m {m} column {j}: {o} != {want}");
             }
         }
     }

@@ -3,7 +3,7 @@
 
 use super::DenseSolver;
 use super::factor::{
-    Block, SHORT, cholesky, dot, gram_into, inverse_upper, solve_upper, solve_upper_t,
+    Block, SHORT, cholesky, column_dots, gram_into, inverse_upper, solve_upper, solve_upper_t,
 };
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
@@ -68,9 +68,7 @@ impl DenseSolver {
         let (cx, d) = (t.cx.as_slice(), t.d.as_slice());
         let mc = t.cx.nrows();
         self.objective.g.fill(0.0);
-        for c in 0..n {
-            self.objective.g[c] = dot(&cx[c * mc..(c + 1) * mc], d);
-        }
+        column_dots(cx, mc, d, &mut self.objective.g[..n]);
         solve_upper_t(
             &self.objective.chol,
             self.blocks()[0],

@@ -340,8 +340,9 @@ impl DenseSolver {
         self.load_d(k, 1.0);
         let q = self.active.len();
         let wide = self.active.wide;
-        let null2 = dot_if(wide, &self.iterate.jn[q..], &self.iterate.jn[q..]);
-        if null2 <= DEPENDENT * DEPENDENT * dot_if(wide, &self.iterate.jn, &self.iterate.jn) {
+        let (d1, d2) = self.iterate.jn.split_at(q);
+        let null2 = dot_if(wide, d2, d2);
+        if null2 <= DEPENDENT * DEPENDENT * (dot_if(wide, d1, d1) + null2) {
             return false;
         }
         gemv_cols_set(
