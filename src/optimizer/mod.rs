@@ -32,6 +32,26 @@
 //! assert!((sol.s[0] - 0.5).abs() < 1e-9 && (sol.objective - 5.0).abs() < 1e-9);
 //! ```
 
+/// `$fixed::<S>(args)` for a size `S = 1..=8` (a block's rows, a column's
+/// entries), whose loops then have lengths known at compile time and become
+/// straight-line code; `$general` otherwise. For 7 joints this took a tenth of
+/// the instructions of a warm-started cycle out of short loops' set-up.
+macro_rules! by_size {
+    ($size:expr, $fixed:ident($($a:expr),*), $general:expr) => {
+        match $size {
+            1 => $fixed::<1>($($a),*),
+            2 => $fixed::<2>($($a),*),
+            3 => $fixed::<3>($($a),*),
+            4 => $fixed::<4>($($a),*),
+            5 => $fixed::<5>($($a),*),
+            6 => $fixed::<6>($($a),*),
+            7 => $fixed::<7>($($a),*),
+            8 => $fixed::<8>($($a),*),
+            _ => $general,
+        }
+    };
+}
+
 pub mod backend;
 pub mod clarabel;
 pub mod dense;

@@ -154,11 +154,80 @@ pub fn objective(
     if residual.len() < rows {
         *residual = DVector::zeros(rows);
     }
-    let mut r = residual.rows_mut(0, t.cx.nrows());
-    r.copy_from(&t.d);
-    r.gemv(1.0, &t.cx, x, -1.0);
-    let task = r.norm_squared();
-    let mut r = residual.rows_mut(0, t.cs.nrows());
-    r.gemv(1.0, &t.cs, s, 0.0);
-    task + r.norm_squared()
+    let r = residual.as_mut_slice();
+    let (task, slack) = (&mut r[..t.cx.nrows()], t.cs.nrows());
+    let task = residual_norm2(t.cx.as_slice(), x.as_slice(), Some(t.d.as_slice()), task);
+    task + residual_norm2(t.cs.as_slice(), s.as_slice(), None, &mut r[..slack])
+}
+
+/// `|M v - d|^2` for the column-major `m` of `r.len()` rows (`d = 0` when
+/// `None`), with `r` as scratch: one column update per entry of `v`.
+fn residual_norm2(m: &[f64], v: &[f64], d: Option<&[f64]>, r: &mut [f64]) -> f64 {
+    let rows = r.len();
+    by_size!(rows, residual_norm2_short(m, v, d), {
+        match d {
+            Some(d) => r.iter_mut().zip(d).for_each(|(ri, di)| *ri = -di),
+            None => r.fill(0.0),
+        }
+        for (col, &vc) in m.chunks_exact(rows.max(1)).zip(v) {
+            for (ri, mi) in r.iter_mut().zip(col) {
+                *ri += vc * mi;
+            }
+        }
+        r.iter().map(|v| v * v).sum()
+    })
+}
+
+/// [`residual_norm2`] for `M` rows, the residual in registers.
+fn residual_norm2_short<const M: usize>(m: &[f64], v: &[f64], d: Option<&[f64]>) -> f64 {
+    let mut r = [0.0; M];
+    if let Some(d) = d {
+        r.iter_mut().zip(d).for_each(|(ri, di)| *ri = -di);
+    }
+    let (cols, _) = m.as_chunks::<M>();
+    for (col, &vc) in cols.iter().zip(v) {
+        for (ri, mi) in r.iter_mut().zip(col) {
+            *ri += vc * mi;
+        }
+    }
+    r.iter().map(|v| v * v).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optimizer::Reservation;
+
+    /// The objective against nalgebra's products for every task height on
+    /// both paths (none, 1 to 8 rows unrolled, 9 and more in loops), with slacks.
+    #[test]
+    fn the_objective_is_the_squared_residual_at_every_size() {
+        for rows in 0..=11 {
+            let (n, ns) = (3, 2);
+            let mut t = Tableau::new(n);
+            let size = Reservation::new(rows, 0, 0, ns);
+            t.reserve(size);
+            t.allocate();
+            t.reset_indices();
+            {
+                let mut p = t.piece(size).unwrap();
+                for (k, v) in p.cx.iter_mut().enumerate() {
+                    *v = ((k * 7 % 11) as f64) - 5.0;
+                }
+                for (k, v) in p.d.iter_mut().enumerate() {
+                    *v = 0.5 * k as f64 - 1.0;
+                }
+                p.cs[(0, 0)] = 2.0;
+                p.cs[(1, 1)] = -1.5;
+            }
+            let x = DVector::from_vec(vec![0.3, -1.2, 2.0]);
+            let s = DVector::from_vec(vec![0.25, 0.5]);
+            let want = (&t.cx * &x - &t.d).norm_squared() + (&t.cs * &s).norm_squared();
+            let got = objective(&t, &x, &s, &mut DVector::zeros(0));
+            assert!(
+                (got - want).abs() < 1e-12 * (1.0 + want),
+                "{rows} rows: {got} != {want}"
+            );
+        }
+    }
 }

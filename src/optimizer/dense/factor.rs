@@ -4,26 +4,6 @@
 
 use super::simd;
 
-/// `$fixed::<S>(args)` for a block of `S = 1..=8` rows, whose loops then have
-/// lengths known at compile time and become straight-line code; `$general`
-/// otherwise. For 7 joints this took a tenth of the instructions of a
-/// warm-started cycle out of the short dots' loop overhead.
-macro_rules! by_size {
-    ($size:expr, $fixed:ident($($a:expr),*), $general:expr) => {
-        match $size {
-            1 => $fixed::<1>($($a),*),
-            2 => $fixed::<2>($($a),*),
-            3 => $fixed::<3>($($a),*),
-            4 => $fixed::<4>($($a),*),
-            5 => $fixed::<5>($($a),*),
-            6 => $fixed::<6>($($a),*),
-            7 => $fixed::<7>($($a),*),
-            8 => $fixed::<8>($($a),*),
-            _ => $general,
-        }
-    };
-}
-
 /// The objective's factorisation: `H = C'C + lambda I`, factorised as `H = R'R`
 /// by `load` at the start of every solve, and what follows from it. Valid for
 /// the whole solve once `load` has run; `z0` only when `z0_ready`.
