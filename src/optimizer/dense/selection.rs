@@ -21,7 +21,7 @@
 
 use super::DenseSolver;
 use super::RowIndex;
-use super::factor::gemv_cols;
+use super::factor::gemv_cols_set;
 
 /// What the choice of the next row knows. `slack` is valid at the last sweep
 /// unless `stale`; the candidates are that sweep's. Reset at the start of
@@ -57,8 +57,7 @@ impl DenseSolver {
     pub(super) fn all_slacks(&mut self) {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
         let v = &mut self.pricing.slack[..md];
-        v.fill(0.0);
-        gemv_cols(&self.rows.unscaled_t, md, 0..nv, &self.iterate.z, v);
+        gemv_cols_set(&self.rows.unscaled_t, md, 0..nv, &self.iterate.z, v);
         let scaled = self.rows.inv_norm.iter().zip(&self.rows.rhs[..md]);
         v.iter_mut()
             .zip(scaled)
