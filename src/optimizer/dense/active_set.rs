@@ -13,7 +13,7 @@
 //! one Householder reflection of the null-space columns, dropping one a sequence
 //! of Givens rotations; both are `O(N^2)`, never a refactorisation.
 
-use super::factor::{SHORT, axpy, axpy_if, axpy4};
+use super::factor::{axpy_if, axpy4, rank_one};
 use super::simd;
 use crate::optimizer::storage::refill;
 
@@ -114,20 +114,8 @@ impl ActiveSet {
                 let inv_beta = 1.0 / beta;
                 let coef = &mut d[q..];
                 coef.iter_mut().for_each(|v| *v *= -inv_beta);
-                if ld == SHORT
-                    && let Some((step, _)) = step.split_first_chunk::<SHORT>()
-                {
-                    // Columns of 8 rows: the step stays in registers.
-                    let (cols, _) = tail.as_chunks_mut::<SHORT>();
-                    for (col, &a) in cols.iter_mut().zip(coef.iter()) {
-                        for (c, v) in col.iter_mut().zip(step) {
-                            *c += a * v;
-                        }
-                    }
-                } else if !(self.wide && simd::rank_one(tail, step, coef)) {
-                    for (col, &a) in tail.chunks_exact_mut(ld).zip(coef.iter()) {
-                        axpy(a, step, col);
-                    }
+                if !(self.wide && simd::rank_one(tail, step, coef)) {
+                    rank_one(tail, ld, step, coef);
                 }
                 d[q] = mu;
                 d[q + 1..].fill(0.0);

@@ -598,6 +598,49 @@ pub fn axpy_if(wide: bool, alpha: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
+/// `J[:, c] += coef[c] step` for the columns of `J` (`ld` rows each) that
+/// `coef` covers: a Householder update of the null-space columns. Columns of
+/// up to 16 rows are arrays, so that `step` stays in registers (columns of 8:
+/// `cisst7`; of 10: `medium`).
+pub fn rank_one(j: &mut [f64], ld: usize, step: &[f64], coef: &[f64]) {
+    if ld == SHORT {
+        // The common case (5 to 8 variables) without the size dispatch.
+        return rank_one_fixed::<SHORT>(j, step, coef);
+    }
+    by_size!(
+        ld,
+        rank_one_fixed(j, step, coef),
+        match ld {
+            9 => rank_one_fixed::<9>(j, step, coef),
+            10 => rank_one_fixed::<10>(j, step, coef),
+            11 => rank_one_fixed::<11>(j, step, coef),
+            12 => rank_one_fixed::<12>(j, step, coef),
+            13 => rank_one_fixed::<13>(j, step, coef),
+            14 => rank_one_fixed::<14>(j, step, coef),
+            15 => rank_one_fixed::<15>(j, step, coef),
+            16 => rank_one_fixed::<16>(j, step, coef),
+            _ => {
+                for (col, &a) in j.chunks_exact_mut(ld.max(1)).zip(coef) {
+                    axpy(a, step, col);
+                }
+            }
+        }
+    );
+}
+
+/// [`rank_one`] on columns of exactly `L` rows.
+fn rank_one_fixed<const L: usize>(j: &mut [f64], step: &[f64], coef: &[f64]) {
+    let Some((step, _)) = step.split_first_chunk::<L>() else {
+        return;
+    };
+    let (cols, _) = j.as_chunks_mut::<L>();
+    for (col, &a) in cols.iter_mut().zip(coef) {
+        for (c, v) in col.iter_mut().zip(step) {
+            *c += a * v;
+        }
+    }
+}
+
 /// `y += alpha x`.
 #[inline]
 pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
@@ -761,6 +804,28 @@ mod tests {
             for (j, &o) in out.iter().enumerate() {
                 let want: f64 = (0..m).map(|i| c[j * m + i] * d[i]).sum();
                 assert!((o - want).abs() < 1e-12, "m {m} column {j}: {o} != {want}");
+            }
+        }
+    }
+
+    /// `rank_one` against column-by-column updates for every column length
+    /// (1 to 16 unrolled, longer in loops), leaving the columns `coef` does
+    /// not cover alone.
+    #[test]
+    fn rank_one_updates_match_plain_updates_at_every_length() {
+        for ld in 1..=18 {
+            let cols = 4;
+            let j0: Vec<f64> = (0..ld * (cols + 1))
+                .map(|k| ((k * 3 % 7) as f64) - 3.0)
+                .collect();
+            let step: Vec<f64> = (0..ld).map(|i| 0.25 * i as f64 - 1.0).collect();
+            let coef = [0.5, -2.0, 1.5, 3.0];
+            let mut j = j0.clone();
+            rank_one(&mut j, ld, &step, &coef);
+            for (k, &v) in j.iter().enumerate() {
+                let (c, r) = (k / ld, k % ld);
+                let want = j0[k] + coef.get(c).map_or(0.0, |a| a * step[r]);
+                assert_eq!(v, want, "ld {ld} ({r}, {c})");
             }
         }
     }
