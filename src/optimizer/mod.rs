@@ -52,6 +52,24 @@ macro_rules! by_size {
     };
 }
 
+/// [`by_size!`] up to 16 (a column's entries): columns of a 9- to 16-row task
+/// or of 9 to 16 variables (`medium`) are arrays too.
+macro_rules! by_length {
+    ($size:expr, $fixed:ident($($a:expr),*), $general:expr) => {
+        match $size {
+            9 => $fixed::<9>($($a),*),
+            10 => $fixed::<10>($($a),*),
+            11 => $fixed::<11>($($a),*),
+            12 => $fixed::<12>($($a),*),
+            13 => $fixed::<13>($($a),*),
+            14 => $fixed::<14>($($a),*),
+            15 => $fixed::<15>($($a),*),
+            16 => $fixed::<16>($($a),*),
+            size => by_size!(size, $fixed($($a),*), $general),
+        }
+    };
+}
+
 pub mod backend;
 pub mod clarabel;
 pub mod dense;

@@ -164,7 +164,7 @@ pub fn objective(
 /// `None`), with `r` as scratch: one column update per entry of `v`.
 fn residual_norm2(m: &[f64], v: &[f64], d: Option<&[f64]>, r: &mut [f64]) -> f64 {
     let rows = r.len();
-    by_size!(rows, residual_norm2_short(m, v, d), {
+    by_length!(rows, residual_norm2_short(m, v, d), {
         match d {
             Some(d) => r.iter_mut().zip(d).for_each(|(ri, di)| *ri = -di),
             None => r.fill(0.0),
@@ -199,10 +199,10 @@ mod tests {
     use crate::optimizer::Reservation;
 
     /// The objective against nalgebra's products for every task height on
-    /// both paths (none, 1 to 8 rows unrolled, 9 and more in loops), with slacks.
+    /// both paths (none, 1 to 16 rows unrolled, 17 and more in loops), with slacks.
     #[test]
     fn the_objective_is_the_squared_residual_at_every_size() {
-        for rows in 0..=11 {
+        for rows in 0..=18 {
             let (n, ns) = (3, 2);
             let mut t = Tableau::new(n);
             let size = Reservation::new(rows, 0, 0, ns);

@@ -31,31 +31,25 @@ pub const SHORT: usize = 8;
 /// Writes the upper triangle of `H = C'C` for a column-major `m x k` block `c`
 /// into the square `N x N` matrix `h` at diagonal offset `at`.
 pub fn gram_into(h: &mut [f64], big_n: usize, at: usize, c: &[f64], (m, k): (usize, usize)) {
-    if m >= 16 {
+    if m > 16 {
         return gram_into_by_four(h, big_n, at, c, m, k);
     }
-    // Columns of at most `SHORT` entries (a task of up to 8 rows) are arrays of
+    // Columns of at most 16 entries (a task of up to 16 rows) are arrays of
     // their length, so that each product is straight-line code: a third fewer
     // instructions per `cisst7` cycle's Gram matrix than padding them to 8.
     let c = &c[..m * k];
-    match m {
-        0 => {}
-        1 => gram_short::<1>(h, big_n, at, c),
-        2 => gram_short::<2>(h, big_n, at, c),
-        3 => gram_short::<3>(h, big_n, at, c),
-        4 => gram_short::<4>(h, big_n, at, c),
-        5 => gram_short::<5>(h, big_n, at, c),
-        6 => gram_short::<6>(h, big_n, at, c),
-        7 => gram_short::<7>(h, big_n, at, c),
-        8 => gram_short::<8>(h, big_n, at, c),
-        _ => gram_by_dots(h, big_n, at, c, m, k),
-    }
+    by_length!(m, gram_short(h, big_n, at, c), {
+        // No rows: C'C = 0.
+        for j in 0..k {
+            h[(at + j) * big_n + at..=(at + j) * big_n + at + j].fill(0.0);
+        }
+    })
 }
 
 /// `out[j] = c[:, j]' d` for the columns of the column-major `m x out.len()`
 /// matrix `c` (the right-hand side `C'd` of the normal equations).
 pub fn column_dots(c: &[f64], m: usize, d: &[f64], out: &mut [f64]) {
-    by_size!(m, column_dots_short(c, d, out), {
+    by_length!(m, column_dots_short(c, d, out), {
         if m == 0 {
             out.fill(0.0);
         }
@@ -83,17 +77,6 @@ fn gram_short<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64])
         let out = &mut h[(at + j) * big_n + at..(at + j) * big_n + at + j + 1];
         for (o, ci) in out.iter_mut().zip(cols) {
             *o = (0..M).map(|l| ci[l] * cj[l]).sum();
-        }
-    }
-}
-
-/// [`gram_into`] one product at a time (short columns of 9 to 15 entries).
-fn gram_by_dots(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize, k: usize) {
-    for j in 0..k {
-        let cj = &c[j * m..(j + 1) * m];
-        for i in 0..=j {
-            let ci = &c[i * m..(i + 1) * m];
-            h[(at + j) * big_n + at + i] = dot(ci, cj);
         }
     }
 }
@@ -607,25 +590,11 @@ pub fn rank_one(j: &mut [f64], ld: usize, step: &[f64], coef: &[f64]) {
         // The common case (5 to 8 variables) without the size dispatch.
         return rank_one_fixed::<SHORT>(j, step, coef);
     }
-    by_size!(
-        ld,
-        rank_one_fixed(j, step, coef),
-        match ld {
-            9 => rank_one_fixed::<9>(j, step, coef),
-            10 => rank_one_fixed::<10>(j, step, coef),
-            11 => rank_one_fixed::<11>(j, step, coef),
-            12 => rank_one_fixed::<12>(j, step, coef),
-            13 => rank_one_fixed::<13>(j, step, coef),
-            14 => rank_one_fixed::<14>(j, step, coef),
-            15 => rank_one_fixed::<15>(j, step, coef),
-            16 => rank_one_fixed::<16>(j, step, coef),
-            _ => {
-                for (col, &a) in j.chunks_exact_mut(ld.max(1)).zip(coef) {
-                    axpy(a, step, col);
-                }
-            }
+    by_length!(ld, rank_one_fixed(j, step, coef), {
+        for (col, &a) in j.chunks_exact_mut(ld.max(1)).zip(coef) {
+            axpy(a, step, col);
         }
-    );
+    });
 }
 
 /// [`rank_one`] on columns of exactly `L` rows.
@@ -791,11 +760,30 @@ mod tests {
         }
     }
 
-    /// `column_dots` against the plain sum, unrolled (1 to 8 rows) and in
-    /// loops (none, or 9 and more).
+    /// `gram_into` against the plain products for every column length, unrolled
+    /// (1 to 16) and in passes of four (none, or 17 and more), at an offset.
+    #[test]
+    fn gram_products_match_the_plain_sum_at_every_length() {
+        for m in 0..=18 {
+            let (k, big_n, at) = (5, 7, 2);
+            let c: Vec<f64> = (0..m * k).map(|i| ((i * 5 % 9) as f64) - 4.0).collect();
+            let mut h = vec![f64::NAN; big_n * big_n];
+            gram_into(&mut h, big_n, at, &c, (m, k));
+            for j in 0..k {
+                for i in 0..=j {
+                    let want: f64 = (0..m).map(|r| c[i * m + r] * c[j * m + r]).sum();
+                    let got = h[(at + j) * big_n + at + i];
+                    assert!((got - want).abs() < 1e-12, "m {m} ({i}, {j})");
+                }
+            }
+        }
+    }
+
+    /// `column_dots` against the plain sum, unrolled (1 to 16 rows) and in
+    /// loops (none, or 17 and more).
     #[test]
     fn column_dots_match_the_plain_sum_on_every_path() {
-        for m in 0..=10 {
+        for m in 0..=18 {
             let cols = 5;
             let c: Vec<f64> = (0..m * cols).map(|k| ((k * 5 % 11) as f64) - 4.0).collect();
             let d: Vec<f64> = (0..m).map(|i| 0.5 * i as f64 - 1.0).collect();
