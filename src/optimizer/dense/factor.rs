@@ -174,7 +174,11 @@ pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], ld_j:
     // Below 16 columns the sums are too short to pay for their set-up (7 x 7:
     // 5% more instructions per cisst7 cycle).
     if b.size < 16 {
-        return inverse_by_substitution(r, b, inv_diag, j, jb);
+        return by_size!(
+            b.size,
+            inverse_fixed(r, b, inv_diag, j, jb),
+            inverse_by_substitution(r, b, inv_diag, j, jb)
+        );
     }
     for c in 0..b.size {
         let (done, rest) = j.split_at_mut(jb.col(c));
@@ -351,6 +355,29 @@ fn inverse_short(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
     }
 }
 
+/// [`inverse_upper`] for a block of exactly `S` rows, as [`inverse_short`]
+/// does it on whole columns, here of `S` entries in an array (`medium`'s
+/// blocks of 7 joints and 3 slacks in columns of 10).
+fn inverse_fixed<const S: usize>(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], jb: Block) {
+    let mut inv = [[0.0; S]; S];
+    for c in 0..S {
+        let (done, rest) = inv.split_at_mut(c);
+        let col = &mut rest[0];
+        for (l, jl) in done.iter().enumerate() {
+            let a = r[b.col(c) + l];
+            for (o, v) in col.iter_mut().zip(jl) {
+                *o -= a * v;
+            }
+        }
+        col[c] += 1.0;
+        let d = inv_diag[b.at + c];
+        col.iter_mut().for_each(|v| *v *= d);
+    }
+    for (c, col) in inv.iter().enumerate() {
+        j[jb.col(c)..=jb.col(c) + c].copy_from_slice(&col[..=c]);
+    }
+}
+
 /// [`inverse_upper`] by back substitution, one column of `J` (block `jb`) at a time.
 fn inverse_by_substitution(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], jb: Block) {
     for c in 0..b.size {
@@ -397,6 +424,9 @@ pub fn gemv_t(j: &[f64], ld: usize, cols: usize, x: &[f64], out: &mut [f64]) {
     if simd::gemv_t(j, ld, cols, x, out) {
         return;
     }
+    if (9..=16).contains(&ld) {
+        return by_length!(ld, gemv_t_fixed(j, cols, x, out), {});
+    }
     let x = &x[..ld];
     let mut blocks = out[..cols].chunks_exact_mut(4);
     let mut c = 0;
@@ -418,6 +448,22 @@ pub fn gemv_t(j: &[f64], ld: usize, cols: usize, x: &[f64], out: &mut [f64]) {
     for (k, o) in blocks.into_remainder().iter_mut().enumerate() {
         let col = &j[(c + k) * ld..(c + k + 1) * ld];
         *o = dot(col, x);
+    }
+}
+
+/// [`gemv_t`] on columns of exactly `L` rows: `x` stays in registers and each
+/// product is straight-line code (`medium`'s 10 variables).
+fn gemv_t_fixed<const L: usize>(j: &[f64], cols: usize, x: &[f64], out: &mut [f64]) {
+    let Some((x, _)) = x.split_first_chunk::<L>() else {
+        return;
+    };
+    let (columns, _) = j.as_chunks::<L>();
+    for (o, col) in out[..cols].iter_mut().zip(columns) {
+        let mut acc = [0.0; 4];
+        for (l, (c, v)) in col.iter().zip(x).enumerate() {
+            acc[l % 4] += c * v;
+        }
+        *o = (acc[0] + acc[2]) + (acc[1] + acc[3]);
     }
 }
 
@@ -692,6 +738,15 @@ mod tests {
     }
 
     #[test]
+    fn inverse_factor_whitens_blocks_of_every_size() {
+        // Unrolled (1 to 8), substituted (9 to 15) and summed four columns
+        // at a time (16 on), beside a block of 3 slacks, one row of padding.
+        for size in 1..=17 {
+            whitens([size, 3], size + 4);
+        }
+    }
+
+    #[test]
     fn inverse_factor_of_eight_rows_whitens_both_blocks() {
         // Joints and slacks in the short columns of 8 rows, one of them padding.
         whitens([5, 2], 8);
@@ -792,6 +847,31 @@ mod tests {
             for (j, &o) in out.iter().enumerate() {
                 let want: f64 = (0..m).map(|i| c[j * m + i] * d[i]).sum();
                 assert!((o - want).abs() < 1e-12, "m {m} column {j}: {o} != {want}");
+            }
+        }
+    }
+
+    /// `gemv_t` against the plain products for every column length (the
+    /// four-column passes, columns of 9 to 16 as arrays, the 256-bit kernel
+    /// from 16 where the machine has it) and column counts with remainders.
+    #[test]
+    fn transposed_products_match_the_plain_sum_at_every_length() {
+        for ld in 1..=20 {
+            for cols in [0, 1, 3, 4, 7, 9] {
+                let j: Vec<f64> = (0..ld * cols)
+                    .map(|k| ((k * 7 % 13) as f64) - 6.0)
+                    .collect();
+                let x: Vec<f64> = (0..ld).map(|i| 0.5 - 0.125 * i as f64).collect();
+                let mut out = vec![f64::NAN; cols + 1];
+                gemv_t(&j, ld, cols, &x, &mut out);
+                for (c, &o) in out[..cols].iter().enumerate() {
+                    let want: f64 = (0..ld).map(|r| j[c * ld + r] * x[r]).sum();
+                    assert!(
+                        (o - want).abs() < 1e-12,
+                        "ld {ld} column {c}: {o} != {want}"
+                    );
+                }
+                assert!(out[cols].is_nan(), "ld {ld}: wrote past the columns");
             }
         }
     }
