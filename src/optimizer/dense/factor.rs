@@ -620,6 +620,26 @@ pub fn dot_if(wide: bool, a: &[f64], b: &[f64]) -> f64 {
     dot(a, b)
 }
 
+/// [`dot`] of two vectors of the solver's `ld` entries (normals, iterates):
+/// straight-line code on arrays up to 16, else [`dot_if`].
+#[inline]
+pub fn dot_ld(wide: bool, ld: usize, a: &[f64], b: &[f64]) -> f64 {
+    by_length!(ld, dot_fixed(a, b), dot_if(wide, a, b))
+}
+
+/// [`dot`] of the first `L` entries, in four lanes.
+fn dot_fixed<const L: usize>(a: &[f64], b: &[f64]) -> f64 {
+    let (Some((a, _)), Some((b, _))) = (a.split_first_chunk::<L>(), b.split_first_chunk::<L>())
+    else {
+        return dot(a, b);
+    };
+    let mut acc = [0.0; 4];
+    for (l, (x, y)) in a.iter().zip(b).enumerate() {
+        acc[l % 4] += x * y;
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3])
+}
+
 /// [`axpy`], on the 256-bit kernel as [`dot_if`].
 #[inline(always)]
 pub fn axpy_if(wide: bool, alpha: f64, x: &[f64], y: &mut [f64]) {

@@ -61,7 +61,7 @@ use super::status::{Infeasibility, Multipliers, Row, Solution, Status};
 use super::storage::refill;
 use super::tableau::{Dims, Tableau};
 use active_set::ActiveSet;
-use factor::{Objective, dot_if, gemv_t};
+use factor::{Objective, dot_ld, gemv_t};
 use load::Rows;
 use selection::Pricing;
 use warm::{Warm, WarmStart};
@@ -252,8 +252,9 @@ impl DenseSolver {
     fn normal_dot_at(&self, k: usize, v: &[f64]) -> f64 {
         let (md, ld) = (self.dense_rows(), self.active.ld);
         if k < md {
-            dot_if(
+            dot_ld(
                 self.active.wide,
+                ld,
                 &self.rows.normals[k * ld..(k + 1) * ld],
                 v,
             )
