@@ -5,7 +5,8 @@
 //! spaces, single spaces between tokens except around `/` in units, after a
 //! sign written against its operand (`-x`), after `(` and `[` and before `,`,
 //! `;`, `:`, `)` and `]`. Blank lines between items are
-//! kept (at most one), and so are line breaks inside a long clause, as
+//! kept (at most one), a block written on one line and laid out on several
+//! is followed by one, and line breaks inside a long clause are kept as
 //! continuation lines. Formatting a formatted file changes nothing.
 
 use super::diagnostic::{Diagnostic, FileId};
@@ -57,6 +58,11 @@ pub fn format(text: &str) -> Result<String, Box<Diagnostic>> {
     let mut depth = 0usize;
     let mut line_start = true;
     let mut in_clause = false;
+    // Just after the `}` of a top-level block that was written on one line
+    // and laid out on several here: the next item starts after a blank line
+    // (blocks written one under the other stay grouped as written).
+    let mut after_block = false;
+    let mut block_start = 0;
     for (i, t) in tokens.iter().enumerate() {
         let prev = i.checked_sub(1).map(|p| &tokens[p]);
         let gap = prev.map_or("", |p| &text[p.end..t.start]);
@@ -77,7 +83,7 @@ pub fn format(text: &str) -> Result<String, Box<Diagnostic>> {
         if trailing {
             out.push(' ');
         } else if line_start {
-            if breaks >= 2
+            if (breaks >= 2 || after_block)
                 && !out.is_empty()
                 && !(t.text == "}" && prev.is_some_and(|p| p.text == "{"))
             {
@@ -90,6 +96,7 @@ pub fn format(text: &str) -> Result<String, Box<Diagnostic>> {
         } else if !tight(prev, t, gap, unit_slash[i], i > 0 && unit_slash[i - 1]) {
             out.push(' ');
         }
+        after_block &= trailing;
         out.push_str(if t.rule == Rule::line_comment {
             t.text.trim_end()
         } else {
@@ -99,9 +106,16 @@ pub fn format(text: &str) -> Result<String, Box<Diagnostic>> {
         match t.text {
             ";" | "}" => {
                 in_clause = false;
+                after_block = t.text == "}"
+                    && depth == 0
+                    && prev.is_some_and(|p| p.text != "{")
+                    && !text[block_start..t.start].contains('\n');
                 newline(&mut out, &mut line_start);
             }
             "{" => {
+                if depth == 0 {
+                    block_start = t.start;
+                }
                 depth += 1;
                 in_clause = false;
                 if tokens.get(i + 1).is_none_or(|n| n.text != "}") {

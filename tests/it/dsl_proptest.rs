@@ -270,4 +270,9 @@ fn the_corpus_is_formatted() {
     let messy = "uses frame tip ;// trailing\n\n\n\nconstraint  t{plane tip normal(0,0,1)through(0,0,2 cm);/* why */soft cost 1 limit 1 mm;}";
     let want = "uses frame tip; // trailing\n\nconstraint t {\n    plane tip normal (0, 0, 1) through (0, 0, 2 cm);\n    /* why */ soft cost 1 limit 1 mm;\n}\n";
     assert_eq!(vfc::dsl::format::format(messy).unwrap(), want);
+    // Blocks written one per line, or on one line, come apart by a blank
+    // line; a comment after a block's `}` stays on its line.
+    let packed = "uses frame tip;\nobjective a { follow tip -> tip; }\nconstraint b { plane tip normal (0, 0, 1) through (0, 0, 0); } // low\nconstraint c {}\n";
+    let want = "uses frame tip;\nobjective a {\n    follow tip -> tip;\n}\n\nconstraint b {\n    plane tip normal (0, 0, 1) through (0, 0, 0);\n} // low\n\nconstraint c { }\n";
+    assert_eq!(vfc::dsl::format::format(packed).unwrap(), want);
 }
