@@ -13,6 +13,27 @@ pub const MAX_ENTRY: f64 = 1e150;
 /// a slack whose limits are NaN, cross, or leave no room (`Ls = +inf`, `Us = -inf`),
 /// or a joint bound that is NaN or leaves no room (`Lx = +inf`, `Ux = -inf`).
 pub fn check(t: &Tableau) -> Result<(), Malformed> {
+    // One sum over every block for the common case; a block by block search
+    // only when it fails.
+    let blocks = [
+        t.cx.as_slice(),
+        t.d.as_slice(),
+        t.cs.as_slice(),
+        t.ax.as_slice(),
+        t.as_.as_slice(),
+        t.b.as_slice(),
+        t.ex.as_slice(),
+        t.es.as_slice(),
+        t.f.as_slice(),
+    ];
+    if !quick_ok_all(&blocks) {
+        entries(t)?;
+    }
+    limits(t)
+}
+
+/// The first bad entry of the matrices and right-hand sides, block by block.
+fn entries(t: &Tableau) -> Result<(), Malformed> {
     matrix(Block::Cx, &t.cx)?;
     vector(Block::D, &t.d)?;
     matrix(Block::Cs, &t.cs)?;
@@ -21,7 +42,11 @@ pub fn check(t: &Tableau) -> Result<(), Malformed> {
     vector(Block::B, &t.b)?;
     matrix(Block::Ex, &t.ex)?;
     matrix(Block::Es, &t.es)?;
-    vector(Block::F, &t.f)?;
+    vector(Block::F, &t.f)
+}
+
+/// The slack limits and joint bounds (see [`check`]).
+fn limits(t: &Tableau) -> Result<(), Malformed> {
     for (j, (&lo, &up)) in t.ls.as_slice().iter().zip(t.us.as_slice()).enumerate() {
         let bad = |block, defect| Malformed {
             block,
@@ -115,12 +140,22 @@ fn matrix(block: Block, m: &DMatrix<f64>) -> Result<(), Malformed> {
 /// Four independent sums keep the additions from waiting on each other (a single
 /// running sum was a tenth of a `large` cycle).
 fn quick_ok(values: &[f64]) -> bool {
-    let chunks = values.chunks_exact(4);
-    let tail: f64 = chunks.remainder().iter().map(|v| v * v).sum();
+    quick_ok_all(&[values])
+}
+
+/// [`quick_ok`] over several slices in one sum: one comparison for them all.
+/// When it fails (a bad entry somewhere, or many entries near `MAX_ENTRY`),
+/// the caller searches block by block, so the answer is the same.
+fn quick_ok_all(blocks: &[&[f64]]) -> bool {
     let mut acc = [0.0; 4];
-    for c in chunks {
-        for l in 0..4 {
-            acc[l] += c[l] * c[l];
+    let mut tail = 0.0;
+    for values in blocks {
+        let chunks = values.chunks_exact(4);
+        tail += chunks.remainder().iter().map(|v| v * v).sum::<f64>();
+        for c in chunks {
+            for l in 0..4 {
+                acc[l] += c[l] * c[l];
+            }
         }
     }
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail <= MAX_ENTRY * MAX_ENTRY
@@ -197,6 +232,34 @@ fn residual_norm2_short<const M: usize>(m: &[f64], v: &[f64], d: Option<&[f64]>)
 mod tests {
     use super::*;
     use crate::optimizer::Reservation;
+
+    /// Entries near `MAX_ENTRY` whose squares sum past `MAX_ENTRY^2` fail the
+    /// one-sum test but are accepted by the search; a NaN after them is
+    /// found in its block, and a bad block is reported before bad limits.
+    #[test]
+    fn entries_near_the_limit_pass_and_a_nan_is_found_in_its_block() {
+        let size = Reservation::new(3, 2, 1, 1);
+        let mut t = Tableau::new(2);
+        t.reserve(size);
+        t.allocate();
+        t.reset_indices();
+        {
+            let mut p = t.piece(size).unwrap();
+            p.cx.fill(0.9 * MAX_ENTRY);
+            p.ax.fill(-0.9 * MAX_ENTRY);
+            p.us[0] = 1.0;
+        }
+        assert_eq!(check(&t), Ok(()));
+        t.f[0] = f64::NAN;
+        t.us[0] = f64::NEG_INFINITY;
+        let m = check(&t).unwrap_err();
+        assert_eq!(
+            (m.block, m.row, m.column, m.defect),
+            (Block::F, 0, None, Defect::NaN)
+        );
+        t.f[0] = 0.0;
+        assert_eq!(check(&t).unwrap_err().block, Block::Us);
+    }
 
     /// The objective against nalgebra's products for every task height on
     /// both paths (none, 1 to 16 rows unrolled, 17 and more in loops), with slacks.
