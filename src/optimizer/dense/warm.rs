@@ -171,14 +171,9 @@ impl Trial {
                 }
             }
             let rest2 = dot(col, col);
-            let independent = rest2 > DEPENDENT * DEPENDENT * norm2;
-            if !independent {
+            if !finish_column(&mut self.r, &mut self.inv_diag, (i, p), col, (norm2, rest2)) {
                 return false;
             }
-            let rii = rest2.sqrt();
-            self.r[i * p + i] = rii;
-            self.inv_diag[i] = 1.0 / rii;
-            col.iter_mut().for_each(|v| *v *= self.inv_diag[i]);
         }
         true
     }
@@ -211,13 +206,9 @@ impl Trial {
                 }
             }
             let rest2 = dot8(col, col);
-            if rest2 <= DEPENDENT * DEPENDENT * norm2 {
+            if !finish_column(&mut self.r, &mut self.inv_diag, (i, p), col, (norm2, rest2)) {
                 return false;
             }
-            let rii = rest2.sqrt();
-            self.r[i * p + i] = rii;
-            self.inv_diag[i] = 1.0 / rii;
-            col.iter_mut().for_each(|v| *v *= self.inv_diag[i]);
         }
         true
     }
@@ -226,6 +217,28 @@ impl Trial {
     pub fn members(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         self.rows.iter().copied().zip(self.u.iter().copied())
     }
+}
+
+/// Ends column `i` of `D = Q R_D` once its projections are removed: `false`
+/// when the squared norm left, `rest2`, is below `DEPENDENT^2` of the
+/// column's own `norm2` (or not a number); else `R_D[i][i]`, its inverse and
+/// the column of `Q`.
+fn finish_column(
+    r: &mut [f64],
+    inv_diag: &mut [f64],
+    (i, p): (usize, usize),
+    col: &mut [f64],
+    (norm2, rest2): (f64, f64),
+) -> bool {
+    let independent = rest2 > DEPENDENT * DEPENDENT * norm2;
+    if !independent {
+        return false;
+    }
+    let rii = rest2.sqrt();
+    r[i * p + i] = rii;
+    inv_diag[i] = 1.0 / rii;
+    col.iter_mut().for_each(|v| *v *= inv_diag[i]);
+    true
 }
 
 impl DenseSolver {
