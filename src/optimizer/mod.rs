@@ -34,8 +34,9 @@
 
 /// `$fixed::<S>(args)` for a size `S = 1..=8` (a block's rows, a column's
 /// entries), whose loops then have lengths known at compile time and become
-/// straight-line code; `$general` otherwise. For 7 joints this took a tenth of
-/// the instructions of a warm-started cycle out of short loops' set-up.
+/// straight-line code; `$general` otherwise. For 7 joints the factor and the
+/// triangular solves alone took `cisst7-traj` from 13.3k to 12.2k
+/// instructions per cycle, spent before on short loops' set-up.
 macro_rules! by_size {
     ($size:expr, $fixed:ident($($a:expr),*), $general:expr) => {
         match $size {
