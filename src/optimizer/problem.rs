@@ -128,25 +128,25 @@ fn from_object(obj: &Map<String, Value>) -> Result<Tableau, ProblemError> {
     let mut p = t
         .piece(size)
         .map_err(|e| err("n", None, format!("internal sizing error: {e}")))?;
-    p.cx.copy_from(&cx);
-    p.d.copy_from(&d);
+    p.cx().copy_from(&cx);
+    p.d().copy_from(&d);
     if let Some(cs) = cs {
-        p.cs.copy_from(&cs);
+        p.cs().copy_from(&cs);
     }
-    p.ax.copy_from(&ax);
-    p.b.copy_from(&b);
+    p.ax().copy_from(&ax);
+    p.b().copy_from(&b);
     if let Some(m) = as_ {
-        p.as_.copy_from(&m);
+        p.as_().copy_from(&m);
     }
-    p.ex.copy_from(&ex);
-    p.f.copy_from(&f);
+    p.ex().copy_from(&ex);
+    p.f().copy_from(&f);
     if let Some(m) = es {
-        p.es.copy_from(&m);
+        p.es().copy_from(&m);
     }
-    p.ls.copy_from(&ls);
-    p.us.copy_from(&us);
-    p.lx.copy_from(&lx);
-    p.ux.copy_from(&ux);
+    p.ls().copy_from(&ls);
+    p.us().copy_from(&us);
+    p.lx().copy_from(&lx);
+    p.ux().copy_from(&ux);
     Ok(t)
 }
 

@@ -131,45 +131,26 @@ pub struct Tableau {
     pub ux: DVector<f64>,
 }
 
-/// One fixture's piece of the tableau: mutable views of its own rows.
+/// One fixture's piece of the tableau: its own rows, handed out as mutable
+/// views on demand (`piece.cx()`, `piece.b()`, ...).
 ///
 /// Every view comes zeroed (slack limits come as `-inf .. +inf`): the first piece
 /// after [`Tableau::reset_indices`] clears the whole tableau, so a fixture writes
 /// only its non-zero entries. `as_`, `es` and `cs` span all slack columns:
 /// a fixture coupling into a shared slack group writes the group's columns, which
 /// it addresses by slack index (see [`PieceOffsets::slack`]).
+///
+/// The views are made when asked for, not when the piece is: a fixture
+/// touches two or three of the thirteen blocks, and making all of them up
+/// front was about 600 instructions of a 7-joint cycle of four pieces.
+/// A view borrows the piece; take one at a time, or a block's views
+/// together ([`objective`](Self::objective), [`inequality`](Self::inequality),
+/// [`equality`](Self::equality)).
 #[derive(Debug)]
 pub struct Piece<'a> {
-    /// Rows of `Cx`.
-    pub cx: DMatrixViewMut<'a, f64>,
-    /// Rows of `d`.
-    pub d: DVectorViewMut<'a, f64>,
-    /// Rows of `Cs` (all slack columns).
-    pub cs: DMatrixViewMut<'a, f64>,
-    /// Rows of `Ax`.
-    pub ax: DMatrixViewMut<'a, f64>,
-    /// Rows of `As` (all slack columns).
-    pub as_: DMatrixViewMut<'a, f64>,
-    /// Rows of `b`.
-    pub b: DVectorViewMut<'a, f64>,
-    /// Rows of `Ex`.
-    pub ex: DMatrixViewMut<'a, f64>,
-    /// Rows of `Es` (all slack columns).
-    pub es: DMatrixViewMut<'a, f64>,
-    /// Rows of `f`.
-    pub f: DVectorViewMut<'a, f64>,
-    /// Lower limits of this piece's own slacks.
-    pub ls: DVectorViewMut<'a, f64>,
-    /// Upper limits of this piece's own slacks.
-    pub us: DVectorViewMut<'a, f64>,
-    /// The joint lower bounds, all `n`, shared by every piece: tighten them
-    /// with [`Piece::bound_below`].
-    pub lx: DVectorViewMut<'a, f64>,
-    /// The joint upper bounds, all `n`: tighten them with [`Piece::bound_above`].
-    pub ux: DVectorViewMut<'a, f64>,
+    table: &'a mut Tableau,
     /// Where this piece sits in the tableau.
     pub offsets: PieceOffsets,
-    bound_owner: &'a mut [[usize; 2]],
     bound_room: f64,
 }
 
@@ -402,19 +383,7 @@ impl Tableau {
         self.pieces += 1;
         self.cursor = end;
         Ok(Piece {
-            cx: self.cx.rows_mut(at.objective, size.objective),
-            d: self.d.rows_mut(at.objective, size.objective),
-            cs: self.cs.rows_mut(at.slack_cost, size.slack_cost),
-            ax: self.ax.rows_mut(at.inequality, size.inequality),
-            as_: self.as_.rows_mut(at.inequality, size.inequality),
-            b: self.b.rows_mut(at.inequality, size.inequality),
-            ex: self.ex.rows_mut(at.equality, size.equality),
-            es: self.es.rows_mut(at.equality, size.equality),
-            f: self.f.rows_mut(at.equality, size.equality),
-            ls: self.ls.rows_mut(at.slacks, size.slacks),
-            us: self.us.rows_mut(at.slacks, size.slacks),
-            lx: self.lx.rows_mut(0, self.n),
-            ux: self.ux.rows_mut(0, self.n),
+            table: self,
             offsets: PieceOffsets {
                 objective: at.objective,
                 inequality: at.inequality,
@@ -424,7 +393,6 @@ impl Tableau {
                 size,
                 piece,
             },
-            bound_owner: &mut self.bound_owner,
             bound_room: f64::INFINITY,
         })
     }
@@ -486,14 +454,121 @@ impl Tableau {
 }
 
 impl Piece<'_> {
+    /// Rows of `Cx` (`objective x n`).
+    pub fn cx(&mut self) -> DMatrixViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.cx.rows_mut(o.objective, o.size.objective)
+    }
+    /// Rows of `d`.
+    pub fn d(&mut self) -> DVectorViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.d.rows_mut(o.objective, o.size.objective)
+    }
+    /// Rows of `Cs` (`slack_cost x ns`, all slack columns).
+    pub fn cs(&mut self) -> DMatrixViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.cs.rows_mut(o.slack_cost, o.size.slack_cost)
+    }
+    /// Rows of `Ax` (`inequality x n`).
+    pub fn ax(&mut self) -> DMatrixViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.ax.rows_mut(o.inequality, o.size.inequality)
+    }
+    /// Rows of `As` (`inequality x ns`, all slack columns).
+    pub fn as_(&mut self) -> DMatrixViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.as_.rows_mut(o.inequality, o.size.inequality)
+    }
+    /// Rows of `b`.
+    pub fn b(&mut self) -> DVectorViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.b.rows_mut(o.inequality, o.size.inequality)
+    }
+    /// Rows of `Ex` (`equality x n`).
+    pub fn ex(&mut self) -> DMatrixViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.ex.rows_mut(o.equality, o.size.equality)
+    }
+    /// Rows of `Es` (`equality x ns`, all slack columns).
+    pub fn es(&mut self) -> DMatrixViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.es.rows_mut(o.equality, o.size.equality)
+    }
+    /// Rows of `f`.
+    pub fn f(&mut self) -> DVectorViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.f.rows_mut(o.equality, o.size.equality)
+    }
+    /// Lower limits of this piece's own slacks.
+    pub fn ls(&mut self) -> DVectorViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.ls.rows_mut(o.slacks, o.size.slacks)
+    }
+    /// Upper limits of this piece's own slacks.
+    pub fn us(&mut self) -> DVectorViewMut<'_, f64> {
+        let o = self.offsets;
+        self.table.us.rows_mut(o.slacks, o.size.slacks)
+    }
+    /// The joint lower bounds, all `n`, shared by every piece: tighten them
+    /// with [`bound_below`](Self::bound_below), which also records who
+    /// wrote them.
+    pub fn lx(&mut self) -> DVectorViewMut<'_, f64> {
+        self.table.lx.rows_mut(0, self.table.n)
+    }
+    /// The joint upper bounds, all `n`: tighten them with
+    /// [`bound_above`](Self::bound_above).
+    pub fn ux(&mut self) -> DVectorViewMut<'_, f64> {
+        self.table.ux.rows_mut(0, self.table.n)
+    }
+
+    /// The objective rows `(Cx, d)` together.
+    pub fn objective(&mut self) -> (DMatrixViewMut<'_, f64>, DVectorViewMut<'_, f64>) {
+        let (o, t) = (self.offsets, &mut *self.table);
+        let r = (o.objective, o.size.objective);
+        (t.cx.rows_mut(r.0, r.1), t.d.rows_mut(r.0, r.1))
+    }
+    /// The inequality rows `(Ax, As, b)` together.
+    pub fn inequality(
+        &mut self,
+    ) -> (
+        DMatrixViewMut<'_, f64>,
+        DMatrixViewMut<'_, f64>,
+        DVectorViewMut<'_, f64>,
+    ) {
+        let (o, t) = (self.offsets, &mut *self.table);
+        let r = (o.inequality, o.size.inequality);
+        (
+            t.ax.rows_mut(r.0, r.1),
+            t.as_.rows_mut(r.0, r.1),
+            t.b.rows_mut(r.0, r.1),
+        )
+    }
+    /// The equality rows `(Ex, Es, f)` together.
+    pub fn equality(
+        &mut self,
+    ) -> (
+        DMatrixViewMut<'_, f64>,
+        DMatrixViewMut<'_, f64>,
+        DVectorViewMut<'_, f64>,
+    ) {
+        let (o, t) = (self.offsets, &mut *self.table);
+        let r = (o.equality, o.size.equality);
+        (
+            t.ex.rows_mut(r.0, r.1),
+            t.es.rows_mut(r.0, r.1),
+            t.f.rows_mut(r.0, r.1),
+        )
+    }
+
     /// `x_i >= lower`, combined with the bounds already written: the larger
     /// lower bound holds (a NaN is kept, for validation to refuse).
     #[inline]
     pub fn bound_below(&mut self, i: usize, lower: f64) {
         self.bound_room = self.bound_room.min(-lower);
-        if lower.is_nan() || lower > self.lx[i] {
-            self.lx[i] = lower;
-            self.bound_owner[i][0] = self.offsets.piece;
+        let t = &mut *self.table;
+        if lower.is_nan() || lower > t.lx[i] {
+            t.lx[i] = lower;
+            t.bound_owner[i][0] = self.offsets.piece;
         }
     }
 
@@ -502,9 +577,10 @@ impl Piece<'_> {
     #[inline]
     pub fn bound_above(&mut self, i: usize, upper: f64) {
         self.bound_room = self.bound_room.min(upper);
-        if upper.is_nan() || upper < self.ux[i] {
-            self.ux[i] = upper;
-            self.bound_owner[i][1] = self.offsets.piece;
+        let t = &mut *self.table;
+        if upper.is_nan() || upper < t.ux[i] {
+            t.ux[i] = upper;
+            t.bound_owner[i][1] = self.offsets.piece;
         }
     }
 
@@ -518,37 +594,52 @@ impl Piece<'_> {
     /// Copies another tableau's rows `[offsets, offsets + size)` into this
     /// piece, and tightens the joint bounds by its bounds.
     pub fn copy_rows_from(&mut self, src: &Tableau) {
-        for i in 0..self.lx.len().min(src.lx.len()) {
+        for i in 0..self.table.n.min(src.lx.len()) {
             self.bound_below(i, src.lx[i]);
             self.bound_above(i, src.ux[i]);
         }
         let o = self.offsets;
-        copy_rows(&mut self.cx, src.cx.as_slice(), src.cx.nrows(), o.objective);
-        copy_rows(&mut self.d, src.d.as_slice(), src.d.nrows(), o.objective);
         copy_rows(
-            &mut self.cs,
+            &mut self.cx(),
+            src.cx.as_slice(),
+            src.cx.nrows(),
+            o.objective,
+        );
+        copy_rows(&mut self.d(), src.d.as_slice(), src.d.nrows(), o.objective);
+        copy_rows(
+            &mut self.cs(),
             src.cs.as_slice(),
             src.cs.nrows(),
             o.slack_cost,
         );
         copy_rows(
-            &mut self.ax,
+            &mut self.ax(),
             src.ax.as_slice(),
             src.ax.nrows(),
             o.inequality,
         );
         copy_rows(
-            &mut self.as_,
+            &mut self.as_(),
             src.as_.as_slice(),
             src.as_.nrows(),
             o.inequality,
         );
-        copy_rows(&mut self.b, src.b.as_slice(), src.b.nrows(), o.inequality);
-        copy_rows(&mut self.ex, src.ex.as_slice(), src.ex.nrows(), o.equality);
-        copy_rows(&mut self.es, src.es.as_slice(), src.es.nrows(), o.equality);
-        copy_rows(&mut self.f, src.f.as_slice(), src.f.nrows(), o.equality);
-        copy_rows(&mut self.ls, src.ls.as_slice(), src.ls.nrows(), o.slacks);
-        copy_rows(&mut self.us, src.us.as_slice(), src.us.nrows(), o.slacks);
+        copy_rows(&mut self.b(), src.b.as_slice(), src.b.nrows(), o.inequality);
+        copy_rows(
+            &mut self.ex(),
+            src.ex.as_slice(),
+            src.ex.nrows(),
+            o.equality,
+        );
+        copy_rows(
+            &mut self.es(),
+            src.es.as_slice(),
+            src.es.nrows(),
+            o.equality,
+        );
+        copy_rows(&mut self.f(), src.f.as_slice(), src.f.nrows(), o.equality);
+        copy_rows(&mut self.ls(), src.ls.as_slice(), src.ls.nrows(), o.slacks);
+        copy_rows(&mut self.us(), src.us.as_slice(), src.us.nrows(), o.slacks);
     }
 }
 
@@ -599,15 +690,17 @@ mod tests {
         t.allocate();
         t.reset_indices();
         let mut p = t.piece(size).unwrap();
-        for m in [
-            &mut p.cx, &mut p.cs, &mut p.ax, &mut p.as_, &mut p.ex, &mut p.es,
-        ] {
-            m.fill(v);
-        }
-        for x in [&mut p.d, &mut p.b, &mut p.f, &mut p.us] {
-            x.fill(v);
-        }
-        p.ls.fill(-v);
+        p.cx().fill(v);
+        p.cs().fill(v);
+        p.ax().fill(v);
+        p.as_().fill(v);
+        p.ex().fill(v);
+        p.es().fill(v);
+        p.d().fill(v);
+        p.b().fill(v);
+        p.f().fill(v);
+        p.us().fill(v);
+        p.ls().fill(-v);
         t
     }
 
@@ -648,8 +741,8 @@ mod tests {
         let own = p.offsets.slack(0);
         let mut q = t.piece(b).unwrap();
         assert_eq!(q.offsets.inequality, 1);
-        q.as_[(1, own)] = -1.0;
-        q.b[1] = 0.5;
+        q.as_()[(1, own)] = -1.0;
+        q.b()[1] = 0.5;
         assert_eq!(t.as_[(2, 0)], -1.0);
         assert_eq!(t.b[2], 0.5);
         assert!(t.piece(Reservation::new(0, 1, 0, 0)).is_err());
@@ -663,11 +756,11 @@ mod tests {
         t.reserve(r);
         t.allocate();
         t.reset_indices();
-        t.piece(r).unwrap().ax.fill(7.0);
+        t.piece(r).unwrap().ax().fill(7.0);
         t.reset_indices();
-        let p = t.piece(r).unwrap();
-        assert_eq!(p.ax[(0, 1)], 0.0);
-        assert_eq!(p.ls[0], f64::NEG_INFINITY);
+        let mut p = t.piece(r).unwrap();
+        assert_eq!(p.ax()[(0, 1)], 0.0);
+        assert_eq!(p.ls()[0], f64::NEG_INFINITY);
     }
 
     #[test]

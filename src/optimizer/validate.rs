@@ -245,9 +245,9 @@ mod tests {
         t.reset_indices();
         {
             let mut p = t.piece(size).unwrap();
-            p.cx.fill(0.9 * MAX_ENTRY);
-            p.ax.fill(-0.9 * MAX_ENTRY);
-            p.us[0] = 1.0;
+            p.cx().fill(0.9 * MAX_ENTRY);
+            p.ax().fill(-0.9 * MAX_ENTRY);
+            p.us()[0] = 1.0;
         }
         assert_eq!(check(&t), Ok(()));
         t.f[0] = f64::NAN;
@@ -274,14 +274,14 @@ mod tests {
             t.reset_indices();
             {
                 let mut p = t.piece(size).unwrap();
-                for (k, v) in p.cx.iter_mut().enumerate() {
+                for (k, v) in p.cx().iter_mut().enumerate() {
                     *v = ((k * 7 % 11) as f64) - 5.0;
                 }
-                for (k, v) in p.d.iter_mut().enumerate() {
+                for (k, v) in p.d().iter_mut().enumerate() {
                     *v = 0.5 * k as f64 - 1.0;
                 }
-                p.cs[(0, 0)] = 2.0;
-                p.cs[(1, 1)] = -1.5;
+                p.cs()[(0, 0)] = 2.0;
+                p.cs()[(1, 1)] = -1.5;
             }
             let x = DVector::from_vec(vec![0.3, -1.2, 2.0]);
             let s = DVector::from_vec(vec![0.25, 0.5]);

@@ -195,14 +195,14 @@ fn a_solver_reused_without_objective_rows_builds_h_afresh() {
         t.allocate();
         t.reset_indices();
         let mut p = t.piece(size).unwrap();
-        p.cs[(0, 0)] = 3.0;
-        p.cs[(1, 1)] = 0.5;
-        p.ax[(0, 1)] = 1.0;
-        p.as_[(0, 0)] = -1.0;
-        p.b[0] = -1.0;
-        p.ex[(0, 2)] = 1.0;
-        p.es[(0, 1)] = 1.0;
-        p.f[0] = 0.5;
+        p.cs()[(0, 0)] = 3.0;
+        p.cs()[(1, 1)] = 0.5;
+        p.ax()[(0, 1)] = 1.0;
+        p.as_()[(0, 0)] = -1.0;
+        p.b()[0] = -1.0;
+        p.ex()[(0, 2)] = 1.0;
+        p.es()[(0, 1)] = 1.0;
+        p.f()[0] = 0.5;
         t
     };
     let (first, second) = (build(), build());

@@ -49,26 +49,26 @@ fn random_hierarchy(n: usize, specs: &[PieceSpec], seed: u64) -> ControlOptimize
     opt.reset_indices();
     let mut p = opt.piece(boxed).unwrap();
     for i in 0..n {
-        p.ax[(2 * i, i)] = 1.0;
-        p.ax[(2 * i + 1, i)] = -1.0;
+        p.ax()[(2 * i, i)] = 1.0;
+        p.ax()[(2 * i + 1, i)] = -1.0;
     }
-    p.b.fill(1.0);
+    p.b().fill(1.0);
     for p in specs {
         let mut piece = opt.piece(p.size).unwrap();
         let own = piece.offsets.slacks();
-        piece.cx.iter_mut().for_each(|v| *v = u(-1.0, 1.0));
-        piece.d.iter_mut().for_each(|v| *v = u(-2.0, 2.0));
-        piece.ax.iter_mut().for_each(|v| *v = u(-1.0, 1.0));
-        piece.b.iter_mut().for_each(|v| *v = u(-0.6, 1.0));
-        piece.ex.iter_mut().for_each(|v| *v = u(-1.0, 1.0));
-        piece.f.iter_mut().for_each(|v| *v = u(-1.0, 1.0));
+        piece.cx().iter_mut().for_each(|v| *v = u(-1.0, 1.0));
+        piece.d().iter_mut().for_each(|v| *v = u(-2.0, 2.0));
+        piece.ax().iter_mut().for_each(|v| *v = u(-1.0, 1.0));
+        piece.b().iter_mut().for_each(|v| *v = u(-0.6, 1.0));
+        piece.ex().iter_mut().for_each(|v| *v = u(-1.0, 1.0));
+        piece.f().iter_mut().for_each(|v| *v = u(-1.0, 1.0));
         for (k, j) in own.enumerate() {
-            piece.cs[(k, j)] = u(0.5, 2.0);
+            piece.cs()[(k, j)] = u(0.5, 2.0);
             for i in 0..p.size.inequality {
-                piece.as_[(i, j)] = -u(0.0, 1.0);
+                piece.as_()[(i, j)] = -u(0.0, 1.0);
             }
-            piece.ls[k] = 0.0;
-            piece.us[k] = u(0.0, 0.3);
+            piece.ls()[k] = 0.0;
+            piece.us()[k] = u(0.0, 0.3);
         }
     }
     opt
@@ -127,23 +127,26 @@ fn least_violation(t: &Tableau, level: u8) -> f64 {
     p.reset_indices();
     let mut piece = p.piece(size).unwrap();
     for (r, &i) in rows_i.iter().enumerate() {
-        piece.ax.row_mut(r).copy_from(&t.ax.row(i));
-        piece.as_.view_mut((r, 0), (1, ns)).copy_from(&t.as_.row(i));
-        piece.as_[(r, ns + r)] = -1.0;
-        piece.b[r] = t.b[i];
+        piece.ax().row_mut(r).copy_from(&t.ax.row(i));
+        piece
+            .as_()
+            .view_mut((r, 0), (1, ns))
+            .copy_from(&t.as_.row(i));
+        piece.as_()[(r, ns + r)] = -1.0;
+        piece.b()[r] = t.b[i];
     }
     for (r, &i) in rows_e.iter().enumerate() {
-        piece.ex.row_mut(r).copy_from(&t.ex.row(i));
-        piece.es.view_mut((r, 0), (1, ns)).copy_from(&t.es.row(i));
-        piece.es[(r, ns + rows_i.len() + r)] = -1.0;
-        piece.f[r] = t.f[i];
+        piece.ex().row_mut(r).copy_from(&t.ex.row(i));
+        piece.es().view_mut((r, 0), (1, ns)).copy_from(&t.es.row(i));
+        piece.es()[(r, ns + rows_i.len() + r)] = -1.0;
+        piece.f()[r] = t.f[i];
     }
     for j in 0..ns {
-        piece.ls[j] = t.ls[j];
-        piece.us[j] = t.us[j];
+        piece.ls()[j] = t.ls[j];
+        piece.us()[j] = t.us[j];
     }
     for k in 0..m {
-        piece.cs[(ns + k, ns + k)] = 1.0;
+        piece.cs()[(ns + k, ns + k)] = 1.0;
     }
     let sol = common::solve(&p, BackendKind::Clarabel);
     assert!(sol.status.is_optimal(), "{:?}", sol.status);
@@ -319,20 +322,20 @@ fn a_lower_level_gives_way_by_its_least_squares_violation() {
     opt.reset_indices();
     let mut p = opt.piece(boxed).unwrap();
     // |x_i| <= 0.1
-    p.ax.copy_from(&DMatrix::from_row_slice(
+    p.ax().copy_from(&DMatrix::from_row_slice(
         4,
         2,
         &[1., 0., -1., 0., 0., 1., 0., -1.],
     ));
-    p.b.fill(0.1);
+    p.b().fill(0.1);
     // -x0 <= -0.5: x0 >= 0.5, out of the box's reach.
     let mut p = opt.piece(wish).unwrap();
-    p.ax[(0, 0)] = -1.0;
-    p.b[0] = -0.5;
+    p.ax()[(0, 0)] = -1.0;
+    p.b()[0] = -0.5;
     // min (x1 - 1)^2: pulls x1 to the box's edge.
     let mut p = opt.piece(task).unwrap();
-    p.cx[(0, 1)] = 1.0;
-    p.d[0] = 1.0;
+    p.cx()[(0, 1)] = 1.0;
+    p.d()[0] = 1.0;
     let sol = opt.solve().clone();
     assert_eq!(sol.status, Status::Recovering);
     assert!((sol.x[0] - 0.1).abs() < 1e-9, "{}", sol.x);
@@ -359,14 +362,14 @@ fn objectives_at_two_levels_are_strictly_ordered() {
     opt.reset_indices();
     // x0 + x1 = 1 first; then x = (3, -1) as well as possible.
     let mut p = opt.piece(first).unwrap();
-    p.cx[(0, 0)] = 1.0;
-    p.cx[(0, 1)] = 1.0;
-    p.d[0] = 1.0;
+    p.cx()[(0, 0)] = 1.0;
+    p.cx()[(0, 1)] = 1.0;
+    p.d()[0] = 1.0;
     let mut p = opt.piece(second).unwrap();
-    p.cx[(0, 0)] = 100.0;
-    p.cx[(1, 1)] = 100.0;
-    p.d[0] = 300.0;
-    p.d[1] = -100.0;
+    p.cx()[(0, 0)] = 100.0;
+    p.cx()[(1, 1)] = 100.0;
+    p.d()[0] = 300.0;
+    p.d()[1] = -100.0;
     let sol = opt.solve().clone();
     assert!(sol.status.is_optimal(), "{:?}", sol.status);
     // Kept to within its band, 1e-7 (1 + |v|).

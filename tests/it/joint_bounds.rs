@@ -71,22 +71,22 @@ fn as_rows(t: &Tableau) -> Tableau {
     opt.allocate();
     opt.reset_indices();
     let mut p = opt.piece(size).unwrap();
-    p.cx.copy_from(&t.cx);
-    p.d.copy_from(&t.d);
-    p.cs.copy_from(&t.cs);
-    p.ax.rows_mut(0, r.inequality).copy_from(&t.ax);
-    p.as_.rows_mut(0, r.inequality).copy_from(&t.as_);
-    p.b.rows_mut(0, r.inequality).copy_from(&t.b);
-    p.ex.copy_from(&t.ex);
-    p.es.copy_from(&t.es);
-    p.f.copy_from(&t.f);
-    p.ls.copy_from(&t.ls);
-    p.us.copy_from(&t.us);
+    p.cx().copy_from(&t.cx);
+    p.d().copy_from(&t.d);
+    p.cs().copy_from(&t.cs);
+    p.ax().rows_mut(0, r.inequality).copy_from(&t.ax);
+    p.as_().rows_mut(0, r.inequality).copy_from(&t.as_);
+    p.b().rows_mut(0, r.inequality).copy_from(&t.b);
+    p.ex().copy_from(&t.ex);
+    p.es().copy_from(&t.es);
+    p.f().copy_from(&t.f);
+    p.ls().copy_from(&t.ls);
+    p.us().copy_from(&t.us);
     let rows = upper.iter().map(|&i| (i, 1.0, t.ux[i]));
     let rows = rows.chain(lower.iter().map(|&i| (i, -1.0, -t.lx[i])));
     for (k, (i, sign, b)) in rows.enumerate() {
-        p.ax[(r.inequality + k, i)] = sign;
-        p.b[r.inequality + k] = b;
+        p.ax()[(r.inequality + k, i)] = sign;
+        p.b()[r.inequality + k] = b;
     }
     opt.tableau().clone()
 }

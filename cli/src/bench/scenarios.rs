@@ -72,8 +72,8 @@ impl Instance {
                 opt.allocate();
                 opt.reset_indices();
                 if let Ok(mut p) = opt.piece(follow) {
-                    p.cx.copy_from(jacobian);
-                    p.d.copy_from(dx);
+                    p.cx().copy_from(jacobian);
+                    p.d().copy_from(dx);
                 }
                 if let Ok(mut p) = opt.piece(limits) {
                     for i in 0..n {
@@ -81,31 +81,31 @@ impl Instance {
                             p.bound_below(i, -JOINT_STEP);
                             p.bound_above(i, JOINT_STEP);
                         } else {
-                            p.ax[(i, i)] = 1.0;
-                            p.b[i] = JOINT_STEP;
-                            p.ax[(n + i, i)] = -1.0;
-                            p.b[n + i] = JOINT_STEP;
+                            p.ax()[(i, i)] = 1.0;
+                            p.b()[i] = JOINT_STEP;
+                            p.ax()[(n + i, i)] = -1.0;
+                            p.b()[n + i] = JOINT_STEP;
                         }
                     }
                 }
                 if let Ok(mut p) = opt.piece(plane) {
                     // n'(p + Jp dq) >= z0 with n = +z:  -Jz dq (- s) <= p_z - z0.
                     for c in 0..n {
-                        p.ax[(0, c)] = -jacobian[(2, c)];
+                        p.ax()[(0, c)] = -jacobian[(2, c)];
                     }
-                    p.b[0] = tip[2] - PLANE_Z;
+                    p.b()[0] = tip[2] - PLANE_Z;
                     if *slack {
                         let s = p.offsets.slack(0);
-                        p.as_[(0, s)] = -1.0;
-                        p.cs[(0, s)] = 1.0;
-                        p.ls[0] = 0.0;
-                        p.us[0] = SLACK_LIMIT;
+                        p.as_()[(0, s)] = -1.0;
+                        p.cs()[(0, s)] = 1.0;
+                        p.ls()[0] = 0.0;
+                        p.us()[0] = SLACK_LIMIT;
                     }
                 }
                 if let Ok(mut p) = opt.piece(lock)
                     && *equality
                 {
-                    p.ex[(0, n - 1)] = 1.0;
+                    p.ex()[(0, n - 1)] = 1.0;
                 }
             }
         }
@@ -228,32 +228,33 @@ pub fn random_tableau(shape: Shape, rng: &mut Rng) -> Tableau {
     let Ok(mut p) = t.piece(size) else {
         return t;
     };
-    p.cx.copy_from(&DMatrix::from_fn(objective, n, |_, _| {
+    p.cx().copy_from(&DMatrix::from_fn(objective, n, |_, _| {
         rng.uniform(-1.0, 1.0)
     }));
-    let d = &p.cx * &target;
-    p.d.copy_from(&d);
+    let d = &p.cx() * &target;
+    p.d().copy_from(&d);
     for j in 0..ns {
-        p.cs[(j, j)] = rng.uniform(0.5, 2.0);
-        p.ls[j] = s0[j] - rng.uniform(0.1, 1.0);
-        p.us[j] = s0[j] + rng.uniform(0.1, 1.0);
+        p.cs()[(j, j)] = rng.uniform(0.5, 2.0);
+        p.ls()[j] = s0[j] - rng.uniform(0.1, 1.0);
+        p.us()[j] = s0[j] + rng.uniform(0.1, 1.0);
     }
-    p.ax.copy_from(&DMatrix::from_fn(inequality, n, |_, _| {
+    p.ax().copy_from(&DMatrix::from_fn(inequality, n, |_, _| {
         rng.uniform(-1.0, 1.0)
     }));
-    p.as_.copy_from(&DMatrix::from_fn(inequality, ns, |_, _| {
+    p.as_().copy_from(&DMatrix::from_fn(inequality, ns, |_, _| {
         rng.uniform(-1.0, 0.0)
     }));
-    let b = &p.ax * &x0 + &p.as_ * &s0 + DVector::from_fn(inequality, |_, _| rng.uniform(0.0, 0.5));
-    p.b.copy_from(&b);
-    p.ex.copy_from(&DMatrix::from_fn(equality, n, |_, _| {
+    let b =
+        &p.ax() * &x0 + &p.as_() * &s0 + DVector::from_fn(inequality, |_, _| rng.uniform(0.0, 0.5));
+    p.b().copy_from(&b);
+    p.ex().copy_from(&DMatrix::from_fn(equality, n, |_, _| {
         rng.uniform(-1.0, 1.0)
     }));
-    p.es.copy_from(&DMatrix::from_fn(equality, ns, |_, _| {
+    p.es().copy_from(&DMatrix::from_fn(equality, ns, |_, _| {
         rng.uniform(-1.0, 1.0)
     }));
-    let f = &p.ex * &x0 + &p.es * &s0;
-    p.f.copy_from(&f);
+    let f = &p.ex() * &x0 + &p.es() * &s0;
+    p.f().copy_from(&f);
     t
 }
 

@@ -131,8 +131,8 @@ impl vfc::fixture::Fixture for Counted {
         vfc::optimizer::Reservation::new(1, 0, 0, 0)
     }
     fn fill(&self, _: &vfc::fixture::Context<'_>, piece: &mut vfc::optimizer::Piece<'_>) {
-        piece.cx[(0, 0)] = 1.0;
-        piece.d[0] = 0.01;
+        piece.cx()[(0, 0)] = 1.0;
+        piece.d()[0] = 0.01;
     }
 }
 

@@ -221,14 +221,14 @@ fn conflict(regions: &[(Option<usize>, Region)]) -> Option<Vec<usize>> {
         opt.reset_indices();
         let mut piece = opt.piece(size).ok()?;
         for k in 0..3 {
-            piece.cx[(k, k)] = 1.0;
-            piece.d[k] = centre[k];
+            piece.cx()[(k, k)] = 1.0;
+            piece.d()[k] = centre[k];
         }
         for (row, (_, g, h)) in cuts.iter().enumerate() {
             for k in 0..3 {
-                piece.ax[(row, k)] = g[k];
+                piece.ax()[(row, k)] = g[k];
             }
-            piece.b[row] = *h;
+            piece.b()[row] = *h;
         }
         let sol = opt.solve();
         match sol.status {

@@ -50,20 +50,20 @@ pub fn tableau(b: Blocks) -> Tableau {
     t.allocate();
     t.reset_indices();
     let mut p = t.piece(size).unwrap();
-    put(&mut p.cx, b.cx);
-    put(&mut p.cs, b.cs);
-    put(&mut p.ax, b.ax);
-    put(&mut p.as_, b.as_);
-    put(&mut p.ex, b.ex);
-    put(&mut p.es, b.es);
-    p.d.copy_from_slice(b.d);
-    p.b.copy_from_slice(b.b);
-    p.f.copy_from_slice(b.f);
+    put(&mut p.cx(), b.cx);
+    put(&mut p.cs(), b.cs);
+    put(&mut p.ax(), b.ax);
+    put(&mut p.as_(), b.as_);
+    put(&mut p.ex(), b.ex);
+    put(&mut p.es(), b.es);
+    p.d().copy_from_slice(b.d);
+    p.b().copy_from_slice(b.b);
+    p.f().copy_from_slice(b.f);
     if !b.ls.is_empty() {
-        p.ls.copy_from_slice(b.ls);
+        p.ls().copy_from_slice(b.ls);
     }
     if !b.us.is_empty() {
-        p.us.copy_from_slice(b.us);
+        p.us().copy_from_slice(b.us);
     }
     t
 }
@@ -175,17 +175,17 @@ fn generate(shape: Shape, seed: u64, tight: f64, bounded: bool) -> Tableau {
     t.allocate();
     t.reset_indices();
     let mut p = t.piece(size).unwrap();
-    p.cx.copy_from(&cx);
-    p.d.copy_from(&d);
-    p.cs.copy_from(&cs);
-    p.ax.copy_from(&ax);
-    p.as_.copy_from(&as_);
-    p.b.copy_from(&b);
-    p.ex.copy_from(&ex);
-    p.es.copy_from(&es);
-    p.f.copy_from(&f);
-    p.ls.copy_from(&ls);
-    p.us.copy_from(&us);
+    p.cx().copy_from(&cx);
+    p.d().copy_from(&d);
+    p.cs().copy_from(&cs);
+    p.ax().copy_from(&ax);
+    p.as_().copy_from(&as_);
+    p.b().copy_from(&b);
+    p.ex().copy_from(&ex);
+    p.es().copy_from(&es);
+    p.f().copy_from(&f);
+    p.ls().copy_from(&ls);
+    p.us().copy_from(&us);
     // Drawn last, so that the problems without bounds stay as they were.
     if bounded {
         for i in 0..n {
@@ -201,8 +201,8 @@ fn generate(shape: Shape, seed: u64, tight: f64, bounded: bool) -> Tableau {
                 x0[i] + sign * gap
             };
             let (lo, up) = (side(-1.0), side(1.0));
-            p.lx[i] = lo;
-            p.ux[i] = up;
+            p.lx()[i] = lo;
+            p.ux()[i] = up;
         }
     }
     t
