@@ -45,7 +45,9 @@ impl DenseSolver {
     /// Returns `false` if the Cholesky factorisation fails.
     pub(super) fn load(&mut self, t: &Tableau) -> bool {
         let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
-        self.objective.chol.fill(0.0);
+        // Only the diagonal blocks' upper triangles are ever written (here
+        // and by the factorisation) or read, so the rest stays as `resize`
+        // zeroed it.
         let (cx, cs) = (t.cx.as_slice(), t.cs.as_slice());
         gram_into(&mut self.objective.chol, nv, 0, cx, (t.cx.nrows(), n));
         gram_into(&mut self.objective.chol, nv, n, cs, (t.cs.nrows(), ns));
