@@ -33,6 +33,10 @@ pub(super) struct Rows {
     /// Feasibility tolerance `feasibility (1 + |b_k|)` of every equality and
     /// inequality row (a bound's is computed where needed, see `tolerance`).
     pub(super) tol: Vec<f64>,
+    /// `|n_k| tol_k - b'_k` of every equality and inequality row, with `b'_k`
+    /// its right-hand side as written (not normalised): a sweep starts row
+    /// `k`'s sum `n'_k z` of the unscaled row here (see `Pricing::margin`).
+    pub(super) margin_start: Vec<f64>,
     /// Where each bound counts as violated, as a value of its variable: a
     /// lower bound below `lo - tol`, an upper one above `up + tol` (bound row
     /// `md + i` at `i`; infinite for no bound). One comparison per bound.
@@ -81,10 +85,10 @@ impl DenseSolver {
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b,
         // copied variable by variable with their squared norms accumulated alongside
-        // (in `viol`, free until the first sweep).
+        // (in `pricing.margin`, free until the first sweep).
         let (me, md) = (self.me(), self.dense_rows());
         let mi = md - me;
-        self.pricing.slack[..md].fill(0.0);
+        self.pricing.margin[..md].fill(0.0);
         for c in 0..nv {
             let col = &mut self.rows.unscaled_t[c * md..(c + 1) * md];
             let (eq, ineq) = col.split_at_mut(me);
@@ -100,7 +104,7 @@ impl DenseSolver {
                     &t.as_.as_slice()[c * mi..(c + 1) * mi],
                 )
             };
-            let (norm_e, norm_i) = self.pricing.slack[..md].split_at_mut(me);
+            let (norm_e, norm_i) = self.pricing.margin[..md].split_at_mut(me);
             for ((v, s), acc) in eq.iter_mut().zip(src_e).zip(norm_e) {
                 *v = *s;
                 *acc += s * s;
@@ -112,22 +116,22 @@ impl DenseSolver {
         }
         let rhs_e = t.f.as_slice().iter();
         let rhs_i = t.b.as_slice().iter().map(|b| -b);
+        let eps = self.settings.feasibility;
         for (k, rhs) in rhs_e.copied().chain(rhs_i).enumerate() {
-            let norm = self.pricing.slack[k].sqrt();
+            let norm = self.pricing.margin[k].sqrt();
             self.rows.norm[k] = norm;
             // Zero rows keep their raw right-hand side; `solve` decides on them.
             let inv = if norm > 0.0 { 1.0 / norm } else { 1.0 };
             self.rows.inv_norm[k] = inv;
             self.rows.rhs[k] = rhs * inv;
+            let tol = eps * (1.0 + (rhs * inv).abs());
+            self.rows.tol[k] = tol;
+            self.rows.margin_start[k] = norm * tol - rhs;
         }
-        // `rows_t` stays unscaled: the sweep scales its `md` sums instead of
-        // `md x N` entries here. Contiguous, normalised copies of single rows
-        // are made on first use (`normal`).
+        // `rows_t` stays unscaled: a sweep's sums are margins (`Pricing`),
+        // which need no scaling pass. Contiguous, normalised copies of single
+        // rows are made on first use (`normal`).
         self.rows.normal_ready.fill(false);
-        let eps = self.settings.feasibility;
-        for (tol, rhs) in self.rows.tol[..md].iter_mut().zip(&self.rows.rhs) {
-            *tol = eps * (1.0 + rhs.abs());
-        }
         // Bound rows: `z_v >= lo` as is, `z_v <= up` as `-z_v >= -up`.
         self.load_bounds(md, t.lx.as_slice(), 1.0);
         self.load_bounds(md + n, t.ls.as_slice(), 1.0);

@@ -380,10 +380,11 @@ impl Backend for DenseSolver {
         refill(&mut self.rows.unscaled_t, dense_rows * nv, 0.0);
         refill(&mut self.rows.inv_norm, dense_rows, 1.0);
         refill(&mut self.rows.normal_ready, dense_rows, false);
-        refill(&mut self.pricing.slack, dense_rows, 0.0);
+        refill(&mut self.pricing.margin, dense_rows, 0.0);
         refill(&mut self.rows.rhs, rows, 0.0);
         refill(&mut self.rows.norm, dense_rows, 0.0);
         refill(&mut self.rows.tol, dense_rows, 0.0);
+        refill(&mut self.rows.margin_start, dense_rows, 0.0);
         refill(&mut self.rows.limit, 2 * nv, 0.0);
         self.warm.trial.resize(nv, ld);
         self.pricing.candidates.clear();

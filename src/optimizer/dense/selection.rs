@@ -21,16 +21,21 @@
 
 use super::DenseSolver;
 use super::RowIndex;
-use super::factor::gemv_cols_set;
+use super::factor::gemv_cols;
 
 /// What the choice of the next row knows. `slack` is valid at the last sweep
 /// unless `stale`; the candidates are that sweep's. Reset at the start of
 /// every solve.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Pricing {
-    /// Slack `n_k'z - b_k` of every dense row at the last sweep (negative:
-    /// violated); bounds' slacks are read off `z` (`DenseSolver::slack`).
-    pub(super) slack: Vec<f64>,
+    /// The margin `m_k = |n_k| (s_k + tol_k)` of every dense row at the last
+    /// sweep, with `s_k = n_k'z - b_k` its slack in normalised form: negative
+    /// exactly when the row is violated (`s_k < -tol_k`). A sweep gets it
+    /// as one sum of the unscaled row, started at `|n_k| tol_k - b'_k`
+    /// (`Rows::margin_start`), instead of scaling every sum after it; the
+    /// slack is scaled out only for the few violated rows that are ranked.
+    /// Bounds' slacks are read off `z` (`DenseSolver::slack`).
+    pub(super) margin: Vec<f64>,
     /// Whether `z` has moved since the last sweep.
     pub(super) stale: bool,
     /// The most violated open rows at the last sweep, most violated first.
@@ -51,26 +56,29 @@ pub(super) const CANDIDATES: usize = 8;
 const PRICING_MIN: usize = 1024;
 
 impl DenseSolver {
-    /// Slacks `n_k'z - b_k` of every dense row at the current iterate, in one
-    /// sweep. A bound's slack is one subtraction, so it is never stored: it is
-    /// read off `z` where it is needed ([`slack`](Self::slack)).
+    /// The margins of every dense row at the current iterate, in one sweep
+    /// (see [`Pricing::margin`]). A bound's slack is one subtraction, so it is
+    /// never stored: it is read off `z` where it is needed
+    /// ([`slack`](Self::slack)).
     pub(super) fn all_slacks(&mut self) {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
-        let v = &mut self.pricing.slack[..md];
-        gemv_cols_set(&self.rows.unscaled_t, md, 0..nv, &self.iterate.z, v);
-        let scaled = self.rows.inv_norm.iter().zip(&self.rows.rhs[..md]);
-        v.iter_mut()
-            .zip(scaled)
-            .for_each(|(v, (s, b))| *v = *v * s - b);
+        let m = &mut self.pricing.margin[..md];
+        m.copy_from_slice(&self.rows.margin_start[..md]);
+        gemv_cols(&self.rows.unscaled_t, md, 0..nv, &self.iterate.z, m);
         self.pricing.stale = false;
         self.pricing.candidates.clear();
+    }
+
+    /// Dense row `k`'s slack `s_k` from its margin `m` (see [`Pricing::margin`]).
+    fn slack_of_margin(&self, k: usize, m: f64) -> f64 {
+        m * self.rows.inv_norm[k] - self.rows.tol[k]
     }
 
     /// Row `k`'s slack: a dense row's at the last sweep, a bound's at the
     /// current iterate (the same point right after a sweep).
     fn slack(&self, k: usize) -> f64 {
         if k < self.dense_rows() {
-            self.pricing.slack[k]
+            self.slack_of_margin(k, self.pricing.margin[k])
         } else {
             let (var, s) = self.bound_of(k);
             s * self.iterate.z[var] - self.rows.rhs[k]
@@ -127,7 +135,7 @@ impl DenseSolver {
             }
             let v = self.normal_dot(k) - self.rows.rhs[k];
             if k < self.dense_rows() {
-                self.pricing.slack[k] = v;
+                self.pricing.margin[k] = (v + self.rows.tol[k]) * self.rows.norm[k];
             }
             if v < -self.tolerance(k) && v < worst {
                 worst = v;
@@ -159,9 +167,9 @@ impl DenseSolver {
         // the candidates; `take` leaves empty vectors, so nothing allocates.
         let mut pricing = std::mem::take(&mut self.pricing);
         for k in lo..md {
-            let v = pricing.slack[k];
-            if v < -self.rows.tol[k] && self.open_in(&pricing, k) {
-                keep(&mut pricing, k, v);
+            let m = pricing.margin[k];
+            if m < 0.0 && self.open_in(&pricing, k) {
+                keep(&mut pricing, k, self.slack_of_margin(k, m));
             }
         }
         self.violated_bounds(|k, v| {
@@ -177,14 +185,14 @@ impl DenseSolver {
         let (lo, md) = (self.me(), self.dense_rows());
         let mut best = None;
         let mut worst = 0.0;
-        let rows = self.pricing.slack[lo..md]
-            .iter()
-            .zip(&self.rows.tol[lo..md]);
-        for (i, (&v, &tol)) in rows.enumerate() {
+        for (i, &m) in self.pricing.margin[lo..md].iter().enumerate() {
             // The cheap test first: most rows are not violated at all.
-            if v < -tol && v < worst && self.open(lo + i) {
-                worst = v;
-                best = Some(lo + i);
+            if m < 0.0 {
+                let v = self.slack_of_margin(lo + i, m);
+                if v < worst && self.open(lo + i) {
+                    worst = v;
+                    best = Some(lo + i);
+                }
             }
         }
         self.violated_bounds(|k, v| {
