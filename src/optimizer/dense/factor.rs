@@ -4,6 +4,22 @@
 
 use super::simd;
 
+// `J'n` and the Householder update are the two wide loops of every entry
+// into the working set. Compiled for AVX2 as well they took `medium` from
+// 55.8k to 55.0k instructions per cycle and `cisst7` from 15.13k to 14.98k.
+// The same twin of the other fixed kernels measured within +-1% either way
+// (the triangular solves and the factor are chains of dependent steps; the
+// Gram products of 6-entry columns fill a 256-bit lane and a half).
+wide_twin!(
+    /// [`gemv_t_fixed`], compiled for AVX2 too.
+    fn gemv_t_sized = gemv_t_fixed(j: &[f64], cols: usize, x: &[f64], out: &mut [f64])
+);
+
+wide_twin!(
+    /// [`rank_one_fixed`], compiled for AVX2 too.
+    fn rank_one_sized = rank_one_fixed(j: &mut [f64], step: &[f64], coef: &[f64])
+);
+
 /// The objective's factorisation: `H = C'C + lambda I`, factorised as `H = R'R`
 /// by `load` at the start of every solve, and what follows from it. Valid for
 /// the whole solve once `load` has run; `z0` only when `z0_ready`.
@@ -425,7 +441,7 @@ pub fn gemv_t(j: &[f64], ld: usize, cols: usize, x: &[f64], out: &mut [f64]) {
         return;
     }
     if (1..=16).contains(&ld) {
-        return by_length!(ld, gemv_t_fixed(j, cols, x, out), {});
+        return by_length!(ld, gemv_t_sized(j, cols, x, out), {});
     }
     let x = &x[..ld];
     let mut blocks = out[..cols].chunks_exact_mut(4);
@@ -454,6 +470,7 @@ pub fn gemv_t(j: &[f64], ld: usize, cols: usize, x: &[f64], out: &mut [f64]) {
 /// [`gemv_t`] on columns of exactly `L` rows: `x` stays in registers and each
 /// product is straight-line code (`cisst7-rows` 22.3k -> 21.4k instructions
 /// per cycle on columns of 8, `medium` 59.4k -> 57.6k on columns of 10).
+#[inline(always)]
 fn gemv_t_fixed<const L: usize>(j: &[f64], cols: usize, x: &[f64], out: &mut [f64]) {
     let Some((x, _)) = x.split_first_chunk::<L>() else {
         return;
@@ -655,9 +672,9 @@ pub fn axpy_if(wide: bool, alpha: f64, x: &[f64], y: &mut [f64]) {
 pub fn rank_one(j: &mut [f64], ld: usize, step: &[f64], coef: &[f64]) {
     if ld == SHORT {
         // The common case (5 to 8 variables) without the size dispatch.
-        return rank_one_fixed::<SHORT>(j, step, coef);
+        return rank_one_sized::<SHORT>(j, step, coef);
     }
-    by_length!(ld, rank_one_fixed(j, step, coef), {
+    by_length!(ld, rank_one_sized(j, step, coef), {
         for (col, &a) in j.chunks_exact_mut(ld.max(1)).zip(coef) {
             axpy(a, step, col);
         }
@@ -665,6 +682,7 @@ pub fn rank_one(j: &mut [f64], ld: usize, step: &[f64], coef: &[f64]) {
 }
 
 /// [`rank_one`] on columns of exactly `L` rows.
+#[inline(always)]
 fn rank_one_fixed<const L: usize>(j: &mut [f64], step: &[f64], coef: &[f64]) {
     let Some((step, _)) = step.split_first_chunk::<L>() else {
         return;
@@ -917,6 +935,39 @@ mod tests {
                 assert_eq!(v, want, "ld {ld} ({r}, {c})");
             }
         }
+    }
+
+    /// The AVX2 twins of `J'n` and of the Householder update give the portable
+    /// kernels' answers to the bit, on this machine's path (the twin when the
+    /// CPU has AVX2, which the other tests then check through the dispatch)
+    /// and on the portable one, which they then never reach.
+    #[test]
+    fn wide_twins_agree_with_the_portable_kernels_to_the_bit() {
+        fn agree<const L: usize>() {
+            let cols = 5;
+            let j0: Vec<f64> = (0..L * (cols + 1))
+                .map(|k| (((k * 7919) % 101) as f64 - 50.0) / 7.0)
+                .collect();
+            let x: Vec<f64> = (0..L).map(|i| 0.3 * i as f64 - 1.1).collect();
+            let coef = [0.5, -2.25, 1.5, 3.0, -0.125];
+            let (mut a, mut b) = (vec![0.0; cols], vec![0.0; cols]);
+            gemv_t_sized::<L>(&j0, cols, &x, &mut a);
+            gemv_t_fixed::<L>(&j0, cols, &x, &mut b);
+            assert_eq!(a, b, "J'n, columns of {L}");
+            let (mut a, mut b) = (j0.clone(), j0.clone());
+            rank_one_sized::<L>(&mut a, &x, &coef);
+            rank_one_fixed::<L>(&mut b, &x, &coef);
+            assert_eq!(a, b, "rank one, columns of {L}");
+        }
+        agree::<1>();
+        agree::<3>();
+        agree::<4>();
+        agree::<5>();
+        agree::<7>();
+        agree::<8>();
+        agree::<10>();
+        agree::<13>();
+        agree::<16>();
     }
 
     /// `gemv_cols` against the plain sum for the strided (fewer than 4 rows),

@@ -48,12 +48,15 @@
 //! (see `warm.rs`) and kept when it is dual feasible; while such warm starts keep
 //! succeeding, it is also offered first to the selection of violated rows.
 
+// First, for its `wide_twin!` macro.
+#[macro_use]
+mod simd;
+
 mod active_set;
 mod entry;
 mod factor;
 mod load;
 mod selection;
-mod simd;
 mod warm;
 
 use super::backend::Backend;

@@ -19,7 +19,10 @@
 //! This is the crate's second use of `unsafe` (after the counting allocator):
 //! calling a `#[target_feature]` function and the `std::arch` loads it uses are
 //! unsafe by definition. Each entry point checks the CPU features and the slice
-//! lengths first, then touches only indices below those lengths.
+//! lengths first, then touches only indices below those lengths. The
+//! [`wide_twin!`] macro adds a third form, with no `std::arch` code at all:
+//! a fixed-length portable kernel compiled again with the features enabled,
+//! called after the same feature test.
 //!
 //! Every function returns `false` (or `None`), having done nothing, when the CPU
 //! lacks the features or the vectors are too short to gain; the caller then runs
@@ -29,6 +32,37 @@
 
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
+
+/// `fn $twin<const N: usize>(args) -> R`: the portable fixed-length kernel
+/// `$kernel::<N>` of `factor.rs`, run as compiled a second time with AVX2 and
+/// FMA enabled when the CPU has them, and as it is otherwise.
+///
+/// The kernel's loops over arrays of length `N` then become 256-bit
+/// operations: the same operations in the same order, four lanes at a time
+/// instead of two, so the answers are the same to the bit (no product is
+/// fused: Rust never contracts `a * b + c`). The kernel must be
+/// `#[inline(always)]`, so that its body is compiled inside the twin with the
+/// twin's features; a call costs one test of the cached CPU features.
+macro_rules! wide_twin {
+    ($(#[$doc:meta])* fn $twin:ident = $kernel:ident($($arg:ident: $ty:ty),*) $(-> $ret:ty)?) => {
+        $(#[$doc])*
+        #[inline(always)]
+        #[allow(unsafe_code)]
+        fn $twin<const N: usize>($($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            if super::simd::available() {
+                #[target_feature(enable = "avx2,fma")]
+                fn wide<const M: usize>($($arg: $ty),*) $(-> $ret)? {
+                    $kernel::<M>($($arg),*)
+                }
+                // SAFETY: the CPU has AVX2 and FMA (tested just above), the
+                // only requirement of a `target_feature` function.
+                return unsafe { wide::<N>($($arg),*) };
+            }
+            $kernel::<N>($($arg),*)
+        }
+    };
+}
 
 /// Vectors shorter than this stay on the portable kernels (the 7-joint problems
 /// measured no gain).
@@ -43,7 +77,7 @@ pub fn worth(n: usize) -> bool {
 
 /// Whether this CPU runs the 256-bit kernels (the answer is cached by `std`).
 #[inline]
-fn available() -> bool {
+pub(super) fn available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
