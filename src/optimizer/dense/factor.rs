@@ -4,15 +4,26 @@
 
 use super::simd;
 
-// `J'n` and the Householder update are the two wide loops of every entry
-// into the working set. Compiled for AVX2 as well they took `medium` from
-// 55.8k to 55.0k instructions per cycle and `cisst7` from 15.13k to 14.98k.
-// The same twin of the other fixed kernels measured within +-1% either way
-// (the triangular solves and the factor are chains of dependent steps; the
-// Gram products of 6-entry columns fill a 256-bit lane and a half).
+// `J'n`, the Householder update, the primal step `J_2 d_2` and `J = R^{-1}`
+// are wide loops over whole columns. Compiled for AVX2 as well they took
+// `medium` from 55.8k to 54.8k instructions per cycle and `cisst7` from
+// 15.13k to 14.78k. The same twin of the other fixed kernels measured
+// within +-1% either way (the triangular solves and the factor are chains
+// of dependent steps; the Gram products of 6-entry columns fill a 256-bit
+// lane and a half).
 wide_twin!(
     /// [`gemv_t_fixed`], compiled for AVX2 too.
     fn gemv_t_sized = gemv_t_fixed(j: &[f64], cols: usize, x: &[f64], out: &mut [f64])
+);
+
+wide_twin!(
+    /// [`inverse_short`], compiled for AVX2 too.
+    fn inverse_sized = inverse_short(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64])
+);
+
+wide_twin!(
+    /// [`gemv_cols_short`], compiled for AVX2 too.
+    fn gemv_cols_sized = gemv_cols_short(m: &[f64], cols: std::ops::Range<usize>, coef: &[f64], out: &mut [f64])
 );
 
 wide_twin!(
@@ -185,7 +196,7 @@ fn cholesky_general(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
 pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], ld_j: usize) {
     let jb = Block { ld: ld_j, ..b };
     if ld_j == SHORT {
-        return inverse_short(r, b, inv_diag, j);
+        return inverse_sized::<SHORT>(r, b, inv_diag, j);
     }
     // Below 16 columns the sums are too short to pay for their set-up (7 x 7:
     // 5% more instructions per cisst7 cycle).
@@ -349,14 +360,15 @@ fn solve_upper_general(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
 /// column of 8 entries. Columns of the other block vanish on this block's rows,
 /// so whole columns are exact. A quarter of the instructions of the
 /// substitution (`cisst7`).
-fn inverse_short(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
+#[inline(always)]
+fn inverse_short<const L: usize>(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64]) {
     for c in b.at..b.at + b.size {
-        let (done, rest) = j.split_at_mut(c * SHORT);
-        let (done, _) = done.as_chunks::<SHORT>();
-        let Some((out, _)) = rest.split_first_chunk_mut::<SHORT>() else {
+        let (done, rest) = j.split_at_mut(c * L);
+        let (done, _) = done.as_chunks::<L>();
+        let Some((out, _)) = rest.split_first_chunk_mut::<L>() else {
             return;
         };
-        let mut col = [0.0; SHORT];
+        let mut col = [0.0; L];
         for (l, jl) in (b.at..c).zip(&done[b.at..]) {
             let a = r[c * b.ld + l];
             for (o, v) in col.iter_mut().zip(jl) {
@@ -552,7 +564,7 @@ pub fn gemv_cols(
         return;
     }
     if rows == SHORT {
-        return gemv_cols_short(m, cols, coef, out);
+        return gemv_cols_sized::<SHORT>(m, cols, coef, out);
     }
     if simd::gemv_cols(m, rows, cols.clone(), coef, out) {
         return;
@@ -577,9 +589,15 @@ pub fn gemv_cols(
 /// [`gemv_cols`] on columns of 8 rows: the sum stays in registers, set up
 /// once (a quarter of the instructions of the four-column passes on the
 /// `cisst7` steps).
-fn gemv_cols_short(m: &[f64], cols: std::ops::Range<usize>, coef: &[f64], out: &mut [f64]) {
-    let (m, _) = m.as_chunks::<SHORT>();
-    let Some((out, _)) = out.split_first_chunk_mut::<SHORT>() else {
+#[inline(always)]
+fn gemv_cols_short<const L: usize>(
+    m: &[f64],
+    cols: std::ops::Range<usize>,
+    coef: &[f64],
+    out: &mut [f64],
+) {
+    let (m, _) = m.as_chunks::<L>();
+    let Some((out, _)) = out.split_first_chunk_mut::<L>() else {
         return;
     };
     let mut acc = *out;
@@ -937,7 +955,7 @@ mod tests {
         }
     }
 
-    /// The AVX2 twins of `J'n` and of the Householder update give the portable
+    /// The AVX2 twins of `J'n`, the Householder update, the step and `J = R^{-1}` give the portable
     /// kernels' answers to the bit, on this machine's path (the twin when the
     /// CPU has AVX2, which the other tests then check through the dispatch)
     /// and on the portable one, which they then never reach.
@@ -958,6 +976,27 @@ mod tests {
             rank_one_sized::<L>(&mut a, &x, &coef);
             rank_one_fixed::<L>(&mut b, &x, &coef);
             assert_eq!(a, b, "rank one, columns of {L}");
+            let (mut a, mut b) = (x.clone(), x.clone());
+            gemv_cols_sized::<L>(&j0, 1..cols, &coef, &mut a);
+            gemv_cols_short::<L>(&j0, 1..cols, &coef, &mut b);
+            assert_eq!(a, b, "J_2 d_2, columns of {L}");
+            // R: an upper triangle with a positive diagonal, in an L x L block.
+            let r: Vec<f64> = (0..L * L)
+                .map(|k| {
+                    let v = (((k * 7919) % 101) as f64 - 50.0) / 7.0;
+                    if k % L == k / L { 2.0 + v.abs() } else { v }
+                })
+                .collect();
+            let inv: Vec<f64> = (0..L).map(|i| 1.0 / r[i * L + i]).collect();
+            let blk = Block {
+                ld: L,
+                at: 0,
+                size: L,
+            };
+            let (mut a, mut b) = (vec![0.0; L * L], vec![0.0; L * L]);
+            inverse_sized::<L>(&r, blk, &inv, &mut a);
+            inverse_short::<L>(&r, blk, &inv, &mut b);
+            assert_eq!(a, b, "J = R^-1, columns of {L}");
         }
         agree::<1>();
         agree::<3>();
