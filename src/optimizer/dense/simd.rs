@@ -75,9 +75,27 @@ pub fn worth(n: usize) -> bool {
     n >= MIN_LEN && available()
 }
 
-/// Whether this CPU runs the 256-bit kernels (the answer is cached by `std`).
+/// Whether this CPU runs the 256-bit kernels. The answer is cached here as
+/// one flag: `std` caches each feature apart, and the two tests were 100
+/// instructions of a `cisst7` cycle, whose kernels ask some forty times.
 #[inline]
 pub(super) fn available() -> bool {
+    use std::sync::atomic::{AtomicU8, Ordering};
+    /// 0: not yet known, 1: absent, 2: present.
+    static WIDE: AtomicU8 = AtomicU8::new(0);
+    match WIDE.load(Ordering::Relaxed) {
+        0 => {
+            let wide = detect();
+            WIDE.store(1 + u8::from(wide), Ordering::Relaxed);
+            wide
+        }
+        known => known == 2,
+    }
+}
+
+/// AVX2 and FMA, asked of the CPU.
+#[cold]
+fn detect() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
