@@ -17,6 +17,11 @@ wide_twin!(
 );
 
 wide_twin!(
+    /// [`gram_by_rows`], compiled for AVX2 too.
+    fn gram_by_rows_sized = gram_by_rows(h: &mut [f64], big_n: usize, at: usize, c: &[f64])
+);
+
+wide_twin!(
     /// [`inverse_short`], compiled for AVX2 too.
     fn inverse_sized = inverse_short(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64])
 );
@@ -100,11 +105,53 @@ fn column_dots_short<const M: usize>(c: &[f64], d: &[f64], out: &mut [f64]) {
 /// [`gram_into`] for columns of exactly `M` entries.
 fn gram_short<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64]) {
     let (cols, _) = c.as_chunks::<M>();
+    if cols.len() <= SHORT {
+        return gram_by_rows_sized::<M>(h, big_n, at, c);
+    }
     for (j, cj) in cols.iter().enumerate() {
         let out = &mut h[(at + j) * big_n + at..(at + j) * big_n + at + j + 1];
         for (o, ci) in out.iter_mut().zip(cols) {
             *o = (0..M).map(|l| ci[l] * cj[l]).sum();
         }
+    }
+}
+
+/// [`gram_short`] for at most 8 columns, as a sum of the rows' outer products:
+/// `H = sum_l r_l r_l'` over the rows `r_l` of `C`, each padded to 8 entries.
+/// Column `j` of `H` is then `sum_l C[l][j] r_l`, whole 4- or 8-entry
+/// columns of a register-sized array updated at once, where the dot products
+/// of the columns were serial sums of `M` terms each (`cisst7`'s 6 x 7 Jacobian:
+/// 860 instructions a cycle). The same terms are added in the same order (`l`).
+#[inline(always)]
+fn gram_by_rows<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64]) {
+    let (cols, _) = c.as_chunks::<M>();
+    let k = cols.len().min(SHORT);
+    let mut rows = [[0.0; SHORT]; M];
+    for (i, col) in cols[..k].iter().enumerate() {
+        for (row, &v) in rows.iter_mut().zip(col) {
+            row[i] = v;
+        }
+    }
+    // The upper triangle only: columns 0..4 need their first 4 entries.
+    let mut low = [[0.0; 4]; 4];
+    let mut high = [[0.0; SHORT]; 4];
+    for row in &rows {
+        let (head, _) = row.split_first_chunk::<4>().unwrap_or((&[0.0; 4], &[]));
+        for (g, &a) in low.iter_mut().zip(row) {
+            for (gi, &v) in g.iter_mut().zip(head) {
+                *gi += a * v;
+            }
+        }
+        for (g, &a) in high.iter_mut().zip(&row[4..]) {
+            for (gi, &v) in g.iter_mut().zip(row) {
+                *gi += a * v;
+            }
+        }
+    }
+    for j in 0..k {
+        let col = if j < 4 { &low[j][..] } else { &high[j - 4][..] };
+        let out = (at + j) * big_n + at;
+        h[out..=out + j].copy_from_slice(&col[..=j]);
     }
 }
 
@@ -876,17 +923,21 @@ mod tests {
     /// (1 to 16) and in passes of four (none, or 17 and more), at an offset.
     #[test]
     fn gram_products_match_the_plain_sum_at_every_length() {
-        for m in 0..=18 {
-            let (k, big_n, at) = (5, 7, 2);
+        // Up to 8 columns by the rows' outer products, more by dot products.
+        for (m, k) in (0..=18).flat_map(|m| [1, 4, 5, 7, 8, 9, 12].map(|k| (m, k))) {
+            let (big_n, at) = (k + 3, 2);
             let c: Vec<f64> = (0..m * k).map(|i| ((i * 5 % 9) as f64) - 4.0).collect();
             let mut h = vec![f64::NAN; big_n * big_n];
             gram_into(&mut h, big_n, at, &c, (m, k));
-            for j in 0..k {
-                for i in 0..=j {
-                    let want: f64 = (0..m).map(|r| c[i * m + r] * c[j * m + r]).sum();
-                    let got = h[(at + j) * big_n + at + i];
-                    assert!((got - want).abs() < 1e-12, "m {m} ({i}, {j})");
+            for (e, &got) in h.iter().enumerate() {
+                let (j, i) = ((e / big_n).wrapping_sub(at), (e % big_n).wrapping_sub(at));
+                if j >= k || i > j {
+                    // Outside the block's upper triangle: not written.
+                    assert!(got.is_nan(), "m {m} k {k}: entry {e} written");
+                    continue;
                 }
+                let want: f64 = (0..m).map(|r| c[i * m + r] * c[j * m + r]).sum();
+                assert!((got - want).abs() < 1e-12, "m {m} k {k} ({i}, {j})");
             }
         }
     }
@@ -955,7 +1006,8 @@ mod tests {
         }
     }
 
-    /// The AVX2 twins of `J'n`, the Householder update, the step and `J = R^{-1}` give the portable
+    /// The AVX2 twins of `J'n`, the Householder update, the step, `J = R^{-1}`
+    /// and the Gram matrix give the portable
     /// kernels' answers to the bit, on this machine's path (the twin when the
     /// CPU has AVX2, which the other tests then check through the dispatch)
     /// and on the portable one, which they then never reach.
@@ -997,6 +1049,10 @@ mod tests {
             inverse_sized::<L>(&r, blk, &inv, &mut a);
             inverse_short::<L>(&r, blk, &inv, &mut b);
             assert_eq!(a, b, "J = R^-1, columns of {L}");
+            let (mut a, mut b) = (vec![0.0; 64], vec![0.0; 64]);
+            gram_by_rows_sized::<L>(&mut a, 8, 0, &j0[..L * L.min(6)]);
+            gram_by_rows::<L>(&mut b, 8, 0, &j0[..L * L.min(6)]);
+            assert_eq!(a, b, "Gram by rows, columns of {L}");
         }
         agree::<1>();
         agree::<3>();
