@@ -18,7 +18,7 @@ wide_twin!(
 
 wide_twin!(
     /// [`gram_by_rows`], compiled for AVX2 too.
-    fn gram_by_rows_sized = gram_by_rows(h: &mut [f64], big_n: usize, at: usize, c: &[f64])
+    fn gram_by_rows_sized = gram_by_rows(h: &mut [f64], big_n: usize, at: usize, c: &[f64], d: &[f64], cd: &mut [f64])
 );
 
 wide_twin!(
@@ -106,7 +106,7 @@ fn column_dots_short<const M: usize>(c: &[f64], d: &[f64], out: &mut [f64]) {
 fn gram_short<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64]) {
     let (cols, _) = c.as_chunks::<M>();
     if cols.len() <= SHORT {
-        return gram_by_rows_sized::<M>(h, big_n, at, c);
+        return gram_by_rows_sized::<M>(h, big_n, at, c, &[], &mut []);
     }
     for (j, cj) in cols.iter().enumerate() {
         let out = &mut h[(at + j) * big_n + at..(at + j) * big_n + at + j + 1];
@@ -122,8 +122,17 @@ fn gram_short<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64])
 /// columns of a register-sized array updated at once, where the dot products
 /// of the columns were serial sums of `M` terms each (`cisst7`'s 6 x 7 Jacobian:
 /// 860 instructions a cycle). The same terms are added in the same order (`l`).
+/// With `M` entries of `d` and a `cd` as long as the columns, also
+/// `cd = C'd = sum_l d_l r_l` from the same rows.
 #[inline(always)]
-fn gram_by_rows<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64]) {
+fn gram_by_rows<const M: usize>(
+    h: &mut [f64],
+    big_n: usize,
+    at: usize,
+    c: &[f64],
+    d: &[f64],
+    cd: &mut [f64],
+) {
     let (cols, _) = c.as_chunks::<M>();
     let k = cols.len().min(SHORT);
     let mut rows = [[0.0; SHORT]; M];
@@ -153,6 +162,35 @@ fn gram_by_rows<const M: usize>(h: &mut [f64], big_n: usize, at: usize, c: &[f64
         let out = (at + j) * big_n + at;
         h[out..=out + j].copy_from_slice(&col[..=j]);
     }
+    if let (Some(d), Some(cd)) = (d.first_chunk::<M>(), cd.get_mut(..k)) {
+        let mut acc = [0.0; SHORT];
+        for (row, &dl) in rows.iter().zip(d) {
+            for (a, &v) in acc.iter_mut().zip(row) {
+                *a += dl * v;
+            }
+        }
+        cd.copy_from_slice(&acc[..k]);
+    }
+}
+
+/// [`gram_into`] at `at = 0` and [`column_dots`] `cd = C'd` (`cd` as long as
+/// the columns): in one pass over the rows of `C` when there are at most 16
+/// of at most 8 entries (the joint block of a 7-joint task), where the dots
+/// were 150 more instructions of a `cisst7` cycle.
+pub fn gram_and_dots(
+    h: &mut [f64],
+    big_n: usize,
+    c: &[f64],
+    (m, k): (usize, usize),
+    d: &[f64],
+    cd: &mut [f64],
+) {
+    if (1..=16).contains(&m) && k <= SHORT && d.len() >= m && cd.len() == k {
+        let c = &c[..m * k];
+        return by_length!(m, gram_by_rows_sized(h, big_n, 0, c, d, cd), {});
+    }
+    gram_into(h, big_n, 0, c, (m, k));
+    column_dots(c, m, d, cd);
 }
 
 /// [`gram_into`] with four products per pass sharing the loads of a column.
@@ -939,6 +977,18 @@ mod tests {
                 let want: f64 = (0..m).map(|r| c[i * m + r] * c[j * m + r]).sum();
                 assert!((got - want).abs() < 1e-12, "m {m} k {k} ({i}, {j})");
             }
+            // The same block at 0 with C'd alongside, on either path.
+            let d: Vec<f64> = (0..m).map(|r| 0.75 * r as f64 - 2.0).collect();
+            let (mut h0, mut cd) = (vec![f64::NAN; big_n * big_n], vec![f64::NAN; k]);
+            gram_and_dots(&mut h0, big_n, &c, (m, k), &d, &mut cd);
+            for j in 0..k {
+                let want: f64 = (0..m).map(|r| c[j * m + r] * d[r]).sum();
+                assert!((cd[j] - want).abs() < 1e-12, "C'd m {m} k {k} ({j})");
+                for i in 0..=j {
+                    let got = h0[j * big_n + i];
+                    assert_eq!(got, h[(at + j) * big_n + at + i], "m {m} k {k} ({i}, {j})");
+                }
+            }
         }
     }
 
@@ -1050,9 +1100,11 @@ mod tests {
             inverse_short::<L>(&r, blk, &inv, &mut b);
             assert_eq!(a, b, "J = R^-1, columns of {L}");
             let (mut a, mut b) = (vec![0.0; 64], vec![0.0; 64]);
-            gram_by_rows_sized::<L>(&mut a, 8, 0, &j0[..L * L.min(6)]);
-            gram_by_rows::<L>(&mut b, 8, 0, &j0[..L * L.min(6)]);
-            assert_eq!(a, b, "Gram by rows, columns of {L}");
+            let (c, k) = (&j0[..L * L.min(6)], L.min(6));
+            let (mut ca, mut cb) = (vec![0.0; k], vec![0.0; k]);
+            gram_by_rows_sized::<L>(&mut a, 8, 0, c, &x, &mut ca);
+            gram_by_rows::<L>(&mut b, 8, 0, c, &x, &mut cb);
+            assert_eq!((a, ca), (b, cb), "Gram by rows and C'd, columns of {L}");
         }
         agree::<1>();
         agree::<3>();

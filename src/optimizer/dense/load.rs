@@ -3,7 +3,7 @@
 
 use super::DenseSolver;
 use super::factor::{
-    Block, SHORT, cholesky, column_dots, gram_into, inverse_upper, solve_upper, solve_upper_t,
+    Block, SHORT, cholesky, gram_and_dots, gram_into, inverse_upper, solve_upper, solve_upper_t,
 };
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
@@ -52,9 +52,14 @@ impl DenseSolver {
         // Only the diagonal blocks' upper triangles are ever written (here
         // and by the factorisation) or read, so the rest stays as `resize`
         // zeroed it.
-        let (cx, cs) = (t.cx.as_slice(), t.cs.as_slice());
-        gram_into(&mut self.objective.chol, nv, 0, cx, (t.cx.nrows(), n));
-        gram_into(&mut self.objective.chol, nv, n, cs, (t.cs.nrows(), ns));
+        // The unconstrained minimiser is z0 = H^{-1} C'd = R^{-1} g with
+        // g = R^{-T} C'd; C'd, and so g and z0, has no slack part. Only g is
+        // formed here: a warm start that is accepted works on g alone.
+        let (cx, cs, d) = (t.cx.as_slice(), t.cs.as_slice(), t.d.as_slice());
+        self.objective.g.fill(0.0);
+        let (h, cd) = (&mut self.objective.chol, &mut self.objective.g[..n]);
+        gram_and_dots(h, nv, cx, (t.cx.nrows(), n), d, cd);
+        gram_into(h, nv, n, cs, (t.cs.nrows(), ns));
         let trace: f64 = (0..nv).map(|i| self.objective.chol[i * nv + i]).sum();
         let lambda = damping_for_trace(trace, nv);
         for i in 0..nv {
@@ -68,13 +73,6 @@ impl DenseSolver {
         }
         self.active.j_ready = false;
 
-        // The unconstrained minimiser is z0 = H^{-1} C'd = R^{-1} g with
-        // g = R^{-T} C'd; C'd, and so g and z0, has no slack part. Only g is
-        // formed here: a warm start that is accepted works on g alone.
-        let (cx, d) = (t.cx.as_slice(), t.d.as_slice());
-        let mc = t.cx.nrows();
-        self.objective.g.fill(0.0);
-        column_dots(cx, mc, d, &mut self.objective.g[..n]);
         solve_upper_t(
             &self.objective.chol,
             self.blocks()[0],
