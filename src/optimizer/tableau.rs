@@ -599,48 +599,29 @@ impl Piece<'_> {
             self.bound_above(i, src.ux[i]);
         }
         let o = self.offsets;
-        copy_rows(
-            &mut self.cx(),
-            src.cx.as_slice(),
-            src.cx.nrows(),
-            o.objective,
-        );
-        copy_rows(&mut self.d(), src.d.as_slice(), src.d.nrows(), o.objective);
-        copy_rows(
-            &mut self.cs(),
-            src.cs.as_slice(),
-            src.cs.nrows(),
-            o.slack_cost,
-        );
-        copy_rows(
-            &mut self.ax(),
-            src.ax.as_slice(),
-            src.ax.nrows(),
-            o.inequality,
-        );
-        copy_rows(
-            &mut self.as_(),
-            src.as_.as_slice(),
-            src.as_.nrows(),
-            o.inequality,
-        );
-        copy_rows(&mut self.b(), src.b.as_slice(), src.b.nrows(), o.inequality);
-        copy_rows(
-            &mut self.ex(),
-            src.ex.as_slice(),
-            src.ex.nrows(),
-            o.equality,
-        );
-        copy_rows(
-            &mut self.es(),
-            src.es.as_slice(),
-            src.es.nrows(),
-            o.equality,
-        );
-        copy_rows(&mut self.f(), src.f.as_slice(), src.f.nrows(), o.equality);
-        copy_rows(&mut self.ls(), src.ls.as_slice(), src.ls.nrows(), o.slacks);
-        copy_rows(&mut self.us(), src.us.as_slice(), src.us.nrows(), o.slacks);
+        let (m, v) = (matrix_rows, vector_rows);
+        copy_rows(&mut self.cx(), m(&src.cx), o.objective);
+        copy_rows(&mut self.d(), v(&src.d), o.objective);
+        copy_rows(&mut self.cs(), m(&src.cs), o.slack_cost);
+        copy_rows(&mut self.ax(), m(&src.ax), o.inequality);
+        copy_rows(&mut self.as_(), m(&src.as_), o.inequality);
+        copy_rows(&mut self.b(), v(&src.b), o.inequality);
+        copy_rows(&mut self.ex(), m(&src.ex), o.equality);
+        copy_rows(&mut self.es(), m(&src.es), o.equality);
+        copy_rows(&mut self.f(), v(&src.f), o.equality);
+        copy_rows(&mut self.ls(), v(&src.ls), o.slacks);
+        copy_rows(&mut self.us(), v(&src.us), o.slacks);
     }
+}
+
+/// A matrix's entries, column-major, and its rows: a source of [`copy_rows`].
+fn matrix_rows(m: &DMatrix<f64>) -> (&[f64], usize) {
+    (m.as_slice(), m.nrows())
+}
+
+/// A vector's entries and its rows: a source of [`copy_rows`].
+fn vector_rows(v: &DVector<f64>) -> (&[f64], usize) {
+    (v.as_slice(), v.nrows())
 }
 
 /// Copies `dst.nrows()` rows of `src` from row `first` on, one contiguous column
@@ -648,8 +629,7 @@ impl Piece<'_> {
 /// cycle).
 fn copy_rows<C: Dim>(
     dst: &mut MatrixViewMut<'_, f64, Dyn, C, U1, Dyn>,
-    src: &[f64],
-    src_rows: usize,
+    (src, src_rows): (&[f64], usize),
     first: usize,
 ) {
     let rows = dst.nrows();
