@@ -4,13 +4,13 @@
 
 use super::simd;
 
-// `J'n`, the Householder update, the primal step `J_2 d_2` and `J = R^{-1}`
-// are wide loops over whole columns. Compiled for AVX2 as well they took
-// `medium` from 55.8k to 54.8k instructions per cycle and `cisst7` from
-// 15.13k to 14.78k. The same twin of the other fixed kernels measured
-// within +-1% either way (the triangular solves and the factor are chains
-// of dependent steps; the Gram products of 6-entry columns fill a 256-bit
-// lane and a half).
+// The kernels with twins are wide loops over whole columns: `J'n`, the
+// Householder update, the primal step `J_2 d_2`, `J = R^{-1}` and the Gram
+// matrix by rows. Compiled for AVX2 as well the first four took `medium`
+// from 55.8k to 54.8k instructions per cycle and `cisst7` from 15.13k to
+// 14.78k. Twins of the triangular solves and the factor (chains of
+// dependent steps) and of the Gram matrix as dot products measured within
+// 1% either way, so those have none.
 wide_twin!(
     /// [`gemv_t_fixed`], compiled for AVX2 too.
     fn gemv_t_sized = gemv_t_fixed(j: &[f64], cols: usize, x: &[f64], out: &mut [f64])

@@ -481,7 +481,7 @@ impl Backend for DenseSolver {
             self.warm.retry.record(matches!(outcome, Warm::Entered(_)));
         }
         let offer = warm && self.warm.retry.succeeding();
-        self.all_slacks();
+        self.all_margins();
         let mut polished = false;
         loop {
             while let Some(k) = self.pick(offer) {
@@ -509,7 +509,7 @@ impl Backend for DenseSolver {
                 };
             }
             self.clear_deferred();
-            self.all_slacks();
+            self.all_margins();
             polished = true;
         }
         self.finish_optimal(t, iterations, out);

@@ -23,7 +23,7 @@ use super::DenseSolver;
 use super::RowIndex;
 use super::factor::gemv_cols;
 
-/// What the choice of the next row knows. `slack` is valid at the last sweep
+/// What the choice of the next row knows. `margin` is valid at the last sweep
 /// unless `stale`; the candidates are that sweep's. Reset at the start of
 /// every solve.
 #[derive(Debug, Clone, Default)]
@@ -60,7 +60,7 @@ impl DenseSolver {
     /// (see [`Pricing::margin`]). A bound's slack is one subtraction, so it is
     /// never stored: it is read off `z` where it is needed
     /// ([`slack`](Self::slack)).
-    pub(super) fn all_slacks(&mut self) {
+    pub(super) fn all_margins(&mut self) {
         let (nv, md) = (self.dims.variables(), self.dense_rows());
         let m = &mut self.pricing.margin[..md];
         m.copy_from_slice(&self.rows.margin_start[..md]);
@@ -111,7 +111,7 @@ impl DenseSolver {
             if pricing && let Some(k) = self.pick_candidate() {
                 return Some(k);
             }
-            self.all_slacks();
+            self.all_margins();
         }
         if !pricing {
             return self.pick_fresh(warm);
@@ -214,7 +214,7 @@ impl DenseSolver {
         !self.active.in_set[k] && !pricing.deferred[k] && !self.void(k)
     }
 
-    /// `pick` right after `all_slacks`: every slack is current, so one tight scan.
+    /// `pick` right after `all_margins`: every slack is current, so one tight scan.
     pub(super) fn pick_fresh(&self, warm: bool) -> Option<usize> {
         self.warm_offer(warm).or_else(|| self.most_violated())
     }
