@@ -528,36 +528,16 @@ impl Piece<'_> {
         (t.cx.rows_mut(r.0, r.1), t.d.rows_mut(r.0, r.1))
     }
     /// The inequality rows `(Ax, As, b)` together.
-    pub fn inequality(
-        &mut self,
-    ) -> (
-        DMatrixViewMut<'_, f64>,
-        DMatrixViewMut<'_, f64>,
-        DVectorViewMut<'_, f64>,
-    ) {
+    pub fn inequality(&mut self) -> ConstraintRows<'_> {
         let (o, t) = (self.offsets, &mut *self.table);
-        let r = (o.inequality, o.size.inequality);
-        (
-            t.ax.rows_mut(r.0, r.1),
-            t.as_.rows_mut(r.0, r.1),
-            t.b.rows_mut(r.0, r.1),
-        )
+        let rows = (o.inequality, o.size.inequality);
+        constraint_rows(&mut t.ax, &mut t.as_, &mut t.b, rows)
     }
     /// The equality rows `(Ex, Es, f)` together.
-    pub fn equality(
-        &mut self,
-    ) -> (
-        DMatrixViewMut<'_, f64>,
-        DMatrixViewMut<'_, f64>,
-        DVectorViewMut<'_, f64>,
-    ) {
+    pub fn equality(&mut self) -> ConstraintRows<'_> {
         let (o, t) = (self.offsets, &mut *self.table);
-        let r = (o.equality, o.size.equality);
-        (
-            t.ex.rows_mut(r.0, r.1),
-            t.es.rows_mut(r.0, r.1),
-            t.f.rows_mut(r.0, r.1),
-        )
+        let rows = (o.equality, o.size.equality);
+        constraint_rows(&mut t.ex, &mut t.es, &mut t.f, rows)
     }
 
     /// `x_i >= lower`, combined with the bounds already written: the larger
@@ -612,6 +592,28 @@ impl Piece<'_> {
         copy_rows(&mut self.ls(), v(&src.ls), o.slacks);
         copy_rows(&mut self.us(), v(&src.us), o.slacks);
     }
+}
+
+/// A piece's rows of a constraint block: the joints' matrix, the slacks'
+/// matrix and the right-hand side.
+pub type ConstraintRows<'a> = (
+    DMatrixViewMut<'a, f64>,
+    DMatrixViewMut<'a, f64>,
+    DVectorViewMut<'a, f64>,
+);
+
+/// Rows `at..at + size` of a constraint block `(x, s, rhs)`.
+fn constraint_rows<'a>(
+    x: &'a mut DMatrix<f64>,
+    s: &'a mut DMatrix<f64>,
+    rhs: &'a mut DVector<f64>,
+    (at, size): (usize, usize),
+) -> ConstraintRows<'a> {
+    (
+        x.rows_mut(at, size),
+        s.rows_mut(at, size),
+        rhs.rows_mut(at, size),
+    )
 }
 
 /// A matrix's entries, column-major, and its rows: a source of [`copy_rows`].
