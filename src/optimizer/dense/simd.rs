@@ -76,8 +76,8 @@ pub fn worth(n: usize) -> bool {
 }
 
 /// Whether this CPU runs the 256-bit kernels. The answer is cached here as
-/// one flag: `std` caches each feature apart, and the two tests were 100
-/// instructions of a `cisst7` cycle, whose kernels ask some forty times.
+/// one flag: `std` caches each feature apart, and its two tests were about
+/// 100 instructions of a `cisst7` cycle (one flag: 14.78k -> 14.66k).
 #[inline]
 pub(super) fn available() -> bool {
     use std::sync::atomic::{AtomicU8, Ordering};
