@@ -251,10 +251,28 @@ fn cholesky_general(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
     for j in 0..b.size {
         let (done, rest) = h.split_at_mut(b.col(j));
         let col_j = &mut rest[..=j];
-        for i in 0..j {
-            // R[i][j] = (H[i][j] - sum_{k<i} R[k][i] R[k][j]) / R[i][i]
-            let col_i = &done[b.col(i)..b.col(i) + i];
-            let v = col_j[i] - dot(col_i, &col_j[..i]);
+        let col = |i: usize, len: usize| &done[b.col(i)..b.col(i) + len];
+        // R[i][j] = (H[i][j] - sum_{k<i} R[k][i] R[k][j]) / R[i][i], four rows
+        // at a time: their sums over the rows k < i0 above the four are one
+        // pass over R[..i0, j] (`dot4`), and the 4 x 4 triangle among them
+        // follows by substitution. With a dot product per entry instead, a
+        // `large` cycle (a 40 x 40 block) took 14k more instructions.
+        let mut i0 = 0;
+        while i0 + 4 <= j {
+            let s = dot4([0, 1, 2, 3].map(|t| col(i0 + t, i0)), &col_j[..i0]);
+            // R[i0 + u][i0 + t]
+            let r = |u: usize, t: usize| done[b.col(i0 + t) + i0 + u];
+            let h = &mut col_j[i0..i0 + 4];
+            let inv = &inv_diag[i0..i0 + 4];
+            let v0 = (h[0] - s[0]) * inv[0];
+            let v1 = (h[1] - s[1] - r(0, 1) * v0) * inv[1];
+            let v2 = (h[2] - s[2] - r(0, 2) * v0 - r(1, 2) * v1) * inv[2];
+            let v3 = (h[3] - s[3] - r(0, 3) * v0 - r(1, 3) * v1 - r(2, 3) * v2) * inv[3];
+            h.copy_from_slice(&[v0, v1, v2, v3]);
+            i0 += 4;
+        }
+        for i in i0..j {
+            let v = col_j[i] - dot(col(i, i), &col_j[..i]);
             col_j[i] = v * inv_diag[i];
         }
         let pivot = col_j[j] - dot(&col_j[..j], &col_j[..j]);
@@ -901,12 +919,13 @@ mod tests {
     }
 
     /// For every block size on both paths (1 to 8 rows unrolled, more in
-    /// loops), placed at 2 in a larger matrix: `R'R` reproduces `H`, the
+    /// four-row blocks, whose sums above them take the 256-bit kernel from
+    /// 16 rows up), placed at 2 in a larger matrix: `R'R` reproduces `H`, the
     /// solves with `R` and `R'` are undone by multiplying back, and nothing
     /// outside the block changes.
     #[test]
     fn factor_and_triangular_solves_are_exact_on_every_size() {
-        for size in 1..=11 {
+        for size in (1..=13).chain([16, 21, 22, 40]) {
             let (ld, at) = (size + 4, 2);
             let b = Block { ld, at, size };
             let c: Vec<f64> = (0..6 * size).map(|k| ((k * 7 % 13) as f64) - 6.0).collect();

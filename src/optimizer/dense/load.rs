@@ -5,6 +5,7 @@ use super::DenseSolver;
 use super::factor::{
     Block, SHORT, cholesky, gram_and_dots, gram_into, inverse_upper, solve_upper, solve_upper_t,
 };
+use super::simd;
 use crate::optimizer::damping_for_trace;
 use crate::optimizer::tableau::Tableau;
 
@@ -85,26 +86,11 @@ impl DenseSolver {
         // copied variable by variable with their squared norms accumulated alongside
         // (in `pricing.margin`, free until the first sweep).
         let (me, md) = (self.me(), self.dense_rows());
-        let mi = md - me;
-        self.pricing.margin[..md].fill(0.0);
-        for c in 0..nv {
-            let col = &mut self.rows.unscaled_t[c * md..(c + 1) * md];
-            let (eq, ineq) = col.split_at_mut(me);
-            let (src_e, src_i) = if c < n {
-                (
-                    &t.ex.as_slice()[c * me..(c + 1) * me],
-                    &t.ax.as_slice()[c * mi..(c + 1) * mi],
-                )
-            } else {
-                let c = c - n;
-                (
-                    &t.es.as_slice()[c * me..(c + 1) * me],
-                    &t.as_.as_slice()[c * mi..(c + 1) * mi],
-                )
-            };
-            let (norm_e, norm_i) = self.pricing.margin[..md].split_at_mut(me);
-            copy_column(src_e, 1.0, eq, norm_e);
-            copy_column(src_i, -1.0, ineq, norm_i);
+        let norms = &mut self.pricing.margin[..md];
+        norms.fill(0.0);
+        let rows = &mut self.rows.unscaled_t;
+        if !(simd::worth(md) && simd::copy_rows(t, me, rows, norms)) {
+            copy_rows(t, me, rows, norms);
         }
         let rhs_e = t.f.as_slice().iter();
         let rhs_i = t.b.as_slice().iter().map(|b| -b);
@@ -197,6 +183,41 @@ impl DenseSolver {
     }
 }
 
+/// Copies the equality and inequality rows of `t` into `rows`, a column-major
+/// matrix of `norms.len()` rows (equalities first, then the inequalities
+/// negated into `>=` form), and adds each entry's square to its row's
+/// `norms`. Column by column, as `t` stores them. Inlined into both of its
+/// builds: the portable one, and the one compiled for AVX2 for 16 rows or
+/// more (`simd::copy_rows`, four entries per instruction instead of two:
+/// 33k -> 15k instructions of a `large` cycle, and `medium` 53.7k -> 52.4k).
+/// Decided once per load: a test per column cost `cisst7` 90 instructions.
+#[inline(always)]
+pub(super) fn copy_rows(t: &Tableau, me: usize, rows: &mut [f64], norms: &mut [f64]) {
+    let (n, md) = (t.dims().n, norms.len());
+    if md == 0 {
+        return;
+    }
+    let mi = md - me;
+    let (norm_e, norm_i) = norms.split_at_mut(me);
+    for (c, col) in rows.chunks_exact_mut(md).enumerate() {
+        let (eq, ineq) = col.split_at_mut(me);
+        let (src_e, src_i) = if c < n {
+            (
+                &t.ex.as_slice()[c * me..(c + 1) * me],
+                &t.ax.as_slice()[c * mi..(c + 1) * mi],
+            )
+        } else {
+            let c = c - n;
+            (
+                &t.es.as_slice()[c * me..(c + 1) * me],
+                &t.as_.as_slice()[c * mi..(c + 1) * mi],
+            )
+        };
+        copy_column(src_e, 1.0, eq, norm_e);
+        copy_column(src_i, -1.0, ineq, norm_i);
+    }
+}
+
 /// `dst = sign src`, and each entry's square added to `norm2`: apart, as a
 /// function of three slices that cannot overlap, the loop took `medium` from
 /// 56.3k to 55.8k instructions per cycle (2.6k of them had been this copy).
@@ -206,5 +227,57 @@ fn copy_column(src: &[f64], sign: f64, dst: &mut [f64], norm2: &mut [f64]) {
     for i in 0..n {
         dst[i] = sign * src[i];
         norm2[i] += src[i] * src[i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{copy_rows, simd};
+    use crate::optimizer::{Reservation, Tableau};
+
+    /// The rows land equalities first, inequalities negated, column by
+    /// column, with each row's squared norm; the AVX2 build of the copy
+    /// (where the CPU has it) writes the same bits.
+    #[test]
+    fn rows_are_copied_into_ge_form_with_their_norms_by_both_builds() {
+        let (n, ns, mi, me) = (5, 2, 17, 3);
+        let mut t = Tableau::new(n);
+        let size = Reservation::new(0, mi, me, ns);
+        t.reserve(size);
+        t.allocate();
+        t.reset_indices();
+        let value = |r: usize, c: usize| ((r * 31 + c * 17) % 23) as f64 / 4.0 - 2.5;
+        {
+            let mut p = t.piece(size).unwrap();
+            for c in 0..n {
+                (0..mi).for_each(|r| p.ax()[(r, c)] = value(r, c));
+                (0..me).for_each(|r| p.ex()[(r, c)] = value(r + mi, c));
+            }
+            for c in 0..ns {
+                (0..mi).for_each(|r| p.as_()[(r, c)] = value(r, c + n));
+                (0..me).for_each(|r| p.es()[(r, c)] = value(r + mi, c + n));
+            }
+        }
+        let md = me + mi;
+        let (mut rows, mut norms) = (vec![0.0; md * (n + ns)], vec![0.0; md]);
+        copy_rows(&t, me, &mut rows, &mut norms);
+        for k in 0..md {
+            let entry = |c: usize| {
+                if k < me {
+                    value(k + mi, c)
+                } else {
+                    -value(k - me, c)
+                }
+            };
+            for c in 0..n + ns {
+                assert_eq!(rows[c * md + k], entry(c), "row {k} column {c}");
+            }
+            let norm2: f64 = (0..n + ns).map(|c| entry(c) * entry(c)).sum();
+            assert!((norms[k] - norm2).abs() < 1e-12, "row {k}");
+        }
+        let (mut wide_rows, mut wide_norms) = (vec![0.0; md * (n + ns)], vec![0.0; md]);
+        if simd::copy_rows(&t, me, &mut wide_rows, &mut wide_norms) {
+            assert_eq!((wide_rows, wide_norms), (rows, norms));
+        }
     }
 }

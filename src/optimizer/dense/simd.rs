@@ -218,6 +218,29 @@ fn wide_axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) -> bool {
     true
 }
 
+/// `load`'s copy of the rows (`load::copy_rows`) compiled with AVX2: LLVM
+/// vectorises its loops by itself, and no product is fused, so the answers
+/// are the same. Returns `false`, having done nothing, without AVX2 and FMA.
+#[inline(never)]
+pub fn copy_rows(
+    t: &crate::optimizer::tableau::Tableau,
+    me: usize,
+    rows: &mut [f64],
+    norms: &mut [f64],
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if available() {
+        #[target_feature(enable = "avx2,fma")]
+        fn wide(t: &crate::optimizer::tableau::Tableau, me: usize, r: &mut [f64], n: &mut [f64]) {
+            super::load::copy_rows(t, me, r, n);
+        }
+        // SAFETY: the CPU has AVX2 and FMA, the only requirement of `wide`.
+        unsafe { wide(t, me, rows, norms) };
+        return true;
+    }
+    false
+}
+
 /// `out += sum_{c in cols} coef[c] m[:, c]` for a column-major `rows`-row `m`.
 #[inline(always)]
 pub fn gemv_cols(
