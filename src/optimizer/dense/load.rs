@@ -193,28 +193,24 @@ impl DenseSolver {
 /// Decided once per load: a test per column cost `cisst7` 90 instructions.
 #[inline(always)]
 pub(super) fn copy_rows(t: &Tableau, me: usize, rows: &mut [f64], norms: &mut [f64]) {
-    let (n, md) = (t.dims().n, norms.len());
-    if md == 0 {
-        return;
+    let md = norms.len();
+    let mi = md.saturating_sub(me);
+    let (norm_e, norm_i) = norms.split_at_mut(me.min(md));
+    // Each part apart, so that a problem without equalities (or without
+    // inequalities) pays nothing per column for it.
+    if me > 0 {
+        let src = t.ex.as_slice().chunks_exact(me);
+        let src = src.chain(t.es.as_slice().chunks_exact(me));
+        for (col, s) in rows.chunks_exact_mut(md).zip(src) {
+            copy_column(s, 1.0, &mut col[..me], norm_e);
+        }
     }
-    let mi = md - me;
-    let (norm_e, norm_i) = norms.split_at_mut(me);
-    for (c, col) in rows.chunks_exact_mut(md).enumerate() {
-        let (eq, ineq) = col.split_at_mut(me);
-        let (src_e, src_i) = if c < n {
-            (
-                &t.ex.as_slice()[c * me..(c + 1) * me],
-                &t.ax.as_slice()[c * mi..(c + 1) * mi],
-            )
-        } else {
-            let c = c - n;
-            (
-                &t.es.as_slice()[c * me..(c + 1) * me],
-                &t.as_.as_slice()[c * mi..(c + 1) * mi],
-            )
-        };
-        copy_column(src_e, 1.0, eq, norm_e);
-        copy_column(src_i, -1.0, ineq, norm_i);
+    if mi > 0 {
+        let src = t.ax.as_slice().chunks_exact(mi);
+        let src = src.chain(t.as_.as_slice().chunks_exact(mi));
+        for (col, s) in rows.chunks_exact_mut(md).zip(src) {
+            copy_column(s, -1.0, &mut col[me..], norm_i);
+        }
     }
 }
 
