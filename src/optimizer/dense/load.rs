@@ -194,23 +194,28 @@ impl DenseSolver {
 #[inline(always)]
 pub(super) fn copy_rows(t: &Tableau, me: usize, rows: &mut [f64], norms: &mut [f64]) {
     let md = norms.len();
-    let mi = md.saturating_sub(me);
     let (norm_e, norm_i) = norms.split_at_mut(me.min(md));
-    // Each part apart, so that a problem without equalities (or without
-    // inequalities) pays nothing per column for it.
-    if me > 0 {
-        let src = t.ex.as_slice().chunks_exact(me);
-        let src = src.chain(t.es.as_slice().chunks_exact(me));
-        for (col, s) in rows.chunks_exact_mut(md).zip(src) {
-            copy_column(s, 1.0, &mut col[..me], norm_e);
-        }
+    let (joints, slacks) = rows.split_at_mut((t.dims().n * md).min(rows.len()));
+    // Block by block, so that a problem without equalities pays nothing per
+    // column for them; joints apart from slacks, since chaining their
+    // columns cost a test per column (`cisst7`: 100 instructions per cycle).
+    copy_block(t.ex.as_slice(), 1.0, joints, (md, 0), norm_e);
+    copy_block(t.es.as_slice(), 1.0, slacks, (md, 0), norm_e);
+    copy_block(t.ax.as_slice(), -1.0, joints, (md, me), norm_i);
+    copy_block(t.as_.as_slice(), -1.0, slacks, (md, me), norm_i);
+}
+
+/// Copies `sign` times the column-major block `src` of `norm.len()` rows to
+/// rows `at..` of the columns of `dst`, each of `md` rows, adding each
+/// entry's square to its row's `norm`.
+#[inline(always)]
+fn copy_block(src: &[f64], sign: f64, dst: &mut [f64], (md, at): (usize, usize), norm: &mut [f64]) {
+    let rows = norm.len();
+    if rows == 0 {
+        return;
     }
-    if mi > 0 {
-        let src = t.ax.as_slice().chunks_exact(mi);
-        let src = src.chain(t.as_.as_slice().chunks_exact(mi));
-        for (col, s) in rows.chunks_exact_mut(md).zip(src) {
-            copy_column(s, -1.0, &mut col[me..], norm_i);
-        }
+    for (col, from) in dst.chunks_exact_mut(md).zip(src.chunks_exact(rows)) {
+        copy_column(from, sign, &mut col[at..at + rows], norm);
     }
 }
 
