@@ -344,23 +344,34 @@ fn cholesky_fixed<const S: usize>(h: &mut [f64], b: Block, inv_diag: &mut [f64])
         rj[..=j].copy_from_slice(&col[..=j]);
     }
     let mut inv = [0.0; S];
+    // Every loop runs over all of 0..S, with the triangle as a condition:
+    // then LLVM unrolls them all into straight-line code (ranges ending at
+    // `j` or `i` stayed loops: `cisst7` 13.86k -> 13.52k instructions per
+    // cycle, and as much on `cisst7-traj` and `medium`).
     for j in 0..S {
         // R[i][j] = (H[i][j] - sum_{k<i} R[k][i] R[k][j]) / R[i][i]
-        let (done, rest) = r.split_at_mut(j);
-        let rj = &mut rest[0];
-        for (i, ri) in done.iter().enumerate() {
-            let v = ri[..i]
-                .iter()
-                .zip(&rj[..i])
-                .fold(rj[i], |v, (a, b)| v - a * b);
-            rj[i] = v * inv[i];
+        for i in 0..S {
+            if i < j {
+                let mut v = r[j][i];
+                for k in 0..S {
+                    if k < i {
+                        v -= r[i][k] * r[j][k];
+                    }
+                }
+                r[j][i] = v * inv[i];
+            }
         }
-        let pivot = rj[..j].iter().fold(rj[j], |v, a| v - a * a);
+        let mut pivot = r[j][j];
+        for k in 0..S {
+            if k < j {
+                pivot -= r[j][k] * r[j][k];
+            }
+        }
         if !pivot.is_finite() || pivot <= 0.0 {
             return false;
         }
-        rj[j] = pivot.sqrt();
-        inv[j] = 1.0 / rj[j];
+        r[j][j] = pivot.sqrt();
+        inv[j] = 1.0 / r[j][j];
     }
     for (j, rj) in r.iter().enumerate() {
         h[b.col(j)..=b.col(j) + j].copy_from_slice(&rj[..=j]);
