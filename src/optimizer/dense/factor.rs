@@ -502,21 +502,27 @@ fn inverse_short<const L: usize>(r: &[f64], b: Block, inv_diag: &[f64], j: &mut 
 /// blocks of 7 joints and 3 slacks in columns of 10).
 fn inverse_fixed<const S: usize>(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], jb: Block) {
     let mut inv = [[0.0; S]; S];
+    // Whole ranges with the triangle as a condition, so that the loops
+    // unroll (see `cholesky_fixed`).
     for c in 0..S {
-        let (done, rest) = inv.split_at_mut(c);
-        let col = &mut rest[0];
-        for (l, jl) in done.iter().enumerate() {
-            let a = r[b.col(c) + l];
-            for (o, v) in col.iter_mut().zip(jl) {
-                *o -= a * v;
+        let rc = &r[b.col(c)..b.col(c) + S];
+        let mut col = [0.0; S];
+        for (l, (&a, jl)) in rc.iter().zip(&inv).enumerate() {
+            if l < c {
+                for (o, v) in col.iter_mut().zip(jl) {
+                    *o -= a * v;
+                }
             }
         }
         col[c] += 1.0;
         let d = inv_diag[b.at + c];
-        col.iter_mut().for_each(|v| *v *= d);
+        for (o, v) in inv[c].iter_mut().zip(col) {
+            *o = v * d;
+        }
     }
+    // Whole columns of the block: below the diagonal they are zeros.
     for (c, col) in inv.iter().enumerate() {
-        j[jb.col(c)..=jb.col(c) + c].copy_from_slice(&col[..=c]);
+        j[jb.col(c)..jb.col(c) + S].copy_from_slice(col);
     }
 }
 
