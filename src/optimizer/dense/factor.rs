@@ -337,6 +337,10 @@ pub fn inverse_upper(r: &[f64], b: Block, inv_diag: &[f64], j: &mut [f64], ld_j:
 
 /// [`cholesky`] of a block of exactly `S` rows, on a copy in an array: every
 /// loop has a length known at compile time and is straight-line code.
+#[allow(
+    clippy::needless_range_loop,
+    reason = "indices over whole ranges are what unrolls (see below)"
+)]
 fn cholesky_fixed<const S: usize>(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
     let mut r = [[0.0; S]; S];
     for (j, rj) in r.iter_mut().enumerate() {

@@ -265,25 +265,49 @@ fn wide_gemv_cols(
         return false;
     }
     let out = &mut out[..rows];
-    let col = |k: usize| &m[k * rows..(k + 1) * rows];
+    // Eight columns per pass over `out`, then the rest in one more pass:
+    // `out` is loaded and stored once per eight products (`medium`, ten
+    // columns: 51.5k -> 50.1k instructions per cycle against passes of
+    // four columns and then single ones).
     let mut c = cols.start;
-    while c + 4 <= cols.end {
-        let a = [coef[c], coef[c + 1], coef[c + 2], coef[c + 3]];
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as in `gemv_t`; every column and `out` have `rows` entries.
-        unsafe {
-            axpy4_avx2(a, [col(c), col(c + 1), col(c + 2), col(c + 3)], out)
-        };
-        c += 4;
-    }
-    for (k, &a) in coef[c..cols.end].iter().enumerate() {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: as above.
-        unsafe {
-            axpy_avx2(a, col(c + k), out)
-        };
+    // SAFETY: the CPU has AVX2 and FMA (checked above), `pass`'s requirement.
+    unsafe {
+        while c + 8 <= cols.end {
+            pass::<8>(m, c, coef, out);
+            c += 8;
+        }
+        match cols.end - c {
+            1 => pass::<1>(m, c, coef, out),
+            2 => pass::<2>(m, c, coef, out),
+            3 => pass::<3>(m, c, coef, out),
+            4 => pass::<4>(m, c, coef, out),
+            5 => pass::<5>(m, c, coef, out),
+            6 => pass::<6>(m, c, coef, out),
+            7 => pass::<7>(m, c, coef, out),
+            _ => {}
+        }
     }
     true
+}
+
+/// `out += sum_t coef[c + t] m[:, c + t]` for `t < N`, in one pass over
+/// `out`, for the column-major `m` of `out.len()` rows.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn pass<const N: usize>(m: &[f64], c: usize, coef: &[f64], out: &mut [f64]) {
+    let rows = out.len();
+    let a: [f64; N] = std::array::from_fn(|t| coef[c + t]);
+    let x: [&[f64]; N] = std::array::from_fn(|t| &m[(c + t) * rows..(c + t + 1) * rows]);
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: AVX2 and FMA are present (the caller's promise); every column
+    // is as long as `out`.
+    unsafe {
+        axpy_n_avx2::<N>(a, x, out)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (a, x, out);
 }
 
 /// `cols[:, c] += coef[c] w` for every column `c` of the column-major
@@ -478,6 +502,15 @@ unsafe fn rotate_avx2(x: &mut [f64], y: &mut [f64], c: f64, s: f64) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn axpy4_avx2(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
+    // SAFETY: the caller's (`x[t]` at least as long as `y`).
+    unsafe { axpy_n_avx2(a, x, y) }
+}
+
+/// `y += sum_t a[t] x[t]` for `N` vectors at least as long as `y`: `y` is
+/// loaded and stored once for all `N` products.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn axpy_n_avx2<const N: usize>(a: [f64; N], x: [&[f64]; N], y: &mut [f64]) {
     let n = y.len();
     let split = n - n % 4;
     let av = a.map(|v| _mm256_set1_pd(v));
@@ -485,10 +518,10 @@ unsafe fn axpy4_avx2(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
     let yp = y.as_mut_ptr();
     let mut r = 0;
     while r < split {
-        // SAFETY: r + 4 <= split <= n, the length of y and of every x[t].
+        // SAFETY: r + 4 <= split <= n, the length of y and at most of every x[t].
         unsafe {
             let mut v = _mm256_loadu_pd(yp.add(r));
-            for t in 0..4 {
+            for t in 0..N {
                 v = _mm256_fmadd_pd(av[t], _mm256_loadu_pd(xp[t].add(r)), v);
             }
             _mm256_storeu_pd(yp.add(r), v);
@@ -497,10 +530,10 @@ unsafe fn axpy4_avx2(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) {
     }
     // One at a time, as in `axpy_avx2` (no masked store).
     for r in split..n {
-        // SAFETY: r < n, the length of y and of every x[t].
+        // SAFETY: r < n, the length of y and at most of every x[t].
         unsafe {
             let mut v = _mm_load_sd(yp.add(r));
-            for t in 0..4 {
+            for t in 0..N {
                 v = _mm_fmadd_sd(_mm_set_sd(a[t]), _mm_load_sd(xp[t].add(r)), v);
             }
             _mm_store_sd(yp.add(r), v);
@@ -557,18 +590,22 @@ mod tests {
                     assert!((v[t] - naive_dot(col, &b)).abs() < 1e-12, "dot4 {n}");
                 }
             }
-            // gemv_cols over columns 1..6 (one block of four, one left over).
-            let m = data(n * 7, 10);
-            let z = data(7, 11);
-            let mut y = data(n, 12);
-            let mut want = y.clone();
-            for c in 1..7 {
-                want.iter_mut()
-                    .zip(&m[c * n..(c + 1) * n])
-                    .for_each(|(w, x)| *w += z[c] * x);
-            }
-            if gemv_cols(&m, n, 1..7, &z, &mut y) {
-                assert!(y.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12));
+            // gemv_cols over columns 1..1 + w: passes of eight columns and
+            // a last pass of every width from none to seven.
+            let m = data(n * 21, 10);
+            let z = data(21, 11);
+            for w in 0..=20 {
+                let mut y = data(n, 12);
+                let mut want = y.clone();
+                for c in 1..1 + w {
+                    want.iter_mut()
+                        .zip(&m[c * n..(c + 1) * n])
+                        .for_each(|(w, x)| *w += z[c] * x);
+                }
+                if gemv_cols(&m, n, 1..1 + w, &z, &mut y) {
+                    let close = y.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12);
+                    assert!(close, "gemv_cols {n} rows, {w} columns");
+                }
             }
             let mut cols = data(n * 3, 13);
             let mut want = cols.clone();
