@@ -323,8 +323,21 @@ fn wide_rank_one(cols: &mut [f64], w: &[f64], coef: &[f64]) -> bool {
     if !available() {
         return false;
     }
-    let cols = &mut cols[..w.len() * coef.len()];
-    for (col, &a) in cols.chunks_exact_mut(w.len()).zip(coef) {
+    let n = w.len();
+    let cols = &mut cols[..n * coef.len()];
+    // Four columns per pass, so that each load of `w` serves four of them
+    // (one column per pass: `large` TODO).
+    let mut blocks = cols.chunks_exact_mut(4 * n);
+    let mut quads = coef.chunks_exact(4);
+    for (block, a) in (&mut blocks).zip(&mut quads) {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as in `gemv_t`; the block is four columns of `n` entries.
+        unsafe {
+            rank_one4_avx2([a[0], a[1], a[2], a[3]], w, block)
+        };
+    }
+    let rest = blocks.into_remainder();
+    for (col, &a) in rest.chunks_exact_mut(n).zip(quads.remainder()) {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: as in `gemv_t`; every column has the length of `w`.
         unsafe {
@@ -436,6 +449,41 @@ unsafe fn dot_avx2(a: &[f64], b: &[f64]) -> f64 {
     }
     let tail: f64 = a[split..].iter().zip(&b[split..]).map(|(p, q)| p * q).sum();
     hsum(_mm256_add_pd(s0, s1)) + tail
+}
+
+/// `block[:, t] += a[t] w` for the four columns of `w.len()` entries of the
+/// column-major `block`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn rank_one4_avx2(a: [f64; 4], w: &[f64], block: &mut [f64]) {
+    let n = w.len();
+    let block = &mut block[..4 * n];
+    let split = n - n % 4;
+    let av = a.map(|v| _mm256_set1_pd(v));
+    let (wp, bp) = (w.as_ptr(), block.as_mut_ptr());
+    let mut r = 0;
+    while r < split {
+        // SAFETY: r + 4 <= split <= n, and column t spans t n .. (t + 1) n.
+        unsafe {
+            let wv = _mm256_loadu_pd(wp.add(r));
+            for (t, &at) in av.iter().enumerate() {
+                let p = bp.add(t * n + r);
+                _mm256_storeu_pd(p, _mm256_fmadd_pd(at, wv, _mm256_loadu_pd(p)));
+            }
+        }
+        r += 4;
+    }
+    // One at a time, as in `axpy_avx2` (no masked store).
+    for r in split..n {
+        // SAFETY: r < n, as above.
+        unsafe {
+            let wv = _mm_load_sd(wp.add(r));
+            for (t, &at) in a.iter().enumerate() {
+                let p = bp.add(t * n + r);
+                _mm_store_sd(p, _mm_fmadd_sd(_mm_set_sd(at), wv, _mm_load_sd(p)));
+            }
+        }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -607,13 +655,16 @@ mod tests {
                     assert!(close, "gemv_cols {n} rows, {w} columns");
                 }
             }
-            let mut cols = data(n * 3, 13);
+            // Seven columns: one pass of four, three single ones.
+            let seven = [0.5, -1.5, 2.0, 0.25, -0.75, 1.25, 3.0];
+            let mut cols = data(n * 7, 13);
             let mut want = cols.clone();
             for (c, w) in want.chunks_exact_mut(n).enumerate() {
-                w.iter_mut().zip(&a).for_each(|(w, x)| *w += coef[c] * x);
+                w.iter_mut().zip(&a).for_each(|(w, x)| *w += seven[c] * x);
             }
-            if rank_one(&mut cols, &a, &coef[..3]) {
-                assert!(cols.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12));
+            if rank_one(&mut cols, &a, &seven) {
+                let close = cols.iter().zip(&want).all(|(p, q)| (p - q).abs() < 1e-12);
+                assert!(close, "rank one {n}");
             }
             let (mut x, mut y) = (data(n, 14), data(n, 15));
             let (c, sn) = (0.6, 0.8);
