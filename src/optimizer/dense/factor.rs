@@ -205,7 +205,7 @@ fn gram_into_by_four(h: &mut [f64], big_n: usize, at: usize, c: &[f64], m: usize
         }
         let done = (j + 1) - (j + 1) % 4;
         for (i, o) in blocks.into_remainder().iter_mut().enumerate() {
-            *o = dot(col(done + i), col(j));
+            *o = dot_if(true, col(done + i), col(j));
         }
     }
 }
@@ -271,11 +271,12 @@ fn cholesky_general(h: &mut [f64], b: Block, inv_diag: &mut [f64]) -> bool {
             h.copy_from_slice(&[v0, v1, v2, v3]);
             i0 += 4;
         }
+        // Blocks of 9 rows and more: the 256-bit kernel takes the long sums.
         for i in i0..j {
-            let v = col_j[i] - dot(col(i, i), &col_j[..i]);
+            let v = col_j[i] - dot_if(true, col(i, i), &col_j[..i]);
             col_j[i] = v * inv_diag[i];
         }
-        let pivot = col_j[j] - dot(&col_j[..j], &col_j[..j]);
+        let pivot = col_j[j] - dot_if(true, &col_j[..j], &col_j[..j]);
         if !pivot.is_finite() || pivot <= 0.0 {
             return false;
         }
