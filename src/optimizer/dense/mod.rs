@@ -50,7 +50,7 @@
 
 // First, for its `wide_twin!` macro.
 #[macro_use]
-mod simd;
+pub(super) mod simd;
 
 mod active_set;
 mod entry;

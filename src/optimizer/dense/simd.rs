@@ -241,6 +241,25 @@ pub fn copy_rows(
     false
 }
 
+/// The entry check's sum of squares (`validate::sum_of_squares`) compiled
+/// with AVX2: the same operations in the same order, four lanes at once.
+/// `None` without AVX2 and FMA.
+#[inline(never)]
+pub fn sum_of_squares(blocks: &[&[f64]]) -> Option<f64> {
+    #[cfg(target_arch = "x86_64")]
+    if available() {
+        #[target_feature(enable = "avx2,fma")]
+        fn wide(blocks: &[&[f64]]) -> f64 {
+            crate::optimizer::validate::sum_of_squares(blocks)
+        }
+        // SAFETY: the CPU has AVX2 and FMA, the only requirement of `wide`.
+        return Some(unsafe { wide(blocks) });
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = blocks;
+    None
+}
+
 /// `out += sum_{c in cols} coef[c] m[:, c]` for a column-major `rows`-row `m`.
 #[inline(always)]
 pub fn gemv_cols(
