@@ -238,6 +238,8 @@ pub fn copy_rows(
         unsafe { wide(t, me, rows, norms) };
         return true;
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (t, me, rows, norms);
     false
 }
 
