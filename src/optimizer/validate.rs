@@ -29,12 +29,7 @@ pub fn check(t: &Tableau) -> Result<(), Malformed> {
     ];
     // The inequality rows are most of a large tableau (`large`: 5520 of 7611
     // entries; 900.6k -> 898.7k instructions per cycle with the wide sum).
-    let quick = if t.ax.len() >= 1024 {
-        quick_ok_all_wide(&blocks)
-    } else {
-        quick_ok_all(&blocks)
-    };
-    if !quick {
+    if !quick_ok_all(&blocks, t.ax.len() >= 1024) {
         entries(t)?;
     }
     limits(t)
@@ -148,22 +143,21 @@ fn matrix(block: Block, m: &DMatrix<f64>) -> Result<(), Malformed> {
 /// Four independent sums keep the additions from waiting on each other (a single
 /// running sum was a tenth of a `large` cycle).
 fn quick_ok(values: &[f64]) -> bool {
-    quick_ok_all(&[values])
+    quick_ok_all(&[values], false)
 }
 
 /// [`quick_ok`] over several slices in one sum: one comparison for them all.
 /// When it fails (a bad entry somewhere, or many entries near `MAX_ENTRY`),
-/// the caller searches block by block, so the answer is the same.
-fn quick_ok_all(blocks: &[&[f64]]) -> bool {
-    sum_of_squares(blocks) <= MAX_ENTRY * MAX_ENTRY
-}
-
-/// [`quick_ok_all`] on a tableau of many entries: the same sum compiled for
-/// AVX2 where the CPU has it, four lanes at once (the same operations, so
-/// the same sum).
-fn quick_ok_all_wide(blocks: &[&[f64]]) -> bool {
-    let sum = simd::sum_of_squares(blocks).unwrap_or_else(|| sum_of_squares(blocks));
-    sum <= MAX_ENTRY * MAX_ENTRY
+/// the caller searches block by block, so the answer is the same. When
+/// `wide` (a tableau of many entries), the sum runs as compiled for AVX2
+/// where the CPU has it: the same operations four lanes at once, so the
+/// same sum.
+fn quick_ok_all(blocks: &[&[f64]], wide: bool) -> bool {
+    let sum = match wide {
+        true => simd::sum_of_squares(blocks),
+        false => None,
+    };
+    sum.unwrap_or_else(|| sum_of_squares(blocks)) <= MAX_ENTRY * MAX_ENTRY
 }
 
 /// The sum of the squares of every entry of `blocks`, in four lanes.
