@@ -357,6 +357,7 @@ impl Tableau {
 
     /// Hands out the next piece of `size` (the seed's `SetRefs`), zeroed, and
     /// advances the indices.
+    #[inline]
     pub fn piece(&mut self, size: Reservation) -> Result<Piece<'_>, PieceError> {
         let at = self.cursor;
         let mut end = at;
@@ -431,6 +432,7 @@ impl Tableau {
         Ok(())
     }
 
+    #[inline(never)]
     fn clear(&mut self) {
         for m in [
             &mut self.cx,
@@ -455,56 +457,67 @@ impl Tableau {
 
 impl Piece<'_> {
     /// Rows of `Cx` (`objective x n`).
+    #[inline]
     pub fn cx(&mut self) -> DMatrixViewMut<'_, f64> {
         let o = self.offsets;
         self.table.cx.rows_mut(o.objective, o.size.objective)
     }
     /// Rows of `d`.
+    #[inline]
     pub fn d(&mut self) -> DVectorViewMut<'_, f64> {
         let o = self.offsets;
         self.table.d.rows_mut(o.objective, o.size.objective)
     }
     /// Rows of `Cs` (`slack_cost x ns`, all slack columns).
+    #[inline]
     pub fn cs(&mut self) -> DMatrixViewMut<'_, f64> {
         let o = self.offsets;
         self.table.cs.rows_mut(o.slack_cost, o.size.slack_cost)
     }
     /// Rows of `Ax` (`inequality x n`).
+    #[inline]
     pub fn ax(&mut self) -> DMatrixViewMut<'_, f64> {
         let o = self.offsets;
         self.table.ax.rows_mut(o.inequality, o.size.inequality)
     }
     /// Rows of `As` (`inequality x ns`, all slack columns).
+    #[inline]
     pub fn as_(&mut self) -> DMatrixViewMut<'_, f64> {
         let o = self.offsets;
         self.table.as_.rows_mut(o.inequality, o.size.inequality)
     }
     /// Rows of `b`.
+    #[inline]
     pub fn b(&mut self) -> DVectorViewMut<'_, f64> {
         let o = self.offsets;
         self.table.b.rows_mut(o.inequality, o.size.inequality)
     }
     /// Rows of `Ex` (`equality x n`).
+    #[inline]
     pub fn ex(&mut self) -> DMatrixViewMut<'_, f64> {
         let o = self.offsets;
         self.table.ex.rows_mut(o.equality, o.size.equality)
     }
     /// Rows of `Es` (`equality x ns`, all slack columns).
+    #[inline]
     pub fn es(&mut self) -> DMatrixViewMut<'_, f64> {
         let o = self.offsets;
         self.table.es.rows_mut(o.equality, o.size.equality)
     }
     /// Rows of `f`.
+    #[inline]
     pub fn f(&mut self) -> DVectorViewMut<'_, f64> {
         let o = self.offsets;
         self.table.f.rows_mut(o.equality, o.size.equality)
     }
     /// Lower limits of this piece's own slacks.
+    #[inline]
     pub fn ls(&mut self) -> DVectorViewMut<'_, f64> {
         let o = self.offsets;
         self.table.ls.rows_mut(o.slacks, o.size.slacks)
     }
     /// Upper limits of this piece's own slacks.
+    #[inline]
     pub fn us(&mut self) -> DVectorViewMut<'_, f64> {
         let o = self.offsets;
         self.table.us.rows_mut(o.slacks, o.size.slacks)
@@ -512,11 +525,13 @@ impl Piece<'_> {
     /// The joint lower bounds, all `n`, shared by every piece: tighten them
     /// with [`bound_below`](Self::bound_below), which also records who
     /// wrote them.
+    #[inline]
     pub fn lx(&mut self) -> DVectorViewMut<'_, f64> {
         self.table.lx.rows_mut(0, self.table.n)
     }
     /// The joint upper bounds, all `n`: tighten them with
     /// [`bound_above`](Self::bound_above).
+    #[inline]
     pub fn ux(&mut self) -> DVectorViewMut<'_, f64> {
         self.table.ux.rows_mut(0, self.table.n)
     }

@@ -37,23 +37,40 @@ wide_twin!(
 );
 
 /// The objective's factorisation: `H = C'C + lambda I`, factorised as `H = R'R`
-/// by `load` at the start of every solve, and what follows from it. Valid for
-/// the whole solve once `load` has run; `z0` only when `z0_ready`.
+/// by `load` at the start of every solve (or, before a held trial, on first
+/// need: see [`Factor`]), and what follows from it; `z0` only when
+/// `z0_ready`.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Objective {
     /// `H`, then in place its Cholesky factor `R` (upper triangle, `H = R'R`),
-    /// `N x N` row-major.
+    /// `N x N` column-major.
     pub(super) chol: Vec<f64>,
     /// `1 / R[i][i]`.
     pub(super) inv_diag: Vec<f64>,
-    /// `g = R^{-T} C'd`, the unconstrained minimiser in whitened variables
-    /// `w = R z` (the objective is `|R z - g|^2 / 2` plus a constant).
+    /// `C'd`, then `g = R^{-T} C'd`, the unconstrained minimiser in whitened
+    /// variables `w = R z` (the objective is `|R z - g|^2 / 2` plus a
+    /// constant).
     pub(super) g: Vec<f64>,
     /// `z0 = R^{-1} g`, the unconstrained minimiser (`active.ld` entries, the
     /// padding zero), formed on first need.
     pub(super) z0: Vec<f64>,
     /// Whether `z0` holds this solve's minimiser.
     pub(super) z0_ready: bool,
+    /// Whether `chol` and `g` hold `R` and `R^{-T} C'd`, or still `H`
+    /// and `C'd` (`Pending`).
+    pub(super) factor: Factor,
+}
+
+/// Where the objective's factorisation stands in a solve.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(super) enum Factor {
+    /// `chol` holds `H`'s upper triangle, `g` holds `C'd`.
+    #[default]
+    Pending,
+    /// `chol` holds `R`, `g` holds `R^{-T} C'd`.
+    Done,
+    /// A pivot was not positive: the solve holds still.
+    Failed,
 }
 
 /// Rows of `J` for 5 to 8 variables (see `active_set::lanes`), and the
@@ -473,6 +490,49 @@ fn solve_upper_general(r: &[f64], b: Block, inv_diag: &[f64], x: &mut [f64]) {
     }
 }
 
+/// `out = H x - c`, the gradient of `1/2 x'Hx - c'x`, for the symmetric
+/// `n x n` matrix `H` given by its upper triangle (column-major, as
+/// [`gram_into`] writes it).
+pub fn gradient(h: &[f64], n: usize, c: &[f64], x: &[f64], out: &mut [f64]) {
+    by_size!(
+        n,
+        gradient_fixed(h, c, x, out),
+        gradient_general(h, n, c, x, out)
+    );
+}
+
+fn gradient_fixed<const S: usize>(h: &[f64], c: &[f64], x: &[f64], out: &mut [f64]) {
+    let (h, c, x, out) = (&h[..S * S], &c[..S], &x[..S], &mut out[..S]);
+    let mut sum = [0.0; S];
+    // H[i][j] = H[j][i] = h[j S + i] for i <= j; whole ranges with the
+    // triangle as a condition unroll (see `cholesky_fixed`).
+    for j in 0..S {
+        for i in 0..S {
+            if i < j {
+                sum[i] += h[j * S + i] * x[j];
+                sum[j] += h[j * S + i] * x[i];
+            } else if i == j {
+                sum[i] += h[j * S + i] * x[i];
+            }
+        }
+    }
+    for ((o, s), c) in out.iter_mut().zip(sum).zip(c) {
+        *o = s - c;
+    }
+}
+
+fn gradient_general(h: &[f64], n: usize, c: &[f64], x: &[f64], out: &mut [f64]) {
+    let out = &mut out[..n];
+    for (o, c) in out.iter_mut().zip(c) {
+        *o = -c;
+    }
+    for j in 0..n {
+        let column = &h[j * n..j * n + j];
+        axpy(x[j], column, &mut out[..j]);
+        out[j] += dot(column, &x[..j]) + h[j * n + j] * x[j];
+    }
+}
+
 /// [`inverse_upper`] for `J` of 8 rows (5 to 8 variables, see
 /// `active_set::lanes`): `J R = I` gives, column by column,
 /// `J[:, c] = (e_c - sum_{l<c} R[l][c] J[:, l]) / R[c][c]`, each term a whole
@@ -849,6 +909,35 @@ pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `H x - c` from the upper triangle alone, by the unrolled kernel (up
+    /// to 8) and the general loops, against the product with the whole
+    /// symmetric matrix.
+    #[test]
+    fn the_gradient_reads_the_symmetric_matrix_from_its_upper_triangle() {
+        for n in 1..=11 {
+            let entry = |i: usize, j: usize| ((i * 7 + j * 7 + i * j) % 13) as f64 / 3.0 - 2.0;
+            let mut upper = vec![0.0; n * n];
+            for j in 0..n {
+                for i in 0..=j {
+                    upper[j * n + i] = entry(i, j);
+                }
+            }
+            let x: Vec<f64> = (0..n).map(|i| 0.5 - i as f64 / 4.0).collect();
+            let c: Vec<f64> = (0..n).map(|i| (i % 3) as f64).collect();
+            let (mut fast, mut general) = (vec![0.0; n], vec![0.0; n]);
+            gradient(&upper, n, &c, &x, &mut fast);
+            gradient_general(&upper, n, &c, &x, &mut general);
+            for i in 0..n {
+                let want: f64 = (0..n)
+                    .map(|j| entry(i.min(j), i.max(j)) * x[j])
+                    .sum::<f64>()
+                    - c[i];
+                assert!((fast[i] - want).abs() < 1e-12, "n {n} entry {i}");
+                assert!((general[i] - want).abs() < 1e-12, "n {n} entry {i}");
+            }
+        }
+    }
 
     /// Factors the block-diagonal `H = diag(C1'C1, C2'C2) + 1e-3 I` block by
     /// block and checks `J' H J = I` entry by entry, zero blocks included.

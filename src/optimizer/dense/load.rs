@@ -3,7 +3,8 @@
 
 use super::DenseSolver;
 use super::factor::{
-    Block, SHORT, cholesky, gram_and_dots, gram_into, inverse_upper, solve_upper, solve_upper_t,
+    Block, Factor, SHORT, cholesky, gram_and_dots, gram_into, inverse_upper, solve_upper,
+    solve_upper_t,
 };
 use super::simd;
 use crate::optimizer::damping_for_trace;
@@ -47,8 +48,11 @@ pub(super) struct Rows {
 impl DenseSolver {
     /// Builds `H` and its factor, the whitened unconstrained minimum `g` and the
     /// normalised rows (`J` follows on demand, [`factor_j`](Self::factor_j)).
-    /// Returns `false` if the Cholesky factorisation fails.
-    pub(super) fn load(&mut self, t: &Tableau) -> bool {
+    /// With `defer`, `H` and `C'd` are left as they are for the held trial
+    /// (`held.rs`), factorised later by
+    /// [`factor_objective`](Self::factor_objective) when needed. Returns
+    /// `false` if the Cholesky factorisation fails.
+    pub(super) fn load(&mut self, t: &Tableau, defer: bool) -> bool {
         let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
         // Only the diagonal blocks' upper triangles are ever written (here
         // and by the factorisation) or read, so the rest stays as `resize`
@@ -67,20 +71,10 @@ impl DenseSolver {
             self.objective.chol[i * nv + i] += lambda;
         }
         // H = diag(Cx'Cx, Cs'Cs) + lambda I: joints and slacks factorise apart.
-        for b in self.blocks() {
-            if !cholesky(&mut self.objective.chol, b, &mut self.objective.inv_diag) {
-                return false;
-            }
+        self.objective.factor = Factor::Pending;
+        if !defer && !self.factor_objective() {
+            return false;
         }
-        self.active.j_ready = false;
-
-        solve_upper_t(
-            &self.objective.chol,
-            self.blocks()[0],
-            &self.objective.inv_diag,
-            &mut self.objective.g,
-        );
-        self.objective.z0_ready = false;
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b,
         // copied variable by variable with their squared norms accumulated alongside
@@ -132,6 +126,40 @@ impl DenseSolver {
         }
     }
 
+    /// Factorises `H = R'R` in place and whitens `g = R^{-T} C'd`, once per
+    /// solve: at `load`, or deferred to the first need after a held trial.
+    /// `false` when the factorisation fails (in this or an earlier call).
+    #[inline]
+    pub(super) fn factor_objective(&mut self) -> bool {
+        match self.objective.factor {
+            Factor::Done => true,
+            Factor::Failed => false,
+            Factor::Pending => self.factorise_objective(),
+        }
+    }
+
+    /// [`factor_objective`](Self::factor_objective)'s work, apart so that
+    /// the test of every later call stays inline.
+    #[inline(never)]
+    fn factorise_objective(&mut self) -> bool {
+        for b in self.blocks() {
+            if !cholesky(&mut self.objective.chol, b, &mut self.objective.inv_diag) {
+                self.objective.factor = Factor::Failed;
+                return false;
+            }
+        }
+        self.active.j_ready = false;
+        solve_upper_t(
+            &self.objective.chol,
+            self.blocks()[0],
+            &self.objective.inv_diag,
+            &mut self.objective.g,
+        );
+        self.objective.z0_ready = false;
+        self.objective.factor = Factor::Done;
+        true
+    }
+
     /// Makes `z0 = R^{-1} g` current and starts the iterate there.
     pub(super) fn start_at_minimum(&mut self) {
         self.ensure_z0();
@@ -140,6 +168,7 @@ impl DenseSolver {
 
     /// Forms the unconstrained minimiser `z0 = R^{-1} g` once per solve.
     pub(super) fn ensure_z0(&mut self) {
+        debug_assert!(matches!(self.objective.factor, Factor::Done));
         if !self.objective.z0_ready {
             self.objective.z0[..self.objective.g.len()].copy_from_slice(&self.objective.g);
             solve_upper(
@@ -162,6 +191,7 @@ impl DenseSolver {
     /// through the factor updates: a warm start that proves optimal at once never
     /// needs it (see `warm.rs`).
     pub(super) fn factor_j(&mut self) {
+        debug_assert!(matches!(self.objective.factor, Factor::Done));
         if self.active.j_ready {
             return;
         }

@@ -55,6 +55,7 @@ pub(super) mod simd;
 mod active_set;
 mod entry;
 mod factor;
+mod held;
 mod load;
 mod selection;
 mod warm;
@@ -412,7 +413,22 @@ impl Backend for DenseSolver {
     fn solve(&mut self, t: &Tableau, out: &mut Solution) {
         self.resize(t.dims());
         out.conflict.clear();
-        if !self.load(t) {
+        let warm = self.settings.warm_start && self.warm.generation == Some(t.generation());
+        // Random, unrelated cycles rarely share a working set; after two misses in
+        // a row the direct warm start is only retried now and then (`Retry`).
+        // Offering the old rows first to `pick` also stops then: on unrelated
+        // cycles they are poor choices that must be dropped again (measured: 20%
+        // more working-set changes on `medium`, 10% on `large`).
+        let due = self.warm.retry.due();
+        let try_warm = warm && due;
+        // Without equalities the previous working set is tried first, as a
+        // trial; with bounds among its rows, the trial holds them and works
+        // on `H` itself, whose factorisation waits until it is needed.
+        let trial = try_warm && self.me() == 0;
+        let md = self.dense_rows();
+        let nv_short = self.dims.variables() <= factor::SHORT;
+        let held = trial && nv_short && self.warm.rows.iter().any(|&k| k >= md);
+        if !self.load(t, held) {
             out.hold_still(Status::NumericalFailure);
             return;
         }
@@ -443,22 +459,13 @@ impl Backend for DenseSolver {
             }
         }
 
-        let warm = self.settings.warm_start && self.warm.generation == Some(t.generation());
-        // Random, unrelated cycles rarely share a working set; after two misses in
-        // a row the direct warm start is only retried now and then (`Retry`).
-        // Offering the old rows first to `pick` also stops then: on unrelated
-        // cycles they are poor choices that must be dropped again (measured: 20%
-        // more working-set changes on `medium`, 10% on `large`).
-        let due = self.warm.retry.due();
-        let try_warm = warm && due;
-        // Without equalities the previous working set is tried first, as a
-        // trial; when it is accepted the iterate never starts at z0.
-        let mut outcome = if try_warm && self.me() == 0 {
-            self.trial()
-        } else {
-            Warm::Undecided
-        };
+        // When the trial is accepted the iterate never starts at z0.
+        let mut outcome = if trial { self.trial() } else { Warm::Undecided };
         if !matches!(outcome, Warm::Entered(_)) {
+            if !self.factor_objective() {
+                out.hold_still(Status::NumericalFailure);
+                return;
+            }
             self.start_at_minimum();
             for k in 0..self.me() {
                 if self.rows.norm[k] == 0.0 {
@@ -485,6 +492,11 @@ impl Backend for DenseSolver {
         let mut polished = false;
         loop {
             while let Some(k) = self.pick(offer) {
+                // After a held trial the factor is formed for the first entry.
+                if !self.factor_objective() {
+                    out.hold_still(Status::NumericalFailure);
+                    return;
+                }
                 match self.enter(k, false, &mut iterations, cap) {
                     Entry::Added | Entry::Redundant => {}
                     Entry::Infeasible => return self.fail_infeasible(k, iterations, out),
@@ -493,6 +505,10 @@ impl Backend for DenseSolver {
             }
             if polished || !self.pricing.any_deferred {
                 break;
+            }
+            if !self.factor_objective() {
+                out.hold_still(Status::NumericalFailure);
+                return;
             }
             // Rows were set aside at a degenerate vertex as met to rounding. The
             // iterate, grown by many steps, is recomputed once from the working

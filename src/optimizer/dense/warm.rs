@@ -28,7 +28,7 @@
 //!   and `u = R^{-1} y`.
 
 use super::RowIndex;
-use super::factor::{Block, SHORT, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
+use super::factor::{Block, Factor, SHORT, axpy, dot, dot_if, gemv_cols, gemv_cols_set};
 use super::factor::{solve_upper, solve_upper_t, solve_upper_t_cols};
 use super::{DEPENDENT, DenseSolver};
 use crate::optimizer::storage::refill;
@@ -116,18 +116,18 @@ pub enum Warm {
 /// multipliers.
 #[derive(Debug, Clone, Default)]
 pub struct Trial {
-    rows: Vec<usize>,
+    pub(super) rows: Vec<usize>,
     /// Entries per column of `q`: the `N` variables, then zero padding up to
     /// the solver's `active.ld`.
-    ld: usize,
+    pub(super) ld: usize,
     /// `D`, then in place `Q`, column-major `ld x |A|`.
-    q: Vec<f64>,
+    pub(super) q: Vec<f64>,
     /// `R_D`, upper triangular, column-major `|A| x |A|`.
-    r: Vec<f64>,
+    pub(super) r: Vec<f64>,
     /// `1 / R_D[i][i]`.
-    inv_diag: Vec<f64>,
+    pub(super) inv_diag: Vec<f64>,
     /// `b_A - D'g`, then `y`, then the multipliers `u`.
-    u: Vec<f64>,
+    pub(super) u: Vec<f64>,
     /// Whether `z` is the trial's minimiser and its rows are not yet factorised.
     pub pending: bool,
 }
@@ -152,7 +152,7 @@ impl Trial {
     /// trajectory's answer missed a bound by 1.8e-9). `false` when a column
     /// depends on the ones before it: its orthogonal part is below `DEPENDENT`
     /// of its norm, the test the updates make.
-    fn orthonormalise(&mut self, p: usize) -> bool {
+    pub(super) fn orthonormalise(&mut self, p: usize) -> bool {
         if self.ld == SHORT {
             return self.orthonormalise_short(p);
         }
@@ -256,6 +256,14 @@ impl DenseSolver {
         }
         let p = self.warm.trial.rows.len();
         if p == 0 {
+            return Warm::Undecided;
+        }
+        let pending = self.objective.factor == Factor::Pending;
+        if pending && nv <= SHORT && self.warm.trial.rows.iter().any(|&k| k >= md) {
+            return self.trial_held();
+        }
+        if !self.factor_objective() {
+            // `solve` finds the failure again and holds still.
             return Warm::Undecided;
         }
         let ld = self.warm.trial.ld;
