@@ -52,18 +52,17 @@ impl DenseSolver {
             // Partial (dual) step: the first inequality member whose multiplier hits 0.
             let mut t1 = f64::INFINITY;
             let mut leave = None;
+            // Equalities enter first and never leave: they are the members
+            // before the first inequality, and take no part in the test.
             let me = self.me();
-            let members = self.active.members.iter().zip(&self.active.u);
-            for (pos, ((&member, &u), &r)) in members.zip(&self.iterate.r_inv_jn[..q]).enumerate() {
+            let first = self.active.members[..q].partition_point(|&m| m < me);
+            let u = &self.active.u[first..q];
+            for (pos, (&u, &r)) in (first..).zip(u.iter().zip(&self.iterate.r_inv_jn[first..q])) {
                 // A select, not a branch: the sign of r is a coin flip per member,
                 // and the mispredicted branch cost 5% of a `large` solve.
                 // A multiplier rounded below 0 leaves at once (a step of 0),
                 // never by a step backwards.
-                let ratio = std::hint::select_unpredictable(
-                    member >= me && r > 0.0,
-                    u.max(0.0) / r,
-                    f64::INFINITY,
-                );
+                let ratio = std::hint::select_unpredictable(r > 0.0, u.max(0.0) / r, f64::INFINITY);
                 if ratio < t1 {
                     t1 = ratio;
                     leave = Some(pos);
@@ -93,8 +92,9 @@ impl DenseSolver {
                 }
                 return Entry::Infeasible;
             }
-            for pos in 0..q {
-                self.active.u[pos] -= t * self.iterate.r_inv_jn[pos];
+            let r = &self.iterate.r_inv_jn[..q];
+            for (u, r) in self.active.u[..q].iter_mut().zip(r) {
+                *u -= t * r;
             }
             up += t;
             if !dependent {

@@ -112,7 +112,7 @@ impl DenseSolver {
         for (i, &pos) in general[..pg].iter().enumerate() {
             let k = t.rows[pos];
             let inv = self.rows.inv_norm[k];
-            let entry = |v: usize| self.rows.unscaled_t[v * md + k] * inv;
+            let entry = |v: usize| self.rows.unscaled_t[v * self.rows.ld + k] * inv;
             let mut miss = self.rows.rhs[k];
             for (v, (&is_held, &b)) in held[..nv].iter().zip(&beta).enumerate() {
                 if is_held {
@@ -174,7 +174,7 @@ impl DenseSolver {
             let mut e = gradient_at[v];
             for (&g, &ug) in general[..pg].iter().zip(&t.u) {
                 let kg = t.rows[g];
-                e -= ug * self.rows.unscaled_t[v * md + kg] * self.rows.inv_norm[kg];
+                e -= ug * self.rows.unscaled_t[v * self.rows.ld + kg] * self.rows.inv_norm[kg];
             }
             u[pos] = sign * e;
             if u[pos].is_nan() || u[pos] < 0.0 {

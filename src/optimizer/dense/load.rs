@@ -24,6 +24,12 @@ pub(super) struct Rows {
     /// The equality and inequality rows, not normalised, as a `rows x N`
     /// column-major matrix, for the slacks `N'z` of a sweep.
     pub(super) unscaled_t: Vec<f64>,
+    /// Entries per column of `unscaled_t`, `pricing.margin` and
+    /// `margin_start`: the `md` rows, rounded up to whole 4-entry lanes when
+    /// the sweep runs on the 256-bit kernels (16 rows or more), the rows
+    /// between zero. The sweep's passes then have no scalar tail (`medium`,
+    /// 43 rows: 3 of them in every pass).
+    pub(super) ld: usize,
     /// `1 / |n_k|` of every equality and inequality row (1 for a zero row).
     pub(super) inv_norm: Vec<f64>,
     /// Right-hand side `b_k` of every row in normalised `n_k'z >= b_k` form.
@@ -82,9 +88,9 @@ impl DenseSolver {
         let (me, md) = (self.me(), self.dense_rows());
         let norms = &mut self.pricing.margin[..md];
         norms.fill(0.0);
-        let rows = &mut self.rows.unscaled_t;
-        if !(simd::worth(md) && simd::copy_rows(t, me, rows, norms)) {
-            copy_rows(t, me, rows, norms);
+        let (rows, ld) = (&mut self.rows.unscaled_t, self.rows.ld);
+        if !(simd::worth(md) && simd::copy_rows(t, me, (rows, ld), norms)) {
+            copy_rows(t, me, (rows, ld), norms);
         }
         let rhs_e = t.f.as_slice().iter();
         let rhs_i = t.b.as_slice().iter().map(|b| -b);
@@ -222,29 +228,34 @@ impl DenseSolver {
 /// 33k -> 15k instructions of a `large` cycle, and `medium` 53.7k -> 52.4k).
 /// Decided once per load: a test per column cost `cisst7` 90 instructions.
 #[inline(always)]
-pub(super) fn copy_rows(t: &Tableau, me: usize, rows: &mut [f64], norms: &mut [f64]) {
+pub(super) fn copy_rows(
+    t: &Tableau,
+    me: usize,
+    (rows, ld): (&mut [f64], usize),
+    norms: &mut [f64],
+) {
     let md = norms.len();
     let (norm_e, norm_i) = norms.split_at_mut(me.min(md));
-    let (joints, slacks) = rows.split_at_mut((t.dims().n * md).min(rows.len()));
+    let (joints, slacks) = rows.split_at_mut((t.dims().n * ld).min(rows.len()));
     // Block by block, so that a problem without equalities pays nothing per
     // column for them; joints apart from slacks, since chaining their
     // columns cost a test per column (`cisst7`: 100 instructions per cycle).
-    copy_block(t.ex.as_slice(), 1.0, joints, (md, 0), norm_e);
-    copy_block(t.es.as_slice(), 1.0, slacks, (md, 0), norm_e);
-    copy_block(t.ax.as_slice(), -1.0, joints, (md, me), norm_i);
-    copy_block(t.as_.as_slice(), -1.0, slacks, (md, me), norm_i);
+    copy_block(t.ex.as_slice(), 1.0, joints, (ld, 0), norm_e);
+    copy_block(t.es.as_slice(), 1.0, slacks, (ld, 0), norm_e);
+    copy_block(t.ax.as_slice(), -1.0, joints, (ld, me), norm_i);
+    copy_block(t.as_.as_slice(), -1.0, slacks, (ld, me), norm_i);
 }
 
 /// Copies `sign` times the column-major block `src` of `norm.len()` rows to
-/// rows `at..` of the columns of `dst`, each of `md` rows, adding each
+/// rows `at..` of the columns of `dst`, each of `ld` entries, adding each
 /// entry's square to its row's `norm`.
 #[inline(always)]
-fn copy_block(src: &[f64], sign: f64, dst: &mut [f64], (md, at): (usize, usize), norm: &mut [f64]) {
+fn copy_block(src: &[f64], sign: f64, dst: &mut [f64], (ld, at): (usize, usize), norm: &mut [f64]) {
     let rows = norm.len();
     if rows == 0 {
         return;
     }
-    for (col, from) in dst.chunks_exact_mut(md).zip(src.chunks_exact(rows)) {
+    for (col, from) in dst.chunks_exact_mut(ld).zip(src.chunks_exact(rows)) {
         copy_column(from, sign, &mut col[at..at + rows], norm);
     }
 }
@@ -291,7 +302,7 @@ mod tests {
         }
         let md = me + mi;
         let (mut rows, mut norms) = (vec![0.0; md * (n + ns)], vec![0.0; md]);
-        copy_rows(&t, me, &mut rows, &mut norms);
+        copy_rows(&t, me, (&mut rows, md), &mut norms);
         for k in 0..md {
             let entry = |c: usize| {
                 if k < me {
@@ -307,7 +318,7 @@ mod tests {
             assert!((norms[k] - norm2).abs() < 1e-12, "row {k}");
         }
         let (mut wide_rows, mut wide_norms) = (vec![0.0; md * (n + ns)], vec![0.0; md]);
-        if simd::copy_rows(&t, me, &mut wide_rows, &mut wide_norms) {
+        if simd::copy_rows(&t, me, (&mut wide_rows, md), &mut wide_norms) {
             assert_eq!((wide_rows, wide_norms), (rows, norms));
         }
     }

@@ -238,7 +238,7 @@ impl DenseSolver {
             let col = &mut self.rows.normals[k * ld..k * ld + nv];
             let inv = self.rows.inv_norm[k];
             for (c, v) in col.iter_mut().enumerate() {
-                *v = self.rows.unscaled_t[c * md + k] * inv;
+                *v = self.rows.unscaled_t[c * self.rows.ld + k] * inv;
             }
             self.rows.normal_ready[k] = true;
         }
@@ -381,14 +381,20 @@ impl Backend for DenseSolver {
         self.active.resize(nv, rows);
         let ld = self.active.ld;
         refill(&mut self.rows.normals, dense_rows * ld, 0.0);
-        refill(&mut self.rows.unscaled_t, dense_rows * nv, 0.0);
+        self.rows.ld = if simd::worth(dense_rows) {
+            dense_rows.next_multiple_of(4)
+        } else {
+            dense_rows
+        };
+        let row_ld = self.rows.ld;
+        refill(&mut self.rows.unscaled_t, row_ld * nv, 0.0);
         refill(&mut self.rows.inv_norm, dense_rows, 1.0);
         refill(&mut self.rows.normal_ready, dense_rows, false);
-        refill(&mut self.pricing.margin, dense_rows, 0.0);
+        refill(&mut self.pricing.margin, row_ld, 0.0);
         refill(&mut self.rows.rhs, rows, 0.0);
         refill(&mut self.rows.norm, dense_rows, 0.0);
         refill(&mut self.rows.tol, dense_rows, 0.0);
-        refill(&mut self.rows.margin_start, dense_rows, 0.0);
+        refill(&mut self.rows.margin_start, row_ld, 0.0);
         refill(&mut self.rows.limit, 2 * nv, 0.0);
         self.warm.trial.resize(nv, ld);
         self.pricing.candidates.clear();

@@ -61,10 +61,10 @@ impl DenseSolver {
     /// never stored: it is read off `z` where it is needed
     /// ([`slack`](Self::slack)).
     pub(super) fn all_margins(&mut self) {
-        let (nv, md) = (self.dims.variables(), self.dense_rows());
-        let m = &mut self.pricing.margin[..md];
-        m.copy_from_slice(&self.rows.margin_start[..md]);
-        gemv_cols(&self.rows.unscaled_t, md, 0..nv, &self.iterate.z, m);
+        let (nv, ld) = (self.dims.variables(), self.rows.ld);
+        let m = &mut self.pricing.margin[..ld];
+        m.copy_from_slice(&self.rows.margin_start[..ld]);
+        gemv_cols(&self.rows.unscaled_t, ld, 0..nv, &self.iterate.z, m);
         self.pricing.stale = false;
         self.pricing.candidates.clear();
     }

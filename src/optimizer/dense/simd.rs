@@ -225,13 +225,18 @@ fn wide_axpy4(a: [f64; 4], x: [&[f64]; 4], y: &mut [f64]) -> bool {
 pub fn copy_rows(
     t: &crate::optimizer::tableau::Tableau,
     me: usize,
-    rows: &mut [f64],
+    rows: (&mut [f64], usize),
     norms: &mut [f64],
 ) -> bool {
     #[cfg(target_arch = "x86_64")]
     if available() {
         #[target_feature(enable = "avx2,fma")]
-        fn wide(t: &crate::optimizer::tableau::Tableau, me: usize, r: &mut [f64], n: &mut [f64]) {
+        fn wide(
+            t: &crate::optimizer::tableau::Tableau,
+            me: usize,
+            r: (&mut [f64], usize),
+            n: &mut [f64],
+        ) {
             super::load::copy_rows(t, me, r, n);
         }
         // SAFETY: the CPU has AVX2 and FMA, the only requirement of `wide`.

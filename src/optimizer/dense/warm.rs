@@ -277,7 +277,7 @@ impl DenseSolver {
             if k < md {
                 let inv = self.rows.inv_norm[k];
                 for (c, v) in col.iter_mut().enumerate() {
-                    *v = self.rows.unscaled_t[c * md + k] * inv;
+                    *v = self.rows.unscaled_t[c * self.rows.ld + k] * inv;
                 }
             } else {
                 // A bound's normal is +-e_v.
