@@ -278,7 +278,8 @@ mod tests {
     use crate::optimizer::{Reservation, Tableau};
 
     /// The rows land equalities first, inequalities negated, column by
-    /// column, with each row's squared norm; the AVX2 build of the copy
+    /// column (padded columns keep their padding zero), with each row's
+    /// squared norm; the AVX2 build of the copy
     /// (where the CPU has it) writes the same bits.
     #[test]
     fn rows_are_copied_into_ge_form_with_their_norms_by_both_builds() {
@@ -300,9 +301,10 @@ mod tests {
                 (0..me).for_each(|r| p.es()[(r, c)] = value(r + mi, c + n));
             }
         }
-        let md = me + mi;
-        let (mut rows, mut norms) = (vec![0.0; md * (n + ns)], vec![0.0; md]);
-        copy_rows(&t, me, (&mut rows, md), &mut norms);
+        // Columns of `ld` entries, the rows past `md` padding that stays zero.
+        let (md, ld) = (me + mi, me + mi + 3);
+        let (mut rows, mut norms) = (vec![0.0; ld * (n + ns)], vec![0.0; md]);
+        copy_rows(&t, me, (&mut rows, ld), &mut norms);
         for k in 0..md {
             let entry = |c: usize| {
                 if k < me {
@@ -312,13 +314,14 @@ mod tests {
                 }
             };
             for c in 0..n + ns {
-                assert_eq!(rows[c * md + k], entry(c), "row {k} column {c}");
+                assert_eq!(rows[c * ld + k], entry(c), "row {k} column {c}");
+                assert!(rows[c * ld + md..(c + 1) * ld].iter().all(|&v| v == 0.0));
             }
             let norm2: f64 = (0..n + ns).map(|c| entry(c) * entry(c)).sum();
             assert!((norms[k] - norm2).abs() < 1e-12, "row {k}");
         }
-        let (mut wide_rows, mut wide_norms) = (vec![0.0; md * (n + ns)], vec![0.0; md]);
-        if simd::copy_rows(&t, me, (&mut wide_rows, md), &mut wide_norms) {
+        let (mut wide_rows, mut wide_norms) = (vec![0.0; ld * (n + ns)], vec![0.0; md]);
+        if simd::copy_rows(&t, me, (&mut wide_rows, ld), &mut wide_norms) {
             assert_eq!((wide_rows, wide_norms), (rows, norms));
         }
     }
