@@ -9,7 +9,8 @@ use std::str::FromStr;
 ///
 /// [`ControlOptimizer`](super::ControlOptimizer) validates the tableau before calling
 /// [`Backend::solve`], so a backend sees only finite data with consistent slack
-/// limits and at least one variable.
+/// limits and at least one variable; the matrices' and right-hand sides'
+/// entries are left to a backend that [checks them](Backend::checks_entries).
 pub trait Backend: Send {
     /// The backend's name, as given to `--backend`.
     fn name(&self) -> &'static str;
@@ -27,6 +28,19 @@ pub trait Backend: Send {
     /// A new solver of the same kind and settings, for the stages of a
     /// priority hierarchy (each keeps its own warm start).
     fn spawn(&self) -> Box<dyn Backend>;
+
+    /// Whether [`solve`](Backend::solve) checks the entries of the matrices
+    /// and right-hand sides itself, as its first step: that the sum of their
+    /// squares is at most `MAX_ENTRY^2` (so each is a number of at most
+    /// [`MAX_ENTRY`](super::validate::MAX_ENTRY)), and if not, that
+    /// [`validate::entries`](super::validate::entries) finds none bad,
+    /// holding still with its [`Status::Malformed`](super::Status::Malformed)
+    /// otherwise. The optimizer then skips its own pass over them on a
+    /// single solve. A backend that reads every entry anyway gets this check
+    /// almost free.
+    fn checks_entries(&self) -> bool {
+        false
+    }
 }
 
 /// The available backends.

@@ -270,7 +270,11 @@ impl ControlOptimizer {
         solution.conflict.clear();
         solution.iterations = 0;
         hierarchy.forget();
-        if !Self::checked(tableau, solution) {
+        // Only a single solve leaves the entries to the backend: the stages'
+        // tableaux are built from this one's rows.
+        let recovering = solution.status == Status::Recovering;
+        let single = tableau.levels().single_solve() && !by_levels && !recovering;
+        if !Self::checked(tableau, solution, single && backend.checks_entries()) {
             return solution;
         }
         let conflicts = match on_conflict {
@@ -279,8 +283,7 @@ impl ControlOptimizer {
         };
         // While recovering, the single solve would only find the conflict
         // again: the levels go first, and end in it once nothing is relaxed.
-        let recovering = solution.status == Status::Recovering;
-        if tableau.levels().single_solve() && !by_levels && !recovering {
+        if single {
             backend.solve(tableau, solution);
             if matches!(solution.status, Status::Infeasible(_))
                 && *on_conflict == OnConflict::Recover
@@ -345,7 +348,7 @@ impl ControlOptimizer {
     ) -> &'a Solution {
         out.conflict.clear();
         out.iterations = 0;
-        if Self::checked(t, out) {
+        if Self::checked(t, out, backend.checks_entries()) {
             backend.solve(t, out);
         }
         out.objective = validate::objective(t, &out.x, &out.s, residual);
@@ -353,11 +356,33 @@ impl ControlOptimizer {
     }
 
     /// Whether `t` may go to a backend; otherwise `out` holds still with
-    /// [`Status::Malformed`] or [`Status::Empty`].
-    fn checked(t: &Tableau, out: &mut Solution) -> bool {
-        if let Err(m) = validate::check(t).and_then(|()| filled(t)) {
-            out.hold_still(Status::Malformed(m));
+    /// [`Status::Malformed`], [`Status::Empty`] or an infeasibility. With
+    /// `entries_later` the entries of the matrices and right-hand sides are
+    /// left to the backend ([`Backend::checks_entries`]); a tableau refused
+    /// for another reason is still searched for a bad entry first, which is
+    /// reported before anything else, as without it.
+    fn checked(t: &Tableau, out: &mut Solution, entries_later: bool) -> bool {
+        if Self::refused(t, out, entries_later) {
+            if entries_later && let Err(m) = validate::entries(t) {
+                out.conflict.clear();
+                out.hold_still(Status::Malformed(m));
+            }
             return false;
+        }
+        true
+    }
+
+    /// [`checked`](Self::checked)'s tests in order; `true` when one refused
+    /// `t` (and `out` says why).
+    fn refused(t: &Tableau, out: &mut Solution, entries_later: bool) -> bool {
+        let check = if entries_later {
+            validate::check_limits(t)
+        } else {
+            validate::check(t)
+        };
+        if let Err(m) = check.and_then(|()| filled(t)) {
+            out.hold_still(Status::Malformed(m));
+            return true;
         }
         let r = t.dims().rows;
         let rows = r.objective + r.slack_cost + r.inequality + r.equality;
@@ -369,14 +394,14 @@ impl ControlOptimizer {
         };
         if t.dims().variables() == 0 || (rows == 0 && !bounded()) {
             out.hold_still(Status::Empty);
-            return false;
+            return true;
         }
         if let Some(i) = validate::crossed_bound(t) {
             out.hold_still(Status::Infeasible(Infeasibility::Inequality));
             out.conflict.extend([Row::Lower(i), Row::Upper(i)]);
-            return false;
+            return true;
         }
-        true
+        false
     }
 }
 

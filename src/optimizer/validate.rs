@@ -35,8 +35,18 @@ pub fn check(t: &Tableau) -> Result<(), Malformed> {
     limits(t)
 }
 
-/// The first bad entry of the matrices and right-hand sides, block by block.
-fn entries(t: &Tableau) -> Result<(), Malformed> {
+/// [`check`] without the entries of the matrices and right-hand sides, for
+/// a backend that checks those itself ([`Backend::checks_entries`]).
+///
+/// [`Backend::checks_entries`]: super::backend::Backend::checks_entries
+pub fn check_limits(t: &Tableau) -> Result<(), Malformed> {
+    limits(t)
+}
+
+/// The first bad entry of the matrices and right-hand sides, block by block:
+/// the search behind [`check`]'s one sum, for a backend whose own sum of
+/// their squares exceeded `MAX_ENTRY^2` (or was not a number).
+pub fn entries(t: &Tableau) -> Result<(), Malformed> {
     matrix(Block::Cx, &t.cx)?;
     vector(Block::D, &t.d)?;
     matrix(Block::Cs, &t.cs)?;

@@ -6,19 +6,52 @@ use proptest::prelude::*;
 use vfc::optimizer::problem::{self, ProblemError};
 use vfc::optimizer::{BackendKind, Block, Defect, Status};
 
+/// The report of every backend, which must be the same: the dense backend
+/// checks the entries in its own pass over them, the optimizer before
+/// Clarabel.
 fn malformed(t: &vfc::optimizer::Tableau) -> vfc::optimizer::Malformed {
-    for kind in BackendKind::ALL {
+    let mut reports = BackendKind::ALL.iter().map(|&kind| {
         let sol = common::solve(t, kind);
-        if let Status::Malformed(m) = sol.status {
-            assert!(sol.x.iter().all(|v| *v == 0.0));
-            if kind == BackendKind::Clarabel {
-                return m;
-            }
-        } else {
+        let Status::Malformed(m) = sol.status else {
             panic!("{kind}: expected malformed, got {:?}", sol.status);
-        }
+        };
+        assert!(sol.x.iter().all(|v| *v == 0.0) && sol.conflict.is_empty());
+        m
+    });
+    let first = reports.next().unwrap();
+    for other in reports {
+        assert_eq!(other, first);
     }
-    unreachable!()
+    first
+}
+
+/// A bad entry is reported before anything else wrong with the tableau
+/// (crossed joint bounds, crossed slack limits), and in a solve level by
+/// level as in a single one.
+#[test]
+fn a_bad_entry_is_reported_first() {
+    let mut t = common::anchor();
+    t.ax[(0, 1)] = f64::NAN;
+    t.lx[0] = 1.0;
+    t.ux[0] = 0.0;
+    let m = malformed(&t);
+    assert_eq!((m.block, m.row, m.column), (Block::Ax, 0, Some(1)));
+    t.ls[0] = 2.0;
+    t.us[0] = 1.0;
+    assert_eq!(malformed(&t).block, Block::Ax);
+
+    let mut t = common::anchor();
+    t.d[1] = f64::INFINITY;
+    let mut opt = vfc::optimizer::ControlOptimizer::new(t.n(), BackendKind::Dense);
+    opt.load(&t).unwrap();
+    let by_levels = opt.solve_by_levels().clone();
+    let single = opt.solve().clone();
+    for s in [by_levels, single] {
+        let Status::Malformed(m) = s.status else {
+            panic!("expected malformed, got {:?}", s.status);
+        };
+        assert_eq!((m.block, m.row, m.defect), (Block::D, 1, Defect::Infinite));
+    }
 }
 
 #[test]

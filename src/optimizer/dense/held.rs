@@ -254,7 +254,7 @@ mod tests {
     fn trial(s: &mut DenseSolver, t: &Tableau, rows: &[usize], held: bool) -> Outcome {
         s.warm.rows.clear();
         s.warm.rows.extend_from_slice(rows);
-        assert!(s.load(t, held));
+        assert!(s.load(t, held).is_ok());
         s.active.in_set.fill(false);
         let outcome = match s.trial() {
             Warm::Entered(_) => "entered",

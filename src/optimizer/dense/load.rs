@@ -8,7 +8,9 @@ use super::factor::{
 };
 use super::simd;
 use crate::optimizer::damping_for_trace;
+use crate::optimizer::status::Status;
 use crate::optimizer::tableau::Tableau;
+use crate::optimizer::validate::{self, MAX_ENTRY, sum_of_squares};
 
 /// The constraint rows in the solver's numbering (`RowIndex`):
 /// set by `load` at the start of every solve, valid for the whole solve.
@@ -56,9 +58,16 @@ impl DenseSolver {
     /// normalised rows (`J` follows on demand, [`factor_j`](Self::factor_j)).
     /// With `defer`, `H` and `C'd` are left as they are for the held trial
     /// (`held.rs`), factorised later by
-    /// [`factor_objective`](Self::factor_objective) when needed. Returns
-    /// `false` if the Cholesky factorisation fails.
-    pub(super) fn load(&mut self, t: &Tableau, defer: bool) -> bool {
+    /// [`factor_objective`](Self::factor_objective) when needed.
+    ///
+    /// It checks the entries on the way ([`Backend::checks_entries`]): the
+    /// trace of `C'C`, the rows' squared norms and the right-hand sides'
+    /// squares add up to the sum of every entry's square. The status to hold
+    /// still with when that finds a bad entry, or when the factorisation
+    /// fails.
+    ///
+    /// [`Backend::checks_entries`]: crate::optimizer::backend::Backend::checks_entries
+    pub(super) fn load(&mut self, t: &Tableau, defer: bool) -> Result<(), Status> {
         let (n, ns, nv) = (self.dims.n, self.dims.ns(), self.dims.variables());
         // Only the diagonal blocks' upper triangles are ever written (here
         // and by the factorisation) or read, so the rest stays as `resize`
@@ -72,15 +81,6 @@ impl DenseSolver {
         gram_and_dots(h, nv, cx, (t.cx.nrows(), n), d, cd);
         gram_into(h, nv, n, cs, (t.cs.nrows(), ns));
         let trace: f64 = (0..nv).map(|i| self.objective.chol[i * nv + i]).sum();
-        let lambda = damping_for_trace(trace, nv);
-        for i in 0..nv {
-            self.objective.chol[i * nv + i] += lambda;
-        }
-        // H = diag(Cx'Cx, Cs'Cs) + lambda I: joints and slacks factorise apart.
-        self.objective.factor = Factor::Pending;
-        if !defer && !self.factor_objective() {
-            return false;
-        }
 
         // Rows in ">=" form: equality e'z = f as is, inequality g'z <= b as -g'z >= -b,
         // copied variable by variable with their squared norms accumulated alongside
@@ -95,8 +95,11 @@ impl DenseSolver {
         let rhs_e = t.f.as_slice().iter();
         let rhs_i = t.b.as_slice().iter().map(|b| -b);
         let eps = self.settings.feasibility;
+        let mut squares = trace + sum_of_squares(&[d, t.b.as_slice(), t.f.as_slice()]);
         for (k, rhs) in rhs_e.copied().chain(rhs_i).enumerate() {
-            let norm = self.pricing.margin[k].sqrt();
+            let norm2 = self.pricing.margin[k];
+            squares += norm2;
+            let norm = norm2.sqrt();
             self.rows.norm[k] = norm;
             // Zero rows keep their raw right-hand side; `solve` decides on them.
             let inv = if norm > 0.0 { 1.0 / norm } else { 1.0 };
@@ -105,6 +108,11 @@ impl DenseSolver {
             let tol = eps * (1.0 + (rhs * inv).abs());
             self.rows.tol[k] = tol;
             self.rows.margin_start[k] = norm * tol - rhs;
+        }
+        // Not a number, or too large: there may be a bad entry (or many near
+        // the limit, which the search accepts).
+        if !(squares <= MAX_ENTRY * MAX_ENTRY) {
+            validate::entries(t).map_err(Status::Malformed)?;
         }
         // `rows_t` stays unscaled: a sweep's sums are margins (`Pricing`),
         // which need no scaling pass. Contiguous, normalised copies of single
@@ -115,7 +123,17 @@ impl DenseSolver {
         self.load_bounds(md + n, t.ls.as_slice(), 1.0);
         self.load_bounds(md + nv, t.ux.as_slice(), -1.0);
         self.load_bounds(md + nv + n, t.us.as_slice(), -1.0);
-        true
+
+        let lambda = damping_for_trace(trace, nv);
+        for i in 0..nv {
+            self.objective.chol[i * nv + i] += lambda;
+        }
+        // H = diag(Cx'Cx, Cs'Cs) + lambda I: joints and slacks factorise apart.
+        self.objective.factor = Factor::Pending;
+        if !defer && !self.factor_objective() {
+            return Err(Status::NumericalFailure);
+        }
+        Ok(())
     }
 
     /// Loads the bound rows `at..at + values.len()` as `sign z_v >= sign value`,

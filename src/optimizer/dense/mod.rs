@@ -369,6 +369,11 @@ impl Backend for DenseSolver {
         Box::new(DenseSolver::new(self.settings))
     }
 
+    /// `load` sums every entry's square on its way through the tableau.
+    fn checks_entries(&self) -> bool {
+        true
+    }
+
     fn resize(&mut self, dims: Dims) {
         if dims == self.dims && !self.objective.chol.is_empty() {
             return;
@@ -434,8 +439,8 @@ impl Backend for DenseSolver {
         let md = self.dense_rows();
         let nv_short = self.dims.variables() <= factor::SHORT;
         let held = trial && nv_short && self.warm.rows.iter().any(|&k| k >= md);
-        if !self.load(t, held) {
-            out.hold_still(Status::NumericalFailure);
+        if let Err(status) = self.load(t, held) {
+            out.hold_still(status);
             return;
         }
         self.active.clear();
