@@ -111,7 +111,7 @@ impl DenseSolver {
         }
         // Not a number, or too large: there may be a bad entry (or many near
         // the limit, which the search accepts).
-        if !(squares <= MAX_ENTRY * MAX_ENTRY) {
+        if squares.is_nan() || squares > MAX_ENTRY * MAX_ENTRY {
             validate::entries(t).map_err(Status::Malformed)?;
         }
         // `rows_t` stays unscaled: a sweep's sums are margins (`Pricing`),
