@@ -213,3 +213,42 @@ fn warm_starts_keep_the_bound_set() {
         assert!(active.count() > 0, "cycle {k}: no bound active");
     }
 }
+
+/// The scans for violated bounds visit only the blocks that have finite
+/// bounds: bounded slacks beside free joints, and bounded joints beside free
+/// slacks, both still bind. `min (x0 - 2)^2 + (x1 - 2)^2 + s^2` with the row
+/// `x0 + x1 - s <= 1`: at the free optimum `x0 = x1 = s = 1`; the slack is
+/// capped at `0.5`, or the joint `x0` at `0.25`.
+#[test]
+fn bounds_of_one_block_bind_beside_an_unbounded_block() {
+    let t = |ls: f64, us: f64| {
+        tableau(Blocks {
+            n: 2,
+            ns: 1,
+            cx: &[&[1.0, 0.0], &[0.0, 1.0]],
+            d: &[2.0, 2.0],
+            cs: &[&[1.0]],
+            ax: &[&[1.0, 1.0]],
+            as_: &[&[-1.0]],
+            b: &[1.0],
+            ex: &[],
+            es: &[],
+            f: &[],
+            ls: &[ls],
+            us: &[us],
+        })
+    };
+    let slack_capped = t(0.0, 0.5);
+    let mut joint_capped = t(f64::NEG_INFINITY, f64::INFINITY);
+    joint_capped.ux[0] = 0.25;
+    for kind in [BackendKind::Dense, BackendKind::Clarabel] {
+        let s = solve(&slack_capped, kind);
+        assert!(s.status.is_optimal(), "{kind}: {:?}", s.status);
+        assert!((s.s[0] - 0.5).abs() < 1e-6, "{kind}: s = {}", s.s[0]);
+        assert!(s.multipliers.slack_upper[0] > 0.0, "{kind}");
+        let s = solve(&joint_capped, kind);
+        assert!(s.status.is_optimal(), "{kind}: {:?}", s.status);
+        assert!((s.x[0] - 0.25).abs() < 1e-6, "{kind}: x0 = {}", s.x[0]);
+        assert!(s.multipliers.upper[0] > 0.0, "{kind}");
+    }
+}

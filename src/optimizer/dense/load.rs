@@ -40,6 +40,8 @@ pub(super) struct Rows {
     /// that can never bind (a bound never binds when its `b_k` is infinite,
     /// see `DenseSolver::void`).
     pub(super) norm: Vec<f64>,
+    /// Whether some `norm` is 0 (then `solve` looks at those rows).
+    pub(super) any_zero: bool,
     /// Feasibility tolerance `feasibility (1 + |b_k|)` of every equality and
     /// inequality row (a bound's is computed where needed, see `tolerance`).
     pub(super) tol: Vec<f64>,
@@ -51,6 +53,10 @@ pub(super) struct Rows {
     /// lower bound below `lo - tol`, an upper one above `up + tol` (bound row
     /// `md + i` at `i`; infinite for no bound). One comparison per bound.
     pub(super) limit: Vec<f64>,
+    /// The joints, the slacks, both or neither: the variables whose bounds
+    /// the scans visit, those of the blocks with a finite bound (`medium`
+    /// bounds its 3 slacks only, of 10 variables).
+    pub(super) bounded: std::ops::Range<usize>,
 }
 
 impl DenseSolver {
@@ -96,9 +102,11 @@ impl DenseSolver {
         let rhs_i = t.b.as_slice().iter().map(|b| -b);
         let eps = self.settings.feasibility;
         let mut squares = trace + sum_of_squares(&[d, t.b.as_slice(), t.f.as_slice()]);
+        let mut smallest = f64::INFINITY;
         for (k, rhs) in rhs_e.copied().chain(rhs_i).enumerate() {
             let norm2 = self.pricing.margin[k];
             squares += norm2;
+            smallest = smallest.min(norm2);
             let norm = norm2.sqrt();
             self.rows.norm[k] = norm;
             // Zero rows keep their raw right-hand side; `solve` decides on them.
@@ -114,6 +122,7 @@ impl DenseSolver {
         if squares.is_nan() || squares > MAX_ENTRY * MAX_ENTRY {
             validate::entries(t).map_err(Status::Malformed)?;
         }
+        self.rows.any_zero = smallest == 0.0;
         // `rows_t` stays unscaled: a sweep's sums are margins (`Pricing`),
         // which need no scaling pass. Contiguous, normalised copies of single
         // rows are made on first use (`normal`).
@@ -123,6 +132,15 @@ impl DenseSolver {
         self.load_bounds(md + n, t.ls.as_slice(), 1.0);
         self.load_bounds(md + nv, t.ux.as_slice(), -1.0);
         self.load_bounds(md + nv + n, t.us.as_slice(), -1.0);
+        let any = |a: &[f64], b: &[f64]| a.iter().chain(b).any(|v| v.is_finite());
+        let joints = any(t.lx.as_slice(), t.ux.as_slice());
+        let slacks = any(t.ls.as_slice(), t.us.as_slice());
+        self.rows.bounded = match (joints, slacks) {
+            (true, true) => 0..nv,
+            (true, false) => 0..n,
+            (false, true) => n..nv,
+            (false, false) => 0..0,
+        };
 
         let lambda = damping_for_trace(trace, nv);
         for i in 0..nv {

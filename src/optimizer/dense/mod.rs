@@ -454,7 +454,7 @@ impl Backend for DenseSolver {
         let mut iterations = 0;
 
         // Rows with a zero normal bind nothing, or contradict themselves.
-        for k in 0..self.dense_rows() {
+        for k in 0..self.dense_rows() * usize::from(self.rows.any_zero) {
             if self.rows.norm[k] == 0.0 {
                 let miss = if k < self.me() {
                     self.rows.rhs[k].abs()

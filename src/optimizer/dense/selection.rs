@@ -87,12 +87,16 @@ impl DenseSolver {
 
     /// Calls `visit(k, slack)` for every violated bound, lower and upper bound
     /// of each variable in turn. An infinite bound has an infinite slack and
-    /// is never visited, so no list of the finite ones is needed.
+    /// is never visited, so no list of the finite ones is needed, only the
+    /// blocks that have none are skipped (`Rows::bounded`).
     fn violated_bounds(&self, mut visit: impl FnMut(usize, f64)) {
         let (md, nv) = (self.dense_rows(), self.dims.variables());
-        let z = &self.iterate.z[..nv];
-        let (below, above) = self.rows.limit[..2 * nv].split_at(nv);
-        for (v, ((&zv, &lo), &up)) in z.iter().zip(below).zip(above).enumerate() {
+        let (first, end) = (self.rows.bounded.start, self.rows.bounded.end);
+        let z = &self.iterate.z[first..end];
+        let below = &self.rows.limit[first..end];
+        let above = &self.rows.limit[nv + first..nv + end];
+        for (i, ((&zv, &lo), &up)) in z.iter().zip(below).zip(above).enumerate() {
+            let v = first + i;
             if zv < lo {
                 visit(md + v, self.slack(md + v));
             }
