@@ -22,6 +22,9 @@
 //!   no violated row, which is the usual case along a trajectory, the solve is
 //!   over; otherwise the rows are entered into the factorisation first
 //!   ([`ensure_factors`](DenseSolver::ensure_factors)), keeping `z` and `u`.
+//!   With bounds among the rows (and at most 8 variables) the trial holds
+//!   them instead (`held.rs`): those variables are fixed, the rest solve the
+//!   reduced problem on `H` itself, whose factorisation then waits.
 //! - by *updates* otherwise (active equalities, or rows that depend on each
 //!   other): one Householder update of `J' N_A = [R; 0]` per row, no step lengths
 //!   and no sweeps between them, then `z = z0 + J_1 y` with `R' y = b_A - N_A' z0`
