@@ -75,6 +75,34 @@ fn follow_rows_are_the_first_order_change_of_the_pose() {
     }
 }
 
+/// Translation alone and rotation alone are the first and the last three
+/// rows of both, `Cx` and `d`.
+#[test]
+fn follow_rows_of_one_kind_are_those_rows_of_both() {
+    let (mut reg, arm, tip, goal) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &Q0);
+    reg.frame_mut(goal).pose =
+        Isometry3::new(Vector3::new(0.3, 0.2, 0.6), Vector3::new(0.1, -0.2, 0.3));
+    let follow = |rows| Follow {
+        current: tip,
+        goal,
+        rows,
+        gain: 0.5,
+        weight: 4.0,
+    };
+    let both = fill_one(&follow(FollowRows::Both), &reg);
+    for (rows, first) in [(FollowRows::Translation, 0), (FollowRows::Rotation, 3)] {
+        let t = fill_one(&follow(rows), &reg);
+        assert_eq!(t.cx.nrows(), 3);
+        for r in 0..3 {
+            assert_eq!(t.d[r], both.d[first + r]);
+            for c in 0..N {
+                assert_eq!(t.cx[(r, c)], both.cx[(first + r, c)], "{rows:?} ({r}, {c})");
+            }
+        }
+    }
+}
+
 #[test]
 fn joint_limit_rows_bound_the_step_by_the_distance_to_the_limits() {
     let (mut reg, arm, tip, _) = chain::registry();
