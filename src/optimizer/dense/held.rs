@@ -30,7 +30,7 @@
 //! 7 x 7 one, three whitened columns and their Gram-Schmidt passes.
 
 use super::factor::solve_upper_t_cols;
-use super::factor::{Block, SHORT, cholesky, dot, gemv_cols, gradient, solve_upper, solve_upper_t};
+use super::factor::{Block, SHORT, cholesky, dot, gradient, solve_upper, solve_upper_t};
 use super::warm::Warm;
 use super::{DEPENDENT, DenseSolver};
 
@@ -136,20 +136,11 @@ impl DenseSolver {
             for i in 0..pg {
                 t.u[i] -= dot(&t.q[i * ld..i * ld + f], &g[..f]);
             }
-            if !t.orthonormalise(pg) {
-                return Warm::Undecided;
-            }
-            // y = R_D^{-T} (b' - D'g_P), w = g_P + Q y, u_G = R_D^{-1} y.
-            let rd = Block {
-                ld: pg,
-                at: 0,
-                size: pg,
-            };
-            solve_upper_t(&t.r, rd, &t.inv_diag, &mut t.u);
-            gemv_cols(&t.q, ld, 0..pg, &t.u, &mut g[..ld]);
-            solve_upper(&t.r, rd, &t.inv_diag, &mut t.u);
-            if !t.u[..pg].iter().all(|&u| u >= 0.0) {
-                return Warm::Rejected;
+            // w = g_P + Q y, u_G = R_D^{-1} y.
+            match t.minimise(pg, &mut g[..ld]) {
+                None => return Warm::Undecided,
+                Some(false) => return Warm::Rejected,
+                Some(true) => {}
             }
         }
         solve_upper(&chol, rp, &inv_diag, &mut g);

@@ -216,6 +216,26 @@ impl Trial {
         true
     }
 
+    /// The minimiser on the first `p` rows in whitened variables, given
+    /// their whitened normals `D` in `q`, their misses `b - D'g` in `u` and
+    /// `w = g`: `D = Q R_D`, `y = R_D^{-T} (b - D'g)`, `w += Q y`, and the
+    /// multipliers `u = R_D^{-1} y`. `None` when the rows depend on each
+    /// other, else whether every multiplier is non-negative.
+    pub(super) fn minimise(&mut self, p: usize, w: &mut [f64]) -> Option<bool> {
+        if !self.orthonormalise(p) {
+            return None;
+        }
+        let rd = Block {
+            ld: p,
+            at: 0,
+            size: p,
+        };
+        solve_upper_t(&self.r, rd, &self.inv_diag, &mut self.u);
+        gemv_cols(&self.q, self.ld, 0..p, &self.u, w);
+        solve_upper(&self.r, rd, &self.inv_diag, &mut self.u);
+        Some(self.u[..p].iter().all(|&u| u >= 0.0))
+    }
+
     /// The rows tried and their multipliers.
     pub fn members(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         self.rows.iter().copied().zip(self.u.iter().copied())
@@ -306,21 +326,12 @@ impl DenseSolver {
             self.warm.trial.u[i] = self.rows.rhs[k] - dot(col, &self.objective.g);
         }
         let t = &mut self.warm.trial;
-        if !t.orthonormalise(p) {
-            return Warm::Undecided;
-        }
-        let rb = Block {
-            ld: p,
-            at: 0,
-            size: p,
-        };
-        // y = R_D^{-T} (b_A - D'g), R z = g + Q y, u = R_D^{-1} y.
-        solve_upper_t(&t.r, rb, &t.inv_diag, &mut t.u);
+        // R z = g + Q y.
         self.iterate.z[..nv].copy_from_slice(&self.objective.g);
-        gemv_cols(&t.q, ld, 0..p, &t.u, &mut self.iterate.z);
-        solve_upper(&t.r, rb, &t.inv_diag, &mut t.u);
-        if !t.u[..p].iter().all(|&u| u >= 0.0) {
-            return Warm::Rejected;
+        match t.minimise(p, &mut self.iterate.z) {
+            None => return Warm::Undecided,
+            Some(false) => return Warm::Rejected,
+            Some(true) => {}
         }
         for b in [joints, slacks] {
             solve_upper(
