@@ -32,7 +32,7 @@
 use super::factor::solve_upper_t_cols;
 use super::factor::{Block, SHORT, cholesky, dot, gradient, solve_upper, solve_upper_t};
 use super::warm::Warm;
-use super::{DEPENDENT, DenseSolver};
+use super::{DEPENDENT, DenseSolver, bound_of};
 
 impl DenseSolver {
     /// The trial on the working set in `warm.trial.rows`, at least one of
@@ -178,15 +178,6 @@ impl DenseSolver {
         }
         t.pending = true;
         Warm::Entered(p)
-    }
-}
-
-/// The variable of bound row `k` and its normal's sign (`DenseSolver::bound_of`).
-fn bound_of(k: usize, md: usize, nv: usize) -> (usize, f64) {
-    if k < md + nv {
-        (k - md, 1.0)
-    } else {
-        (k - md - nv, -1.0)
     }
 }
 

@@ -173,6 +173,16 @@ struct Iterate {
     r_inv_jn: Vec<f64>,
 }
 
+/// [`DenseSolver::bound_of`] for `md` dense rows and `nv` variables, for
+/// code that holds parts of the solver mutably.
+fn bound_of(k: usize, md: usize, nv: usize) -> (usize, f64) {
+    if k < md + nv {
+        (k - md, 1.0)
+    } else {
+        (k - md - nv, -1.0)
+    }
+}
+
 /// How one constraint's entry into the working set ended.
 enum Entry {
     Added,
@@ -203,12 +213,7 @@ impl DenseSolver {
     /// The variable of bound row `k >= md` and the sign of its unit normal:
     /// `+1` for a lower bound `z_v >= lo`, `-1` for an upper `-z_v >= -up`.
     fn bound_of(&self, k: usize) -> (usize, f64) {
-        let (md, nv) = (self.dense_rows(), self.dims.variables());
-        if k < md + nv {
-            (k - md, 1.0)
-        } else {
-            (k - md - nv, -1.0)
-        }
+        bound_of(k, self.dense_rows(), self.dims.variables())
     }
 
     fn row_of(&self, k: usize) -> Row {
