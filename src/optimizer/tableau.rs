@@ -561,8 +561,9 @@ impl Piece<'_> {
     pub fn bound_below(&mut self, i: usize, lower: f64) {
         self.bound_room = self.bound_room.min(-lower);
         let t = &mut *self.table;
-        if lower.is_nan() || lower > t.lx[i] {
-            t.lx[i] = lower;
+        let slot = &mut t.lx.as_mut_slice()[i];
+        if lower.is_nan() || lower > *slot {
+            *slot = lower;
             t.bound_owner[i][0] = self.offsets.piece;
         }
     }
@@ -573,8 +574,9 @@ impl Piece<'_> {
     pub fn bound_above(&mut self, i: usize, upper: f64) {
         self.bound_room = self.bound_room.min(upper);
         let t = &mut *self.table;
-        if upper.is_nan() || upper < t.ux[i] {
-            t.ux[i] = upper;
+        let slot = &mut t.ux.as_mut_slice()[i];
+        if upper.is_nan() || upper < *slot {
+            *slot = upper;
             t.bound_owner[i][1] = self.offsets.piece;
         }
     }
