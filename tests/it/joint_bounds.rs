@@ -286,3 +286,39 @@ fn switching_between_bounds_and_rows_allocates_nothing() {
         );
     }
 }
+
+/// A joint-limit fixture on some joints (`only`) bounds those joints alone,
+/// and two such fixtures on different joints each write their own.
+#[test]
+fn limits_on_some_joints_bound_only_those() {
+    let (mut reg, arm, tip, goal) = chain::registry();
+    chain::set_q(&mut reg, arm, tip, &[0.1, 0.5, -0.2, -1.2, 0.3, 1.0, 0.2]);
+    reg.frame_mut(goal).pose = reg.frame(tip).pose;
+    let mut ctl = Controller::new(N, BackendKind::Dense);
+    ctl.add("follow", chain::follow(tip, goal, 0.2), true)
+        .unwrap();
+    let step = |lower, upper, only: Vec<usize>| {
+        Box::new(JointLimits {
+            joints: arm,
+            only: Some(only),
+            mode: LimitMode::Step { lower, upper },
+            softness: Softness::Hard,
+        })
+    };
+    ctl.add("first", step(-0.01, 0.02, vec![0, 2]), true)
+        .unwrap();
+    ctl.add("last", step(-0.03, f64::INFINITY, vec![6]), true)
+        .unwrap();
+    let sol = ctl.cycle(&reg).unwrap().clone();
+    assert!(sol.status.is_optimal(), "{:?}", sol.status);
+    let t = ctl.optimizer().tableau();
+    assert_eq!(t.dims().rows.inequality, 0, "every limit is a bound");
+    for i in 0..N {
+        let (lo, up) = match i {
+            0 | 2 => (-0.01, 0.02),
+            6 => (-0.03, f64::INFINITY),
+            _ => (f64::NEG_INFINITY, f64::INFINITY),
+        };
+        assert_eq!((t.lx[i], t.ux[i]), (lo, up), "joint {i}");
+    }
+}
