@@ -228,3 +228,27 @@ fn a_solver_reused_without_objective_rows_builds_h_afresh() {
     );
     assert!(common::kkt(&second, &fresh).worst() < 1e-9);
 }
+
+/// A degenerate vertex where a slack bound depends on the working set with
+/// weights of about 1e5 (the slack enters one row with a coefficient of
+/// 4.4e-5): the bound is met to rounding there and set aside, and the
+/// iterate recomputed from the working set missed its equalities by 1e-11,
+/// which those weights turned into the slack bound broken by 1.7e-6 at an
+/// "optimal" end. (An optimise stage of a random hierarchy, kept in
+/// `fixtures/problems/degenerate_slack_bound.json`.) One step of iterative
+/// refinement on the working set brings the misses to rounding.
+#[test]
+fn a_slack_bound_met_at_an_ill_conditioned_vertex_holds_at_the_end() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fixtures/problems/degenerate_slack_bound.json"
+    ))
+    .unwrap();
+    let t = vfc::optimizer::problem::parse(&text).unwrap();
+    let sol = solve(&t, BackendKind::Dense);
+    assert!(sol.status.is_optimal(), "{:?}", sol.status);
+    let over = sol.s[0] - t.us[0];
+    assert!(over < 1e-10, "s = {} is {over:e} above its limit", sol.s[0]);
+    let k = kkt(&t, &sol);
+    assert!(k.worst() < 1e-9, "{k:?}");
+}

@@ -531,6 +531,7 @@ impl Backend for DenseSolver {
             // set; rows it still misses then enter as usual.
             self.working_set_minimiser();
             self.iterate.z.copy_from_slice(&self.iterate.step);
+            self.refine_on_working_set();
             let me = self.me();
             for pos in 0..self.active.len() {
                 let u = self.iterate.r_inv_jn[pos];

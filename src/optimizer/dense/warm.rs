@@ -437,26 +437,67 @@ impl DenseSolver {
     /// its normal gathered.
     pub(super) fn working_set_minimiser(&mut self) {
         self.ensure_z0();
-        let nv = self.dims.variables();
         let q = self.active.len();
-        for pos in 0..q {
-            let (k, sign) = (self.active.members[pos], self.active.sign[pos]);
-            let mut v = sign * (self.rows.rhs[k] - self.normal_dot_at(k, &self.objective.z0));
-            let col = &self.active.r[pos * nv..pos * nv + pos + 1];
-            v -= dot(&col[..pos], &self.iterate.r_inv_jn[..pos]);
-            self.iterate.r_inv_jn[pos] = v / col[pos];
-        }
+        let mut y = std::mem::take(&mut self.iterate.r_inv_jn);
+        self.working_set_residuals(&self.objective.z0, &mut y);
         self.iterate.step.copy_from_slice(&self.objective.z0);
         gemv_cols(
             &self.active.j,
             self.active.ld,
             0..q,
-            &self.iterate.r_inv_jn,
+            &y,
             &mut self.iterate.step,
         );
-        self.iterate.jn[..q].copy_from_slice(&self.iterate.r_inv_jn[..q]);
+        self.iterate.jn[..q].copy_from_slice(&y[..q]);
+        self.iterate.r_inv_jn = y;
         self.active
             .solve_r(&self.iterate.jn, &mut self.iterate.r_inv_jn);
+    }
+
+    /// One step of iterative refinement after [`working_set_minimiser`]
+    /// (whose `y` is still in `jn`), once `z` holds its minimiser:
+    /// `R' y' = b_A - N_A' z`, then `z <- z + J_1 y'` and `u = R^{-1} (y + y')`
+    /// into `rv`.
+    ///
+    /// The minimiser misses its rows by the rounding of `z0 + J_1 y`, about
+    /// `cond(N_A) eps`; a row that depends on them with weights `r` (a
+    /// degenerate vertex) is then missed by `r'` those misses. With weights of
+    /// 1e5 (a slack entering one row with a coefficient of 4e-5) that was a
+    /// slack bound broken by 1.7e-6 at an "optimal" end; the residuals
+    /// computed at `z` itself are exact to rounding, so one step brings the
+    /// misses down to that.
+    ///
+    /// [`working_set_minimiser`]: Self::working_set_minimiser
+    pub(super) fn refine_on_working_set(&mut self) {
+        let q = self.active.len();
+        let mut y = std::mem::take(&mut self.iterate.step);
+        self.working_set_residuals(&self.iterate.z, &mut y);
+        gemv_cols(
+            &self.active.j,
+            self.active.ld,
+            0..q,
+            &y,
+            &mut self.iterate.z,
+        );
+        for (total, dy) in self.iterate.jn[..q].iter_mut().zip(&y) {
+            *total += dy;
+        }
+        self.iterate.step = y;
+        self.active
+            .solve_r(&self.iterate.jn, &mut self.iterate.r_inv_jn);
+    }
+
+    /// `y[..q]` with `R' y = sign (b_A - N_A' p)`: forward substitution with the
+    /// working set's factor, the members' misses at `p` on the right.
+    fn working_set_residuals(&self, p: &[f64], y: &mut [f64]) {
+        let nv = self.dims.variables();
+        for pos in 0..self.active.len() {
+            let (k, sign) = (self.active.members[pos], self.active.sign[pos]);
+            let mut v = sign * (self.rows.rhs[k] - self.normal_dot_at(k, p));
+            let col = &self.active.r[pos * nv..pos * nv + pos + 1];
+            v -= dot(&col[..pos], &y[..pos]);
+            y[pos] = v / col[pos];
+        }
     }
 }
 
