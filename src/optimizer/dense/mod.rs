@@ -143,7 +143,7 @@ pub(super) type RowIndex = usize;
 pub struct DenseSolver {
     settings: DenseSettings,
     dims: Dims,
-    /// The objective's factor and unconstrained minimiser (`factor.rs`).
+    /// The objective's factor and unconstrained minimiser (`factor/mod.rs`).
     objective: Objective,
     /// The constraint rows in normalised `>=` form (`load.rs`).
     rows: Rows,

@@ -1,6 +1,6 @@
 //! 256-bit fused multiply-add versions of the dense kernels, chosen at run time.
 //!
-//! The portable kernels in `factor.rs` compile to SSE2 (two lanes, a separate
+//! The portable kernels in `factor/` compile to SSE2 (two lanes, a separate
 //! multiply and add). On a CPU with AVX2 and FMA these do four lanes in one
 //! instruction. Measured on `large` (46 variables), interleaved runs of the
 //! benchmark: `J'n` alone took the median from ~127 to ~120 us, all of them
@@ -33,8 +33,8 @@
 #[cfg(target_arch = "x86_64")]
 use std::arch::x86_64::*;
 
-/// `fn $twin<const N: usize>(args) -> R`: the portable fixed-length kernel
-/// `$kernel::<N>` of `factor.rs`, run as compiled a second time with AVX2 and
+/// `[vis] fn $twin<const N: usize>(args) -> R`: the portable fixed-length kernel
+/// `$kernel::<N>` of `factor/`, run as compiled a second time with AVX2 and
 /// FMA enabled when the CPU has them, and as it is otherwise.
 ///
 /// The kernel's loops over arrays of length `N` then become 256-bit
@@ -44,13 +44,13 @@ use std::arch::x86_64::*;
 /// `#[inline(always)]`, so that its body is compiled inside the twin with the
 /// twin's features; a call costs one test of the cached CPU features.
 macro_rules! wide_twin {
-    ($(#[$doc:meta])* fn $twin:ident = $kernel:ident($($arg:ident: $ty:ty),*) $(-> $ret:ty)?) => {
+    ($(#[$doc:meta])* $vis:vis fn $twin:ident = $kernel:ident($($arg:ident: $ty:ty),*) $(-> $ret:ty)?) => {
         $(#[$doc])*
         #[inline(always)]
         #[allow(unsafe_code)]
-        fn $twin<const N: usize>($($arg: $ty),*) $(-> $ret)? {
+        $vis fn $twin<const N: usize>($($arg: $ty),*) $(-> $ret)? {
             #[cfg(target_arch = "x86_64")]
-            if super::simd::available() {
+            if $crate::optimizer::dense::simd::available() {
                 #[target_feature(enable = "avx2,fma")]
                 fn wide<const M: usize>($($arg: $ty),*) $(-> $ret)? {
                     $kernel::<M>($($arg),*)
