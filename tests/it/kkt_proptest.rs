@@ -98,6 +98,77 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, .. ProptestConfig::default() })]
+
+    /// Slacks whose row entries are scaled down by up to 1e-5, at degenerate
+    /// vertices with some slack limits through the feasible point: a limit
+    /// then depends on the working set with weights up to 1e5, and the
+    /// iterate's rounding, times those weights, must not break it (it once
+    /// broke one by 1.7e-6: `fixtures/problems/degenerate_slack_bound.json`).
+    /// Every limit holds to `1e-9 (1 + |limit|)` at an optimal end, the
+    /// rows to 1e-6 as at the degenerate vertices above. Clarabel is no
+    /// reference here: its rows are met to about 1e-8, which weights of 1e5
+    /// turn into room that it takes (an objective 3e-5 below the exact
+    /// optimum was seen, at a dense answer with KKT residuals of 1e-13).
+    /// Joints steered by the damping alone (no objective rows, or fewer than
+    /// joints) are included: there the `H^{-1}` metric weighs a joint 1e9
+    /// times a slack, and two rows that met only through a slack entry of
+    /// 2e-6 were called contradictory while the dependence test's threshold
+    /// was 1e-10 (see `badly_scaled_problems_found_by_the_proptest`).
+    #[test]
+    fn badly_scaled_slacks_keep_their_limits(shape in shapes_within(1..9, 1..4, 0..12, 0..20, 0..4), seed in any::<u64>()) {
+        let t = common::random_badly_scaled(shape, seed, 0.3);
+        let dense = solve(&t, BackendKind::Dense);
+        if dense.status == vfc::optimizer::Status::Empty {
+            return Ok(());
+        }
+        prop_assert!(dense.status.is_optimal(), "dense {:?} on {:?}", dense.status, shape);
+        for (j, &s) in dense.s.iter().enumerate() {
+            let (lo, up) = (t.ls[j], t.us[j]);
+            prop_assert!(s >= lo - 1e-9 * (1.0 + lo.abs()), "s{j} = {s} below {lo} on {:?}", shape);
+            prop_assert!(s <= up + 1e-9 * (1.0 + up.abs()), "s{j} = {s} above {up} on {:?}", shape);
+        }
+        // The rows as at the degenerate vertices above; stationarity and
+        // complementarity to 1e-5, since multipliers of 1e5 are known only
+        // to the conditioning (2e-6 was seen once in 16 000 problems).
+        let k = kkt(&t, &dense);
+        prop_assert!(k.primal < 1e-6 && k.sign < 1e-9, "{:?} on {:?}", k, shape);
+        prop_assert!(k.stationarity.max(k.complementarity) < 1e-5, "{:?} on {:?}", k, shape);
+    }
+}
+
+/// The problems of `badly_scaled_slacks_keep_their_limits` that failed it
+/// (shape, seed): two called infeasible (a slack entry of 2e-6 and of about
+/// 1e-5, joints steered by the damping alone) until the dependence test's
+/// threshold went from 1e-10 to 1e-13 of the normal's norm, and one whose
+/// stationarity was 2e-6 (multipliers of 1e5).
+#[test]
+fn badly_scaled_problems_found_by_the_proptest() {
+    let cases = [
+        ((1, 2, 0, 16), 9907056451231002692),
+        ((4, 1, 1, 15), 11013741720763214991),
+        ((5, 1, 3, 15), 12153634622217893519),
+    ];
+    for ((n, ns, objective, inequality), seed) in cases {
+        let shape = Shape {
+            n,
+            ns,
+            objective,
+            inequality,
+            equality: 0,
+        };
+        let t = common::random_badly_scaled(shape, seed, 0.3);
+        let dense = solve(&t, BackendKind::Dense);
+        assert!(dense.status.is_optimal(), "{:?} on {shape:?}", dense.status);
+        let k = kkt(&t, &dense);
+        assert!(
+            k.primal < 1e-9 && k.stationarity.max(k.complementarity) < 1e-5,
+            "{k:?} on {shape:?}"
+        );
+    }
+}
+
 /// Shapes up to the `large` benchmark's, where a violation sweep is expensive and
 /// the solver prices a short candidate list between sweeps.
 fn large_shapes() -> impl Strategy<Value = Shape> {

@@ -126,7 +126,12 @@ impl DenseSettings {
 
 /// A normal counts as dependent on the active ones when its component in their
 /// null space is below this fraction of its norm (in the `H^{-1}` metric).
-const DEPENDENT: f64 = 1e-10;
+/// Some 500 times the rounding of one product (`eps = 2.2e-16`), so that
+/// rounding left by the updates never counts as a component. At 1e-10,
+/// joints steered by the damping alone (which the metric weighs 1e9 times a
+/// slack with a unit cost) hid a slack entry of 2e-6, and two rows that
+/// meet only through it were called contradictory.
+const DEPENDENT: f64 = 1e-13;
 
 /// Relative size of a miss that counts as rounding when a row depends on the
 /// active ones (see `enter`).

@@ -115,16 +115,25 @@ pub fn random_feasible(shape: Shape, seed: u64) -> Tableau {
 /// exactly through `z0`: degenerate vertices where more rows meet than there are
 /// variables.
 pub fn random_feasible_with(shape: Shape, seed: u64, tight: f64) -> Tableau {
-    generate(shape, seed, tight, false)
+    generate(shape, seed, tight, false, false)
+}
+
+/// As [`random_feasible_with`], with each slack's row entries scaled by
+/// `10^-u`, `u` uniform in `0..5`, and a fraction `tight` of the slack
+/// limits through `s0` as well: slacks that move their rows only a little,
+/// so that at a vertex they depend on the working set with weights up to
+/// 1e5 (ill-conditioned degenerate vertices).
+pub fn random_badly_scaled(shape: Shape, seed: u64, tight: f64) -> Tableau {
+    generate(shape, seed, tight, false, true)
 }
 
 /// As [`random_feasible_with`], plus joint bounds `Lx <= x <= Ux` on about
 /// half the joints' sides, a fraction `tight` of them through `x0` as well.
 pub fn random_bounded(shape: Shape, seed: u64, tight: f64) -> Tableau {
-    generate(shape, seed, tight, true)
+    generate(shape, seed, tight, true, false)
 }
 
-fn generate(shape: Shape, seed: u64, tight: f64, bounded: bool) -> Tableau {
+fn generate(shape: Shape, seed: u64, tight: f64, bounded: bool, scaled: bool) -> Tableau {
     let mut rng = Rng::new(seed);
     let Shape {
         n,
@@ -141,9 +150,14 @@ fn generate(shape: Shape, seed: u64, tight: f64, bounded: bool) -> Tableau {
     let d = &cx * &target;
     let cs = DMatrix::from_fn(ns, ns, |i, j| if i == j { u(0.2, 2.0) } else { 0.0 });
     let ax = DMatrix::from_fn(inequality, n, |_, _| u(-1.0, 1.0));
-    let as_ = DMatrix::from_fn(inequality, ns, |_, _| {
+    let mut as_ = DMatrix::from_fn(inequality, ns, |_, _| {
         if u(0.0, 1.0) < 0.5 { u(-1.0, 1.0) } else { 0.0 }
     });
+    if scaled {
+        for mut column in as_.column_iter_mut() {
+            column *= 10f64.powf(-u(0.0, 5.0));
+        }
+    }
     let margin = DVector::from_fn(inequality, |_, _| {
         if u(0.0, 1.0) < tight {
             0.0
@@ -155,18 +169,28 @@ fn generate(shape: Shape, seed: u64, tight: f64, bounded: bool) -> Tableau {
     let ex = DMatrix::from_fn(equality, n, |_, _| u(-1.0, 1.0));
     let es = DMatrix::from_fn(equality, ns, |_, _| u(-1.0, 1.0));
     let f = &ex * &x0 + &es * &s0;
+    // A limit's distance from `s0`: through it for a fraction `tight` of
+    // the badly scaled problems' limits (drawn only for those, so that the
+    // others stay as they were).
+    let gap = |u: &mut dyn FnMut(f64, f64) -> f64| {
+        if scaled && u(0.0, 1.0) < tight {
+            0.0
+        } else {
+            u(0.0, 1.0)
+        }
+    };
     let ls = DVector::from_fn(ns, |j, _| {
         if u(0.0, 1.0) < 0.3 {
             f64::NEG_INFINITY
         } else {
-            s0[j] - u(0.0, 1.0)
+            s0[j] - gap(&mut u)
         }
     });
     let us = DVector::from_fn(ns, |j, _| {
         if u(0.0, 1.0) < 0.3 {
             f64::INFINITY
         } else {
-            s0[j] + u(0.0, 1.0)
+            s0[j] + gap(&mut u)
         }
     });
     let size = Reservation::new(objective, inequality, equality, ns);
