@@ -137,6 +137,12 @@ const DEPENDENT: f64 = 1e-13;
 /// active ones (see `enter`).
 const DEGENERATE: f64 = 1e-9;
 
+/// The largest miss, relative to the terms a row sums, that a row set aside
+/// at a degenerate vertex may have at an optimal end (see
+/// `set_aside_rows_hold`): the neighbouring vertex the method may stop at
+/// misses a dependent row by about 1e-7.
+const SET_ASIDE: f64 = 1e-6;
+
 /// A constraint's index in the solver's numbering (see the module docs):
 /// equalities, then inequalities, then slack lower and upper bounds.
 pub(super) type RowIndex = usize;
@@ -550,11 +556,51 @@ impl Backend for DenseSolver {
             self.all_margins();
             polished = true;
         }
+        if self.pricing.any_deferred && !self.set_aside_rows_hold() {
+            out.hold_still(Status::NumericalFailure);
+            out.iterations = iterations;
+            self.warm.generation = None;
+            return;
+        }
         self.finish_optimal(t, iterations, out);
     }
 }
 
 impl DenseSolver {
+    /// Whether every row set aside at a degenerate vertex holds at the end to
+    /// [`SET_ASIDE`] of the terms it sums, `1 + |b_k| + sum_j |n_kj z_j|`.
+    /// A row is set aside when its miss is within the rounding of the
+    /// certificate `n_k = N_A r`, which grows with the weights `r`; with
+    /// weights of 1e6 (a slack entering rows with coefficients of 1e-4, no
+    /// limit on it, joints steered by the damping alone) rows missed by 0.7
+    /// passed that test. Such an end is a numerical failure, not an optimum.
+    fn set_aside_rows_hold(&mut self) -> bool {
+        for k in 0..self.rows() {
+            if !self.pricing.deferred[k] {
+                continue;
+            }
+            let mut miss = self.rows.rhs[k] - self.normal_dot(k);
+            if k < self.me() {
+                // An equality misses on either side.
+                miss = miss.abs();
+            }
+            if miss <= self.tolerance(k) {
+                continue;
+            }
+            let terms = if k < self.dense_rows() {
+                let z = &self.iterate.z;
+                let n = &self.rows.normals[k * self.active.ld..];
+                n.iter().zip(z).map(|(a, v)| (a * v).abs()).sum::<f64>()
+            } else {
+                self.iterate.z[self.bound_of(k).0].abs()
+            };
+            if miss > SET_ASIDE * (1.0 + self.rows.rhs[k].abs() + terms) {
+                return false;
+            }
+        }
+        true
+    }
+
     fn clear_deferred(&mut self) {
         if self.pricing.any_deferred {
             self.pricing.deferred.fill(false);
