@@ -588,9 +588,12 @@ impl DenseSolver {
                 continue;
             }
             let terms = if k < self.dense_rows() {
-                let z = &self.iterate.z;
-                let n = &self.rows.normals[k * self.active.ld..];
-                n.iter().zip(z).map(|(a, v)| (a * v).abs()).sum::<f64>()
+                let ld = self.active.ld;
+                let n = &self.rows.normals[k * ld..(k + 1) * ld];
+                n.iter()
+                    .zip(&self.iterate.z)
+                    .map(|(a, v)| (a * v).abs())
+                    .sum::<f64>()
             } else {
                 self.iterate.z[self.bound_of(k).0].abs()
             };
