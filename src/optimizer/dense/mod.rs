@@ -570,10 +570,10 @@ impl DenseSolver {
     /// Whether every row set aside at a degenerate vertex holds at the end to
     /// [`SET_ASIDE`] of the terms it sums, `1 + |b_k| + sum_j |n_kj z_j|`.
     /// A row is set aside when its miss is within the rounding of the
-    /// certificate `n_k = N_A r`, which grows with the weights `r`; with
-    /// weights of 1e6 (a slack entering rows with coefficients of 1e-4, no
-    /// limit on it, joints steered by the damping alone) rows missed by 0.7
-    /// passed that test. Such an end is a numerical failure, not an optimum.
+    /// certificate `n_k = N_A r`, which grows with the weights `r`; with an
+    /// unlimited slack entering rows with coefficients of about 1e-4, rows
+    /// missed by 0.7 passed that test. Such an end is a numerical failure,
+    /// not an optimum.
     fn set_aside_rows_hold(&mut self) -> bool {
         for k in 0..self.rows() {
             if !self.pricing.deferred[k] {
