@@ -11,7 +11,8 @@ use common::{Shape, kkt, random_feasible};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use vfc::optimizer::{
-    BackendKind, ControlOptimizer, OnConflict, Priority, Reservation, Solution, Status, Tableau,
+    BackendKind, ControlOptimizer, OnConflict, Pass, Priority, Reservation, Solution, Status,
+    Tableau,
 };
 
 /// One random piece: its size, levels and whether its bounds may conflict.
@@ -153,13 +154,18 @@ fn least_violation(t: &Tableau, level: u8) -> f64 {
     sol.s.rows(ns, m).norm_squared()
 }
 
-/// The solution of the hierarchy with `kind`, and per stage that ran: its
-/// problem, its KKT residuals (infinite when it did not end optimal) and its
-/// objective.
-fn hierarchy_solve(
-    opt: &ControlOptimizer,
-    kind: BackendKind,
-) -> (Solution, Vec<(Tableau, common::Kkt, f64)>) {
+/// One stage that ran: which, its problem, its KKT residuals (infinite when it
+/// did not end optimal) and its objective.
+struct StageRecord {
+    pass: Pass,
+    level: u8,
+    tableau: Tableau,
+    kkt: common::Kkt,
+    objective: f64,
+}
+
+/// The solution of the hierarchy with `kind`, and the stages that ran.
+fn hierarchy_solve(opt: &ControlOptimizer, kind: BackendKind) -> (Solution, Vec<StageRecord>) {
     let mut other = ControlOptimizer::new(opt.tableau().n(), kind);
     other.on_conflict = OnConflict::Recover;
     other.load(opt.tableau()).unwrap();
@@ -167,9 +173,9 @@ fn hierarchy_solve(
     let stages = other
         .stages()
         .map(|s| {
-            let mut k = kkt(s.tableau, s.solution);
+            let mut kkt = kkt(s.tableau, s.solution);
             if !s.solution.status.is_optimal() {
-                k.primal = f64::INFINITY;
+                kkt.primal = f64::INFINITY;
             }
             let mut r = DVector::zeros(0);
             let objective = vfc::optimizer::validate::objective(
@@ -178,10 +184,51 @@ fn hierarchy_solve(
                 &s.solution.s,
                 &mut r,
             );
-            (s.tableau.clone(), k, objective)
+            StageRecord {
+                pass: s.pass,
+                level: s.level,
+                tableau: s.tableau.clone(),
+                kkt,
+                objective,
+            }
         })
         .collect();
     (sol, stages)
+}
+
+/// The objective of `stage` at the tableau point `(x, s)` when that point is
+/// feasible for it to `1e-9 (1 + |b|)`. A relax stage's violations (its
+/// slacks after the tableau's `s`) are the point's least ones: `max(0, r)` of
+/// its inequality rows, `r` of its equality rows.
+fn stage_objective_at(stage: &Tableau, x: &DVector<f64>, s: &DVector<f64>) -> Option<f64> {
+    let ns = s.len();
+    let mut z = DVector::zeros(stage.dims().ns());
+    z.rows_mut(0, ns).copy_from(s);
+    let residual = |a: &DMatrix<f64>, e: &DMatrix<f64>, b: f64, r: usize| {
+        (a.row(r) * x)[0] + (e.view((r, 0), (1, ns)) * s)[0] - b
+    };
+    for j in ns..z.len() {
+        let ineq = (0..stage.b.len()).find(|&r| stage.as_[(r, j)] == -1.0);
+        let eq = (0..stage.f.len()).find(|&r| stage.es[(r, j)] == -1.0);
+        z[j] = match (ineq, eq) {
+            (Some(r), _) => residual(&stage.ax, &stage.as_, stage.b[r], r).max(0.0),
+            (None, Some(r)) => residual(&stage.ex, &stage.es, stage.f[r], r),
+            (None, None) => 0.0,
+        };
+    }
+    let tol = |b: f64| 1e-9 * (1.0 + b.abs());
+    let ineq = &stage.ax * x + &stage.as_ * &z - &stage.b;
+    let eq = &stage.ex * x + &stage.es * &z - &stage.f;
+    let rows = (0..ineq.len()).all(|r| ineq[r] <= tol(stage.b[r]))
+        && (0..eq.len()).all(|r| eq[r].abs() <= tol(stage.f[r]));
+    let within = |v: &DVector<f64>, l: &DVector<f64>, u: &DVector<f64>| {
+        (0..v.len()).all(|i| v[i] >= l[i] - tol(l[i]) && v[i] <= u[i] + tol(u[i]))
+    };
+    let limits = within(x, &stage.lx, &stage.ux) && within(&z, &stage.ls, &stage.us);
+    (rows && limits).then(|| {
+        let mut r = DVector::zeros(0);
+        vfc::optimizer::validate::objective(stage, x, &z, &mut r)
+    })
 }
 
 /// The stages a dense hierarchical solve runs, for messages.
@@ -206,8 +253,9 @@ fn stage_list(opt: &ControlOptimizer) -> Vec<String> {
 /// conditions met to 1e-7, or, at a degenerate vertex where the multipliers
 /// are not determined (1e17 of opposite signs were seen), with the objective
 /// Clarabel finds for the same stage problem (to 1e-6).
-fn check_stages(stages: &[(Tableau, common::Kkt, f64)]) -> Result<(), String> {
-    for (i, (t, k, objective)) in stages.iter().enumerate() {
+fn check_stages(stages: &[StageRecord]) -> Result<(), String> {
+    for (i, stage) in stages.iter().enumerate() {
+        let (t, k, objective) = (&stage.tableau, &stage.kkt, &stage.objective);
         if k.primal > 1e-6 || k.sign > 1e-9 {
             return Err(format!("stage {i}: {k:?}"));
         }
@@ -268,7 +316,11 @@ proptest! {
         // (1e-5 in `z` for a 1e-10 gap), which costs that level only to second
         // order but may gain the next to first order: so dense may be worse
         // than Clarabel below a level by up to 1e-4; where dense is better
-        // (by 1e-8), the levels below are not compared.
+        // (by 1e-8), the levels below are not compared. Where it is worse by
+        // more, Clarabel's answer must lie outside dense's stage for that
+        // level (a nearly singular kept cost turns Clarabel's 1e-8 off at one
+        // level into 4e-4 at the next); inside, dense's stage would not be
+        // optimal.
         let (clarabel, _) = hierarchy_solve(&opt, BackendKind::Clarabel);
         if !clarabel.status.has_step() {
             return Ok(());
@@ -283,7 +335,18 @@ proptest! {
             if a[i] < b[i] - 1e-8 * scale {
                 break;
             }
-            prop_assert!(a[i] - b[i] <= 1e-4 * scale, "level {} {}: dense {} clarabel {}\n{a:?}\n{b:?}", values[i / 2].0, ["violation", "cost"][i % 2], a[i], b[i]);
+            if a[i] - b[i] <= 1e-4 * scale {
+                continue;
+            }
+            let (level, pass) = (values[i / 2].0, [Pass::Relax, Pass::Optimise][i % 2]);
+            let stage = stages.iter().find(|s| s.level == level && s.pass == pass);
+            let theirs = stage.and_then(|s| stage_objective_at(&s.tableau, &clarabel.x, &clarabel.s));
+            prop_assert!(
+                theirs.is_none(),
+                "level {level} {pass:?}: dense {} clarabel {}, in dense's stage {:?} against {:?}\n{a:?}\n{b:?}",
+                a[i], b[i], stage.map(|s| s.objective), theirs
+            );
+            break;
         }
     }
 

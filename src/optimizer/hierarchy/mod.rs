@@ -64,8 +64,8 @@ pub struct StageView<'a> {
     /// The level.
     pub level: u8,
     /// The stage's problem: in a relax stage the violations are the slacks
-    /// after the tableau's own; kept costs of higher levels are the last
-    /// equality rows.
+    /// after the tableau's own; each kept cost row of a higher level is a
+    /// band of two inequality rows, `|C_i z - v_i| <= e`, after the tableau's.
     pub tableau: &'a Tableau,
     /// Its solution.
     pub solution: &'a Solution,
