@@ -36,3 +36,32 @@ fn the_kind_sections_of_the_language_reference_are_written_from_the_kinds_table(
         &reference::markdown(),
     );
 }
+
+/// Each kind's example in the reference, as a user would copy it into a file
+/// that declares the frames and the sensor it names, checks clean: no error
+/// and no warning but the declared names it does not use (W0002). A unitless
+/// length in an example would teach W0004.
+#[test]
+fn every_example_of_the_language_reference_checks_without_a_diagnostic() {
+    use vfc::dsl::check::{CheckOptions, check_source};
+    use vfc::dsl::codes::Code;
+    let markdown = reference::markdown();
+    let examples: Vec<&str> = markdown
+        .split("```vf\n")
+        .skip(1)
+        .filter_map(|s| s.split_once("\n```").map(|(e, _)| e))
+        .collect();
+    assert_eq!(examples.len(), vfc::dsl::kinds::all().count());
+    for example in examples {
+        let text = format!(
+            "uses frame tip, goal, table, workspace, tool, link4;\nuses sensor wrench: wrench;\n{example}\n"
+        );
+        let checked = check_source("example.vf", &text, &CheckOptions::default());
+        let other: Vec<_> = checked
+            .diagnostics
+            .iter()
+            .filter(|d| d.code != Code::Unused)
+            .collect();
+        assert!(other.is_empty(), "{example}: {other:?}");
+    }
+}

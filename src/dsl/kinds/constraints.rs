@@ -172,7 +172,7 @@ pub(super) const KINDS: &[Kind] = &[
     Kind {
         name: "sphere",
         roles: CONSTRAINT,
-        summary: "stay inside or outside a ball: `sphere tip center (0.4, 0, 0.3) radius 10 cm inside;`",
+        summary: "stay inside or outside a ball: `sphere tip center (0.4, 0, 0.3) m radius 10 cm inside;`",
         positional: &["frame"],
         params: &[
             FRAME,
@@ -196,7 +196,7 @@ pub(super) const KINDS: &[Kind] = &[
     Kind {
         name: "cylinder",
         roles: CONSTRAINT,
-        summary: "stay outside or inside an infinite cylinder: `cylinder tip through (0.5, 0, 0) axis (0, 0, 1) radius 5 cm outside;`",
+        summary: "stay outside or inside an infinite cylinder: `cylinder tip through (0.5, 0, 0) m axis (0, 0, 1) radius 5 cm outside;`",
         positional: &["frame"],
         params: &[
             FRAME,
@@ -274,7 +274,7 @@ pub(super) const KINDS: &[Kind] = &[
     Kind {
         name: "rcm",
         roles: CONSTRAINT,
-        summary: "keep a tool's z axis through a port: `rcm tool through (0.5, 0, 0.1) tolerance 1 mm;`",
+        summary: "keep a tool's z axis through a port: `rcm tool through (0.5, 0, 0.1) m tolerance 1 mm;`",
         positional: &["frame"],
         params: &[
             FRAME,
@@ -337,7 +337,7 @@ pub(super) const KINDS: &[Kind] = &[
     Kind {
         name: "on_axis",
         roles: CONSTRAINT,
-        summary: "keep a frame's origin on a line (equalities): `on_axis tip through (0.4, 0, 0) axis (0, 0, 1);`",
+        summary: "keep a frame's origin on a line (equalities): `on_axis tip through (0.4, 0, 0) m axis (0, 0, 1);`",
         positional: &["frame"],
         params: &[FRAME, THROUGH, AXIS],
         row_unit: LENGTH,
