@@ -389,6 +389,9 @@ impl Controller {
                 let old = match self.slot(id) {
                     Some(i) => {
                         let old = std::mem::replace(&mut self.fixtures[i].fixture, fixture);
+                        // Its region moved (a parameter was set): a deeper
+                        // next cycle is not the step's overshoot.
+                        self.fixtures[i].log.kept = false;
                         let level = self.fixtures[i].level;
                         self.set_priority(id, level);
                         old
@@ -620,6 +623,7 @@ impl Controller {
     fn record_violations(&mut self) {
         let (t, sol) = (self.optimizer.tableau(), self.optimizer.solution());
         let tolerance = self.violation_tolerance;
+        let stepped = sol.status.has_step();
         for s in self.fixtures.iter_mut().filter(|s| s.active) {
             let relaxed = matches!(sol.status, crate::optimizer::Status::Recovering)
                 && owns_conflict(s.offsets, t, &sol.conflict);
@@ -628,7 +632,7 @@ impl Controller {
                 t,
                 (s.offsets, s.bound_room),
                 s.fixture.room_scale(),
-                relaxed,
+                (relaxed, stepped),
                 tolerance,
             );
         }

@@ -15,6 +15,18 @@
 //! A cycle counts for a fixture when its depth exceeds the controller's
 //! tolerance (hard or soft rows alike) or when the solve relaxed one of its rows
 //! ([`Status::Recovering`](crate::optimizer::Status::Recovering)).
+//!
+//! An *overshoot* is a cycle that finds a hard row deeper than the step
+//! before allowed: that step kept the fixture's rows (it was taken and did not
+//! relax them), which ask the depth `d` to shrink to `(1 - k) d`, so
+//!
+//! ```text
+//! depth_t > (1 - k) depth_{t-1} + tolerance
+//! ```
+//!
+//! means the motion left what the linearised rows kept: a curved boundary
+//! at this step size (the rows are its tangents), the robot not following the
+//! command, or the region itself moving.
 
 use crate::optimizer::{PieceOffsets, Priority, Tableau};
 
@@ -29,20 +41,29 @@ pub(super) struct ViolationLog {
     pub(super) worst_cycle: u64,
     pub(super) soft: bool,
     pub(super) depth: f64,
+    pub(super) overshoots: u64,
+    /// The last cycle observed, and whether its step kept the rows.
+    pub(super) seen: u64,
+    pub(super) kept: bool,
 }
 
 impl ViolationLog {
-    /// Records cycle `cycle` of the piece at `o` in `t`.
+    /// Records cycle `cycle` of the piece at `o` in `t`; `stepped` when the
+    /// cycle's solve gave a step (optimal or recovering).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn observe(
         &mut self,
         cycle: u64,
         t: &Tableau,
         (o, bound_room): (PieceOffsets, f64),
         scale: f64,
-        relaxed: bool,
+        (relaxed, stepped): (bool, bool),
         tolerance: f64,
     ) {
         let scale = if scale > 0.0 { scale } else { 1.0 };
+        let allowed = (self.kept && self.seen + 1 == cycle)
+            .then(|| (1.0 - scale).max(0.0) * self.depth + tolerance);
+        (self.seen, self.kept) = (cycle, stepped && !relaxed);
         // The deepest row without a division per row: the smallest `b`, the
         // largest `|f|`; most cycles stop at the comparison below.
         let rows = o.inequality..o.inequality + o.size.inequality;
@@ -72,6 +93,9 @@ impl ViolationLog {
         if depth <= tolerance && !relaxed {
             self.depth = 0.0;
             return;
+        }
+        if allowed.is_some_and(|a| !soft && depth > a) {
+            self.overshoots += 1;
         }
         if self.cycles == 0 {
             self.first = cycle;
@@ -121,6 +145,13 @@ pub struct Violation<'a> {
     pub soft: bool,
     /// The depth in the last cycle it was observed (0 when it then held).
     pub depth: f64,
+    /// Cycles that found a hard row deeper than the step before allowed,
+    /// `depth > (1 - k) depth_before + tolerance` after a step that kept the
+    /// rows: the motion left what the linearised rows kept (a curved boundary
+    /// at this step size, the robot not following the command, or the region
+    /// moving). Lower the gain or `approach`, or cap the step
+    /// (`cartesian_limits`).
+    pub overshoots: u64,
 }
 
 impl<'a> Violation<'a> {
@@ -144,6 +175,7 @@ impl<'a> Violation<'a> {
             worst_cycle: log.worst_cycle,
             soft: log.soft,
             depth: log.depth,
+            overshoots: log.overshoots,
         }
     }
 }
@@ -166,7 +198,8 @@ pub fn depth_text(depth: f64, unit: &str) -> String {
 
 impl std::fmt::Display for Violation<'_> {
     /// `table (scene.vf:14:12): cycles 3..=57 (55, 40 relaxed), worst 30.000
-    /// mm (hard row) in cycle 3`
+    /// mm (hard row) in cycle 3`, and when there were overshoots `; 2 cycles
+    /// deeper than the step before allowed (...)`
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}", self.name)?;
         if let Some(at) = self.source {
@@ -182,6 +215,22 @@ impl std::fmt::Display for Violation<'_> {
             self.worst_text(),
             if self.soft { "soft" } else { "hard" },
             self.worst_cycle
-        )
+        )?;
+        if self.overshoots > 0 {
+            write!(
+                f,
+                "; {} {} deeper than the step before allowed ({OVERSHOOT_HELP})",
+                self.overshoots,
+                if self.overshoots == 1 {
+                    "cycle"
+                } else {
+                    "cycles"
+                }
+            )?;
+        }
+        Ok(())
     }
 }
+
+/// What an overshoot means and what to do, for reports.
+pub const OVERSHOOT_HELP: &str = "the motion left what its linearised rows kept; lower the gain or `approach`, or cap the step (`cartesian_limits`, `joint_limits ... velocity`)";

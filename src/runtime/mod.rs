@@ -9,7 +9,7 @@ mod report;
 
 pub use command::{Command, CommandSender, SendError};
 pub use controller::{Controller, ControllerError, FixtureId, Mode, OnConflict, OnInfeasible};
-pub use explain::{Violation, depth_text};
+pub use explain::{OVERSHOOT_HELP, Violation, depth_text};
 pub use load::{LoadError, Loaded};
 pub use parameters::{ParameterError, Parameters};
 pub use report::FixtureReport;

@@ -56,6 +56,9 @@ pub struct ViolationRecord {
     pub unit: &'static str,
     /// Whether the worst depth was on a soft row.
     pub soft: bool,
+    /// Cycles deeper than the step before allowed (see
+    /// [`Violation::overshoots`](crate::runtime::Violation::overshoots)).
+    pub overshoots: u64,
 }
 
 impl ViolationRecord {
@@ -264,6 +267,7 @@ pub fn simulate(
             worst: (v.worst_depth, v.worst_cycle),
             unit: v.unit,
             soft: v.soft,
+            overshoots: v.overshoots,
         })
         .collect();
     Ok(log)

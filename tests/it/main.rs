@@ -29,6 +29,7 @@ mod known_answer;
 mod malformed;
 mod mounts;
 mod one_diagnostic;
+mod overshoots;
 mod planar_arm;
 mod priority;
 mod self_collision;

@@ -82,6 +82,8 @@ typedef struct vfc_violation_info {
     uint64_t relaxed_cycles; /* of them, relaxed by the solve */
     double worst_depth;      /* how far outside, in unit */
     bool soft;               /* the worst depth was on a soft row */
+    uint64_t overshoots;     /* cycles deeper than the step before allowed: the
+                                motion left what the linearised rows kept */
 } vfc_violation_info;
 
 /* This thread's last error message ("" when none). */

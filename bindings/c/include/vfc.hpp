@@ -50,6 +50,7 @@ struct Violation {
     uint64_t first_cycle, last_cycle, cycles, relaxed_cycles;
     double worst_depth;
     bool soft;
+    uint64_t overshoots; ///< cycles deeper than the step before allowed
 };
 
 /// A URDF chain with its kinematics.
@@ -184,7 +185,7 @@ class Controller {
             vfc_violation_info v;
             detail::check(vfc_violation(handle_, i, &v));
             out.push_back({v.name, v.source, v.unit, v.first_cycle, v.last_cycle, v.cycles, v.relaxed_cycles,
-                           v.worst_depth, v.soft});
+                           v.worst_depth, v.soft, v.overshoots});
         }
         return out;
     }

@@ -135,6 +135,9 @@ pub struct VfcViolation {
     pub worst_depth: f64,
     /// Whether that was on a soft row.
     pub soft: bool,
+    /// Cycles deeper than the step before allowed: the motion left what the
+    /// linearised rows kept (lower the gain, or cap the step).
+    pub overshoots: u64,
 }
 
 fn cstring(s: &str) -> std::ffi::CString {
@@ -723,6 +726,7 @@ pub extern "C" fn vfc_violation(
             v.relaxed_cycles,
             v.worst_depth,
             v.soft,
+            v.overshoots,
         );
         c.violation = strings;
         let [name, source, unit] = &c.violation;
@@ -738,6 +742,7 @@ pub extern "C" fn vfc_violation(
                 relaxed_cycles: record.3,
                 worst_depth: record.4,
                 soft: record.5,
+                overshoots: record.6,
             };
         }
         Ok(())

@@ -189,6 +189,8 @@ int main(void) {
             CHECK(strcmp(v.source, "ceiling.vf:2:12") == 0, "source %s", v.source);
             CHECK(strcmp(v.unit, "m") == 0 && v.worst_depth > 0.04 && v.relaxed_cycles == 2,
                   "depth %g %s, relaxed %llu", v.worst_depth, v.unit, (unsigned long long)v.relaxed_cycles);
+            /* Relaxed cycles keep no rows, so none overshoots. */
+            CHECK(v.overshoots == 0, "overshoots %llu", (unsigned long long)v.overshoots);
         }
     }
     CHECK(found, "the ceiling is among the violations");

@@ -357,8 +357,9 @@ impl Controller {
     /// ``name``, ``source`` (``file:line:column``), ``first_cycle``,
     /// ``last_cycle`` (cycles count from 1), ``cycles``, ``relaxed_cycles``,
     /// ``worst_depth`` (in ``unit``: ``"m"``, ``"rad"`` or ``"1"``),
-    /// ``worst_cycle``, ``soft``, ``depth`` (in the last cycle it was seen)
-    /// and ``text`` (one line for a log).
+    /// ``worst_cycle``, ``soft``, ``depth`` (in the last cycle it was seen),
+    /// ``overshoots`` (cycles deeper than the step before allowed: the motion
+    /// left what the linearised rows kept) and ``text`` (one line for a log).
     fn violations<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, pyo3::types::PyDict>>> {
         self.controller
             .violations()
@@ -375,6 +376,7 @@ impl Controller {
                 d.set_item("unit", v.unit)?;
                 d.set_item("soft", v.soft)?;
                 d.set_item("depth", v.depth)?;
+                d.set_item("overshoots", v.overshoots)?;
                 d.set_item("text", v.to_string())?;
                 Ok(d)
             })

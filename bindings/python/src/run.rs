@@ -87,6 +87,7 @@ pub fn run<'py>(py: Python<'py>, path: PathBuf, backend: &str) -> PyResult<Bound
             d.set_item("worst_cycle", v.worst.1)?;
             d.set_item("unit", v.unit)?;
             d.set_item("soft", v.soft)?;
+            d.set_item("overshoots", v.overshoots)?;
             Ok(d)
         })
         .collect::<PyResult<Vec<_>>>()?;

@@ -225,6 +225,32 @@ def test_fixtures_that_cannot_all_hold_name_themselves(robot):
         ctl.on_conflict = "stop"
 
 
+def test_steps_that_leave_a_curved_region_are_counted_as_overshoots(robot):
+    # A goal 1 m away at gain 1: the steps are far larger than the 5 cm ball,
+    # whose rows are its tangent planes, so the tip leaves it although every
+    # row held; the report counts those cycles and says what to change.
+    ctl = vfc.Controller(robot, frames=["goal"])
+    centre = robot.pose(Q0)[:3, 3]
+    ctl.load_str(
+        "uses frame tip, goal;\n"
+        "objective reach { follow tip -> goal; rows translation; gain 1; }\n"
+        f"constraint ball {{ sphere tip center ({centre[0]}, {centre[1]}, {centre[2]}) m radius 5 cm inside; }}\n"
+        "constraint limits { joint_limits all absolute; }\n",
+        path="ball.vf",
+    )
+    q = Q0.copy()
+    goal = goal_at(robot, q, [1.0, 0.0, 0.0])
+    for _ in range(20):
+        ctl.set_state(q)
+        ctl.set_frame("goal", goal)
+        q = q + ctl.cycle().dq
+    (ball,) = ctl.violations()
+    assert ball["name"] == "ball" and ball["source"] == "ball.vf:3:12"
+    assert ball["overshoots"] >= 1
+    assert "deeper than the step before allowed" in ball["text"]
+    assert "cartesian_limits" in ball["text"]
+
+
 def test_priorities_are_read_and_set_by_name(robot):
     ctl = vfc.Controller(robot, frames=["goal"])
     ctl.load_str(

@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use vfc::optimizer::BackendKind;
-use vfc::runtime::depth_text;
+use vfc::runtime::{OVERSHOOT_HELP, depth_text};
 use vfc::sim::{RunError, RunLog, Scenario};
 
 /// Median and p99 of the cycle times, µs.
@@ -64,6 +64,13 @@ pub fn summary(name: &str, log: &RunLog) -> String {
             v.count.1,
             depth_text(v.worst.0, v.unit),
         );
+        if v.overshoots > 0 {
+            out += &format!(
+                "                      {} {} deeper than the step before allowed: {OVERSHOOT_HELP}\n",
+                v.overshoots,
+                if v.overshoots == 1 { "cycle" } else { "cycles" },
+            );
+        }
     }
     // Which fixtures the solves relaxed (recovering) or found in conflict
     // (infeasible, held still), in order of first appearance.

@@ -91,7 +91,7 @@ class Controller:
     def set_priority(self, name: str, level: int | None) -> None:
         """Every row of ``name`` at ``level`` (1..255), or the defaults with None."""
     def violations(self) -> list[dict[str, object]]:
-        """Fixtures violated or relaxed: name, source, first/last cycle, depth."""
+        """Fixtures violated or relaxed: name, source, first/last cycle, depth, overshoots."""
     def load_file(self, path: Path) -> list[Diagnostic]:
         """Loads a ``.vf`` file; returns its warnings; raises LoadError."""
     def load_str(self, text: str, path: str = "<string>") -> list[Diagnostic]:
