@@ -1,13 +1,14 @@
-//! `vfc check FILES... [--robot ROBOT] [--format human|json] [--deny warnings]`
-//! and `vfc explain CODE`.
+//! `vfc check FILES... [--robot ROBOT [--frame NAME]... [--sensor NAME:KIND]...]
+//! [--format human|json] [--deny warnings]` and `vfc explain CODE`.
 
 use std::path::Path;
 use std::process::ExitCode;
 use vfc::dsl::check::{CheckOptions, Checked, FsLoader, check_file};
 use vfc::dsl::codes::Code;
 use vfc::dsl::diagnostic::{Diagnostic, Severity, Sources};
-use vfc::dsl::manifest::robot_schema;
+use vfc::dsl::manifest::{robot_schema, sensor_kind};
 use vfc::dsl::render;
+use vfc::state::{Entry, Schema};
 
 /// Output format of `vfc check`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -20,7 +21,7 @@ pub enum Format {
 
 /// The robot `--robot` names: a `vfc run` scenario (a TOML file with
 /// `fixtures` or `q0`: exactly what it registers), a manifest or a URDF.
-fn robot_of(path: &Path) -> Result<vfc::state::Schema, String> {
+fn robot_of(path: &Path) -> Result<Schema, String> {
     let scenario = std::fs::read_to_string(path)
         .ok()
         .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
@@ -32,20 +33,69 @@ fn robot_of(path: &Path) -> Result<vfc::state::Schema, String> {
     robot_schema(path).map_err(|e| crate::error_chain(&e))
 }
 
-/// Checks every file; exit 0 clean, 1 on errors (or warnings under `deny`), 2
-/// on a usage or I/O error.
+/// `schema` with the frames (over all its joints) and `NAME:KIND` sensors
+/// the application adds, as `vfc.Controller(robot, frames=..., sensors=...)`
+/// does; a name the robot has already is kept as the robot has it.
+fn with_additions(
+    mut schema: Schema,
+    frames: &[String],
+    sensors: &[String],
+) -> Result<Schema, String> {
+    let dofs = schema
+        .entries
+        .iter()
+        .find_map(|(_, e)| match e {
+            Entry::Joints(names) => Some(names.len()),
+            _ => None,
+        })
+        .unwrap_or(0);
+    for name in frames {
+        if schema.get(name).is_none() {
+            schema.entries.push((name.clone(), Entry::Frame { dofs }));
+        }
+    }
+    for spec in sensors {
+        let kind = spec
+            .split_once(':')
+            .and_then(|(name, kind)| Some((name.trim(), sensor_kind(kind)?)))
+            .filter(|(name, _)| !name.is_empty());
+        let Some((name, kind)) = kind else {
+            return Err(format!(
+                "`--sensor {spec}`: write NAME:KIND, with KIND wrench, force, torque, scalar or vector[k] (`--sensor wrench:wrench`)"
+            ));
+        };
+        if schema.get(name).is_none() {
+            schema.entries.push((name.to_string(), Entry::Sensor(kind)));
+        }
+    }
+    Ok(schema)
+}
+
+/// Checks every file against `robot` (its file, and the frames and sensors
+/// added to it) or the files' own; exit 0 clean, 1 on errors (or warnings
+/// under `deny`), 2 on a usage or I/O error.
 pub fn run(
     files: &[std::path::PathBuf],
-    robot: Option<&Path>,
+    robot: Option<(&Path, &[String], &[String])>,
     format: Format,
     deny_warnings: bool,
 ) -> ExitCode {
-    let schema = match robot.map(robot_of).transpose() {
+    let schema = match robot.map(|(path, ..)| robot_of(path)).transpose() {
         Ok(s) => s,
         Err(e) => {
             tell!("error: cannot load robot: {e}");
             return ExitCode::from(2);
         }
+    };
+    let schema = match (schema, robot) {
+        (Some(s), Some((_, frames, sensors))) => match with_additions(s, frames, sensors) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                tell!("error: {e}");
+                return ExitCode::from(2);
+            }
+        },
+        (s, _) => s,
     };
     let options = CheckOptions {
         robot: schema,

@@ -121,6 +121,14 @@ pub enum Command {
         /// The robot: a TOML manifest or a URDF (overrides the files' `robot`).
         #[arg(long)]
         robot: Option<PathBuf>,
+        /// A frame the application adds to `--robot`'s (a goal, a tool, a
+        /// table), over all its joints; repeatable.
+        #[arg(long = "frame", value_name = "NAME", requires = "robot")]
+        frames: Vec<String>,
+        /// A sensor the application adds to `--robot`'s, `NAME:KIND` with
+        /// KIND wrench, force, torque, scalar or vector[k]; repeatable.
+        #[arg(long = "sensor", value_name = "NAME:KIND", requires = "robot")]
+        sensors: Vec<String>,
         /// Output format.
         #[arg(long, value_enum, default_value = "human")]
         format: check::Format,
@@ -214,9 +222,16 @@ where
         Command::Check {
             files,
             robot,
+            frames,
+            sensors,
             format,
             deny,
-        } => check::run(&files, robot.as_deref(), format, deny.is_some()),
+        } => check::run(
+            &files,
+            robot.as_deref().map(|r| (r, &frames[..], &sensors[..])),
+            format,
+            deny.is_some(),
+        ),
         Command::Explain { code } => check::explain(code.as_deref()),
         Command::Fmt { files, check } => check::fmt(&files, check),
         Command::Bench {

@@ -105,10 +105,17 @@ impl Origin {
                 "if the application provides it, add `\"{name}\"` to `{what}s` in the manifest `{}`",
                 p.display()
             ),
-            Origin::Urdf(p) => format!(
-                "the URDF `{}` gives its links as frames and the tip as `tip`; name one of them, or check against a manifest or scenario that adds `{name}`",
-                p.display()
-            ),
+            Origin::Urdf(p) => {
+                let flag = if what == "sensor" {
+                    format!("--sensor {name}:KIND")
+                } else {
+                    format!("--{what} {name}")
+                };
+                format!(
+                    "the URDF `{}` gives its links as frames and the tip as `tip`; name one of them, or add `{name}` as the application does (`vfc check {flag}`, or a manifest or scenario that adds it)",
+                    p.display()
+                )
+            }
             Origin::Scenario(p) if what == "frame" => format!(
                 "add a static frame `[frames.{name}]` to the scenario `{}`, or use a link of its URDF",
                 p.display()

@@ -390,6 +390,30 @@ fn check_and_run_see_the_same_robot() {
     let all = format!("{out}{err}");
     assert!(all.contains("E0101") && all.contains("URDF"), "{all}");
     assert!(!all.contains("W0002"), "one mistake, one diagnostic: {all}");
+    // The message names the flag that adds the frame as an application
+    // would; with the frames added (and a sensor), the same file checks clean.
+    assert!(all.contains("vfc check --frame goal"), "{all}");
+    let urdf = urdf.to_str().unwrap();
+    let added = [
+        "check", "--robot", urdf, "--frame", "goal", "--frame", "lamp",
+    ];
+    let (code, out, err) = vfc(&[&added[..], &[probe]].concat());
+    assert_eq!(code, 0, "{out}{err}");
+    let sensed = dir.join("sensed.vf");
+    std::fs::write(
+        &sensed,
+        "uses frame tip;\nuses sensor ft: wrench;\nobjective c { admittance tip ft gain 1 mm/N; }\n",
+    )
+    .unwrap();
+    let sensed = sensed.to_str().unwrap();
+    let (code, out, err) = vfc(&["check", "--robot", urdf, "--sensor", "ft:wrench", sensed]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, _, err) = vfc(&["check", "--robot", urdf, "--sensor", "ft", sensed]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("NAME:KIND") && err.contains("`--sensor wrench:wrench`"),
+        "{err}"
+    );
 
     // A frame nobody provides: the scenario's message says where to add it,
     // in `check` and in `run` alike.
