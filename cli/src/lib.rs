@@ -126,7 +126,7 @@ pub enum Command {
         #[arg(long = "frame", value_name = "NAME", requires = "robot")]
         frames: Vec<String>,
         /// A sensor the application adds to `--robot`'s, `NAME:KIND` with
-        /// KIND wrench, force, torque, scalar or vector[k]; repeatable.
+        /// KIND wrench, force, torque, scalar or `vector[k]`; repeatable.
         #[arg(long = "sensor", value_name = "NAME:KIND", requires = "robot")]
         sensors: Vec<String>,
         /// Output format.
