@@ -50,7 +50,6 @@ pub(super) struct ViolationLog {
 impl ViolationLog {
     /// Records cycle `cycle` of the piece at `o` in `t`; `stepped` when the
     /// cycle's solve gave a step (optimal or recovering).
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn observe(
         &mut self,
         cycle: u64,
