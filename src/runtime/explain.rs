@@ -198,7 +198,7 @@ pub fn depth_text(depth: f64, unit: &str) -> String {
 impl std::fmt::Display for Violation<'_> {
     /// `table (scene.vf:14:12): cycles 3..=57 (55, 40 relaxed), worst 30.000
     /// mm (hard row) in cycle 3`, and when there were overshoots `; 2 cycles
-    /// deeper than the step before allowed (...)`
+    /// deeper than the step before allowed: ...`
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}", self.name)?;
         if let Some(at) = self.source {
@@ -218,7 +218,7 @@ impl std::fmt::Display for Violation<'_> {
         if self.overshoots > 0 {
             write!(
                 f,
-                "; {} {} deeper than the step before allowed ({OVERSHOOT_HELP})",
+                "; {} {} deeper than the step before allowed: {OVERSHOOT_HELP}",
                 self.overshoots,
                 if self.overshoots == 1 {
                     "cycle"
